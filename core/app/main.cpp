@@ -1,0 +1,264 @@
+// The crease command line. Exit codes: 0 ok, 1 ran but found nothing, 2 usage/config error,
+// 3 runtime error.
+#include "bench.hpp"
+#include <crease/pipeline.hpp>
+#include <crease/reference.hpp>
+#include <crease/result.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+
+namespace fs = std::filesystem;
+using namespace crease;
+
+namespace {
+
+constexpr int kOk = 0, kNothing = 1, kUsage = 2, kRuntime = 3;
+
+struct UsageError : Error {
+  using Error::Error;
+};
+
+const char* kMainHelp = R"(crease - clothes perception and manipulation pipelines
+
+usage: crease <command> [options]
+
+commands:
+  run PIPELINE      run a pipeline descriptor on its source (or --input) and write results
+  validate PIPELINE check a descriptor (plugins, params, wiring) without running it
+  plugins           list the plugins found on the search path
+  describe NAME     print a plugin's ports and parameters
+  docs              write the generated plugin reference (docs/reference/plugins.md)
+  bench             time pipelines per stage on recordings (medians, ratios to a baseline)
+
+'crease <command> --help' tells more. Plugins are searched in $CREASE_PLUGIN_PATH, then next to
+the executable (../lib/crease/plugins), then the install prefix.
+exit codes: 0 ok, 1 ran but found nothing, 2 usage or configuration error, 3 runtime error
+)";
+
+const std::map<std::string, std::string> kHelp = {
+    {"run", R"(usage: crease run PIPELINE [--input FILE|DIR] [--output DIR] [--quiet]
+
+Runs PIPELINE (a YAML descriptor) on its own source, or on --input (a .pcd/.ply file or a
+directory of them, read by the 'file' source). With --output, writes DIR/result.json (status,
+reason, chosen grasp, candidates, per-stage times in ms) and every stage's debug artefacts (PNG,
+PLY); a sequence of several frames gets one sub-directory per frame and DIR/summary.json.
+Without --output, prints the result JSON to standard output.
+exit: 0 a grasp was found in some frame, 1 nothing to grasp in any frame, 2 bad descriptor,
+3 runtime error (unreadable input, a stage failed)
+)"},
+    {"validate", R"(usage: crease validate PIPELINE [--input FILE|DIR]
+
+Loads and checks PIPELINE without running it: plugin names, parameters (types, ranges, unknown
+and missing ones), port wiring and types. Every problem is printed as
+file:line:column: stage 'id' (plugin): key 'x': what is wrong.
+exit: 0 valid, 2 invalid
+)"},
+    {"plugins", R"(usage: crease plugins
+
+Lists every plugin found on the search path: name, kind, library and one-line description.
+)"},
+    {"describe", R"(usage: crease describe NAME
+
+Prints plugin NAME's description, typed input and output ports, and parameters with defaults,
+units, ranges and docs.
+)"},
+    {"docs", R"(usage: crease docs [--output DIR]
+
+Writes DIR/plugins.md (default DIR: docs/reference), the plugin reference generated from the
+plugins' declarations.
+)"},
+    {"bench", R"(usage: crease bench PIPELINE [PIPELINE...] --input FILE|DIR [--repeat N] [--output DIR]
+
+Runs each pipeline on every frame of --input N times (default 5) and prints, per pipeline, the
+median wall time of every stage and of the whole frame, and the ratio of each pipeline's total
+to the first (the baseline, measured in the same run). With --output, also writes
+DIR/bench.json and DIR/bench.png (a bar chart of per-stage medians).
+)"},
+};
+
+struct Args {
+  std::vector<std::string> positional;
+  std::map<std::string, std::string> options;
+  bool help = false;
+};
+
+Args parse(int argc, char** argv, int first, const std::vector<std::string>& value_opts,
+           const std::vector<std::string>& flag_opts) {
+  Args a;
+  for (int i = first; i < argc; ++i) {
+    std::string s = argv[i];
+    if (s == "--help" || s == "-h") {
+      a.help = true;
+    } else if (s.rfind("--", 0) == 0) {
+      std::string name = s.substr(2);
+      if (std::find(flag_opts.begin(), flag_opts.end(), name) != flag_opts.end()) {
+        a.options[name] = "1";
+      } else if (std::find(value_opts.begin(), value_opts.end(), name) != value_opts.end()) {
+        if (i + 1 >= argc) throw UsageError("option " + s + " needs a value");
+        a.options[name] = argv[++i];
+      } else {
+        throw UsageError("unknown option " + s);
+      }
+    } else {
+      a.positional.push_back(s);
+    }
+  }
+  return a;
+}
+
+void write_json(const fs::path& p, const nlohmann::json& j) {
+  std::ofstream f(p);
+  if (!f) throw Error("cannot write " + p.string());
+  f << j.dump(2) << "\n";
+}
+
+int cmd_run(const Args& a) {
+  if (a.positional.size() != 1) throw UsageError("run needs exactly one PIPELINE");
+  LoadOptions lo;
+  if (a.options.count("input")) lo.input_override = a.options.at("input");
+  auto spec = load_pipeline(a.positional[0], Registry::instance(), lo);
+  Pipeline pipeline(spec);
+  std::string out = a.options.count("output") ? a.options.at("output") : "";
+  bool quiet = a.options.count("quiet") != 0;
+  std::vector<nlohmann::json> results;
+  std::vector<std::pair<Frame, std::string>> done;
+  Frame frame;
+  int n = 0, ok = 0;
+  // Frames are written to a temporary per-frame folder first; a single-frame run is then moved
+  // up so that DIR/result.json sits at the top, as users expect.
+  while (pipeline.next(frame)) {
+    std::string dir;
+    if (!out.empty()) {
+      dir = (fs::path(out) / frame.name).string();
+      fs::create_directories(dir);
+    }
+    pipeline.process(frame, dir);
+    auto j = frame_result_json(frame, spec);
+    if (!dir.empty()) write_json(fs::path(dir) / "result.json", j);
+    ok += frame.status == "ok";
+    ++n;
+    if (!quiet)
+      std::cerr << "[" << n << "] " << frame.name << ": " << frame.status
+                << (frame.reason.empty() ? "" : " (" + frame.reason + ")") << ", "
+                << j["timings_ms"]["total"].get<double>() << " ms\n";
+    results.push_back(j);
+  }
+  if (n == 0) throw InputError("the source produced no frame");
+  if (!out.empty()) {
+    if (n == 1) {  // flatten: DIR/result.json and artefacts directly in DIR
+      fs::path sub = fs::path(out) / results[0]["frame"].get<std::string>();
+      for (const auto& e : fs::directory_iterator(sub)) fs::rename(e.path(), fs::path(out) / e.path().filename());
+      fs::remove(sub);
+    } else {
+      nlohmann::json s = {{"pipeline", spec.name}, {"frames", results.size()}, {"ok", ok}, {"results", results}};
+      write_json(fs::path(out) / "summary.json", s);
+    }
+  } else {
+    std::cout << (n == 1 ? results[0].dump(2) : nlohmann::json(results).dump(2)) << "\n";
+  }
+  return ok > 0 ? kOk : kNothing;
+}
+
+int cmd_validate(const Args& a) {
+  if (a.positional.size() != 1) throw UsageError("validate needs exactly one PIPELINE");
+  LoadOptions lo;
+  if (a.options.count("input")) lo.input_override = a.options.at("input");
+  auto spec = load_pipeline(a.positional[0], Registry::instance(), lo);
+  Pipeline p(spec);  // configure() checks that need more than one parameter
+  std::cout << a.positional[0] << ": ok (" << spec.name << ": source '" << spec.source.plugin << "', "
+            << spec.stages.size() << " stages)\n";
+  return kOk;
+}
+
+int cmd_plugins(const Args&) {
+  auto& r = Registry::instance();
+  if (r.names().empty()) {
+    std::cout << "no plugins found; searched:";
+    for (const auto& p : r.search_path()) std::cout << " " << p;
+    std::cout << "\n";
+    return kOk;
+  }
+  for (const auto& n : r.names()) {
+    const auto& p = r.load(n);
+    std::printf("%-24s %-10s %s\n", n.c_str(), plugin_kind_name(p.info.kind), p.info.description.c_str());
+  }
+  return kOk;
+}
+
+int cmd_describe(const Args& a) {
+  if (a.positional.size() != 1) throw UsageError("describe needs exactly one plugin NAME");
+  const auto& p = Registry::instance().load(a.positional[0]);
+  std::cout << describe_plugin(p.info) << "  library: " << p.manifest.library_path << "\n";
+  return kOk;
+}
+
+int cmd_docs(const Args& a) {
+  std::string out = a.options.count("output") ? a.options.at("output") : "docs/reference";
+  auto& r = Registry::instance();
+  std::vector<PluginInfo> infos;
+  for (const auto& n : r.names()) infos.push_back(r.load(n).info);
+  fs::create_directories(out);
+  std::ofstream f(fs::path(out) / "plugins.md");
+  if (!f) throw Error("cannot write " + (fs::path(out) / "plugins.md").string());
+  f << reference_markdown(infos);
+  std::cout << "wrote " << (fs::path(out) / "plugins.md").string() << " (" << infos.size() << " plugins)\n";
+  return kOk;
+}
+
+int cmd_bench(const Args& a) {
+  if (a.positional.empty()) throw UsageError("bench needs at least one PIPELINE");
+  if (!a.options.count("input")) throw UsageError("bench needs --input FILE|DIR");
+  BenchOptions o;
+  o.pipelines = a.positional;
+  o.input = a.options.at("input");
+  if (a.options.count("repeat")) o.repeat = std::stoi(a.options.at("repeat"));
+  if (a.options.count("output")) o.output_dir = a.options.at("output");
+  if (o.repeat < 1) throw UsageError("--repeat must be >= 1");
+  run_bench(o, std::cout);
+  return kOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" ||
+      std::string(argv[1]) == "help") {
+    std::cout << kMainHelp;
+    return argc < 2 ? kUsage : kOk;
+  }
+  std::string cmd = argv[1];
+  try {
+    static const std::map<std::string, std::pair<std::vector<std::string>, std::vector<std::string>>> opts = {
+        {"run", {{"input", "output"}, {"quiet"}}}, {"validate", {{"input"}, {}}}, {"plugins", {{}, {}}},
+        {"describe", {{}, {}}}, {"docs", {{"output"}, {}}}, {"bench", {{"input", "repeat", "output"}, {}}}};
+    auto it = opts.find(cmd);
+    if (it == opts.end()) throw UsageError("unknown command '" + cmd + "' (see crease --help)");
+    Args a = parse(argc, argv, 2, it->second.first, it->second.second);
+    if (a.help) {
+      std::cout << kHelp.at(cmd);
+      return kOk;
+    }
+    if (cmd == "run") return cmd_run(a);
+    if (cmd == "validate") return cmd_validate(a);
+    if (cmd == "plugins") return cmd_plugins(a);
+    if (cmd == "describe") return cmd_describe(a);
+    if (cmd == "docs") return cmd_docs(a);
+    if (cmd == "bench") return cmd_bench(a);
+  } catch (const UsageError& e) {
+    std::cerr << "crease " << cmd << ": " << e.what() << "\n";
+    return kUsage;
+  } catch (const ConfigError& e) {
+    std::cerr << "crease " << cmd << ": " << e.what() << "\n";
+    return kUsage;
+  } catch (const UnknownPluginError& e) {
+    std::cerr << "crease " << cmd << ": " << e.what() << "\n";
+    return kUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "crease " << cmd << ": error: " << e.what() << "\n";
+    return kRuntime;
+  }
+  return kUsage;
+}

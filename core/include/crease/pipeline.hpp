@@ -1,0 +1,58 @@
+#pragma once
+// Pipeline descriptors (YAML) -> validated specs -> a runnable pipeline.
+#include <crease/registry.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace crease {
+
+struct StageSpec {
+  std::string id;
+  std::string plugin;
+  std::string file;  // where it was declared
+  int line = 0;
+  int column = 0;
+  ParamValues params;
+  StageBinding binding;
+  const LoadedPlugin* loaded = nullptr;
+};
+
+struct PipelineSpec {
+  std::string name;
+  std::string description;
+  std::string file;
+  StageSpec source;            // binding.outputs: "cloud" -> "<source id>.cloud"
+  std::vector<StageSpec> stages;
+  std::string grasp_key;       // frame key of the chosen grasp ("" when none is produced)
+  std::string candidates_key;  // frame key of the candidate poses ("" when none)
+};
+
+struct LoadOptions {
+  /// Replaces the descriptor's source with the `file` source reading this path (--input).
+  std::optional<std::string> input_override;
+};
+
+/// Parses and validates a descriptor, loading the plugins it names. Every problem found is
+/// collected and thrown together as one ConfigError.
+PipelineSpec load_pipeline(const std::string& path, Registry& registry,
+                           const LoadOptions& options = {});
+
+/// Instantiated, configured plugins of a validated spec.
+class Pipeline {
+ public:
+  Pipeline(PipelineSpec spec);
+  const PipelineSpec& spec() const { return spec_; }
+  /// Reads the next frame from the source into `frame` (cleared first); false at the end.
+  bool next(Frame& frame);
+  /// Runs every stage on the frame, recording times; stops early if a stage ends the frame.
+  /// `debug_dir` empty = no debug artefacts. A stage's exception becomes a StageError naming it.
+  void process(Frame& frame, const std::string& debug_dir);
+
+ private:
+  PipelineSpec spec_;
+  std::shared_ptr<Source> source_;
+  std::vector<std::shared_ptr<Stage>> stages_;
+};
+
+}  // namespace crease

@@ -1,0 +1,92 @@
+#pragma once
+// The plugin interfaces and the single registration macro.
+//
+// A plugin is one shared library exporting one entry point, `crease_plugin_entry`, made by
+// CREASE_PLUGIN(Class). Interfaces are BOOST_SYMBOL_VISIBLE with out-of-line virtual destructors
+// in core, so their vtables and type info live in one place.
+#include <boost/config.hpp>
+#include <boost/dll/alias.hpp>
+#include <crease/abi.hpp>
+#include <crease/frame.hpp>
+#include <crease/params.hpp>
+#include <crease/ports.hpp>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace crease {
+
+enum class PluginKind { source, segmenter, cue, path, pose, selector, planner, robot, stage };
+const char* plugin_kind_name(PluginKind k);
+/// Parses "segmenter", "segmenters" (folder name) ...; throws Error when unknown.
+PluginKind plugin_kind_from_name(const std::string& name);
+
+/// What a plugin says about itself: the data the registry, validator and docs use.
+struct PluginInfo {
+  std::string name;
+  PluginKind kind = PluginKind::stage;
+  std::string description;  // one line
+  std::vector<PortSpec> inputs;
+  std::vector<PortSpec> outputs;
+  std::vector<ParamSpec> params;
+};
+
+/// A processing stage: reads its inputs from the frame, writes its outputs, or ends the frame.
+class BOOST_SYMBOL_VISIBLE Stage {
+ public:
+  virtual ~Stage();
+  /// Called once, before the first frame, with checked parameter values.
+  virtual void configure(const ParamValues& params) = 0;
+  virtual void process(StageContext& ctx) = 0;
+};
+
+/// A source of frames (files, a simulator, a sensor driver).
+class BOOST_SYMBOL_VISIBLE Source {
+ public:
+  virtual ~Source();
+  virtual void configure(const ParamValues& params) = 0;
+  /// Fills `cloud` with the next frame; false when the stream is exhausted.
+  virtual bool next(Cloud& cloud) = 0;
+  /// A short name for the frame just read (file stem, scene id): names per-frame outputs.
+  virtual std::string frame_name() const = 0;
+};
+
+/// The table a plugin library exports. Plain data and function pointers: the only thing the
+/// runtime reads from a library before it has checked the ABI tag is `abi_tag`.
+struct PluginEntry {
+  const char* abi_tag;
+  PluginInfo (*info)();
+  std::unique_ptr<Stage> (*create_stage)();    // null for sources
+  std::unique_ptr<Source> (*create_source)();  // null for stages
+};
+
+namespace detail {
+template <class T>
+std::unique_ptr<Stage> make_stage() {
+  if constexpr (std::is_base_of_v<Stage, T>) return std::make_unique<T>();
+  else return nullptr;
+}
+template <class T>
+std::unique_ptr<Source> make_source() {
+  if constexpr (std::is_base_of_v<Source, T>) return std::make_unique<T>();
+  else return nullptr;
+}
+}  // namespace detail
+
+}  // namespace crease
+
+/// Registers `Class` (a Stage or a Source with a static `PluginInfo info()`) as this library's
+/// plugin. Always exports, whatever the build flags; one per library.
+#define CREASE_PLUGIN(Class)                                                                  \
+  static_assert(std::is_base_of_v<::crease::Stage, Class> ||                                 \
+                    std::is_base_of_v<::crease::Source, Class>,                              \
+                "CREASE_PLUGIN needs a crease::Stage or crease::Source");                    \
+  namespace crease_plugin_registration {                                                     \
+  static const ::crease::PluginEntry* crease_entry_function() {                              \
+    static const ::crease::PluginEntry entry{CREASE_ABI_TAG, &Class::info,                   \
+                                             &::crease::detail::make_stage<Class>,           \
+                                             &::crease::detail::make_source<Class>};         \
+    return &entry;                                                                           \
+  }                                                                                          \
+  }                                                                                          \
+  BOOST_DLL_ALIAS(crease_plugin_registration::crease_entry_function, crease_plugin_entry)

@@ -1,0 +1,152 @@
+#pragma once
+// The data that flows between stages. Plain value types with Eigen members, no PCL or OpenCV,
+// so that the public core headers stay light to compile (PCL headers cost tens of seconds per
+// translation unit on this class of machine). Frames named by monogram: points in the sensor
+// frame `frame_id` unless a type says otherwise; units are metres and radians.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace crease {
+
+/// An organised point cloud (row-major, width x height; NaN marks an invalid pixel) with the
+/// PicoFlexx driver's per-point fields. Unorganised clouds have height 1.
+struct Cloud {
+  std::uint32_t width = 0;
+  std::uint32_t height = 0;
+  std::vector<Eigen::Vector3f> points;  // m, sensor frame
+  std::vector<float> noise;             // m (std dev); empty when the source has none
+  std::vector<float> intensity;         // sensor units; empty when absent
+  std::vector<float> gray;              // sensor units; empty when absent
+  std::string frame_id = "sensor";
+  double stamp_s = 0.0;
+  std::string origin;  // where it came from (file path, simulator scene), for messages
+
+  std::size_t size() const { return points.size(); }
+  bool empty() const { return points.empty(); }
+  bool organized() const { return height > 1; }
+  bool valid(std::size_t i) const { return std::isfinite(points[i].z()); }
+  std::size_t count_valid() const;
+  /// Throws InputError naming `origin` when sizes disagree or no point is finite.
+  void check() const;
+};
+
+/// A plane n.x + d = 0 with unit normal n; signed_distance > 0 on the side n points to.
+struct Plane {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  double offset = 0.0;
+  double signed_distance(const Eigen::Vector3d& p) const { return normal.dot(p) + offset; }
+  Eigen::Vector3d project(const Eigen::Vector3d& p) const {
+    return p - signed_distance(p) * normal;
+  }
+  /// Two unit in-plane axes (u, v) with u x v = normal.
+  void basis(Eigen::Vector3d& u, Eigen::Vector3d& v) const;
+};
+
+/// One value per cloud point (same indexing as the cloud); NaN = not defined there.
+struct ScalarField {
+  std::vector<float> values;
+  std::string unit;
+};
+
+/// One flag per cloud point.
+struct PointMask {
+  std::vector<std::uint8_t> values;
+  std::size_t count() const;
+};
+
+/// One unit normal per cloud point (NaN where undefined).
+struct NormalField {
+  std::vector<Eigen::Vector3f> normals;
+};
+
+/// A 2D map in a plane: cell (r, c) has centre origin + (c + 0.5) res u + (r + 0.5) res v.
+struct Map2D {
+  int rows = 0;
+  int cols = 0;
+  double resolution_m = 0.005;
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  Eigen::Vector3d u_axis = Eigen::Vector3d::UnitX();
+  Eigen::Vector3d v_axis = Eigen::Vector3d::UnitY();
+  std::vector<float> data;  // rows * cols, row-major; NaN = no data
+  float& at(int r, int c) { return data[static_cast<std::size_t>(r) * cols + c]; }
+  float at(int r, int c) const { return data[static_cast<std::size_t>(r) * cols + c]; }
+};
+
+/// A closed polygon in 3D (e.g. the bin's top contour), vertices in order.
+struct Polygon {
+  std::vector<Eigen::Vector3d> vertices;
+};
+
+/// The supervoxel graph: nodes with 3D and plane positions, an intensity, adjacency edges.
+struct Graph {
+  struct Node {
+    Eigen::Vector3d position = Eigen::Vector3d::Zero();     // 3D centroid (sensor frame)
+    Eigen::Vector3d projected = Eigen::Vector3d::Zero();    // centroid on the reference plane
+    double intensity = 0.0;                                 // mean wrinkledness
+    int component = -1;
+    int point_count = 0;
+  };
+  std::vector<Node> nodes;
+  std::vector<std::pair<int, int>> edges;  // undirected, i < j
+  int component_count = 0;
+  std::vector<std::vector<int>> adjacency() const;
+};
+
+/// A degree-d B-spline through the nodes of one wrinkle path (sensor frame).
+struct Spline {
+  int id = 0;
+  int degree = 2;
+  std::vector<Eigen::Vector3d> nodes;         // the path nodes, in path order
+  std::vector<double> node_parameters;        // u in [0, 1] of each node
+  std::vector<double> knots;
+  std::vector<Eigen::Vector3d> control_points;
+  Eigen::Vector3d evaluate(double u) const;
+  Eigen::Vector3d derivative(double u) const;  // d/du
+};
+
+struct SplineSet {
+  std::vector<Spline> splines;
+};
+
+/// A grasp frame. rotation's columns are (closing, sliding, approach): the fingers close along
+/// closing_axis, slide along the wrinkle (sliding_axis) and move in along approach_axis;
+/// closing = sliding x approach, so the frame is right-handed.
+struct GraspPose {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  double score = 0.0;
+  int spline_id = -1;
+  double height_above_floor_m = 0.0;
+  double depth_below_top_m = 0.0;  // how far the target lies below the local cloth top
+  Eigen::Vector3d closing_axis() const { return rotation.col(0); }
+  Eigen::Vector3d sliding_axis() const { return rotation.col(1); }
+  Eigen::Vector3d approach_axis() const { return rotation.col(2); }
+  /// Builds the frame from an approach axis and a sliding axis (made orthogonal to it).
+  static GraspPose from_axes(const Eigen::Vector3d& position, const Eigen::Vector3d& approach,
+                             const Eigen::Vector3d& sliding);
+};
+
+struct PoseList {
+  std::vector<GraspPose> poses;
+};
+
+/// A single number with a unit.
+struct Scalar {
+  double value = 0.0;
+  std::string unit;
+};
+
+/// Joint-space trajectory of a robot (used by planners).
+struct JointTrajectory {
+  std::vector<std::string> joint_names;
+  std::vector<double> times_s;
+  std::vector<std::vector<double>> positions;  // per time step, per joint (rad)
+  bool reachable = false;
+  std::string reason;
+};
+
+}  // namespace crease

@@ -1,0 +1,529 @@
+// Descriptor loading and validation. Strict both ways (Drake style): an unknown key and a
+// missing key are errors. Every problem is collected with its file:line:column, then thrown
+// together (MoveIt Task Constructor style) so one run shows them all.
+#include <crease/pipeline.hpp>
+
+#include <chrono>
+#include <filesystem>
+#include <set>
+#include <yaml-cpp/yaml.h>
+
+namespace fs = std::filesystem;
+
+namespace crease {
+namespace {
+
+struct Parser {
+  Registry& registry;
+  std::vector<Diagnostic> diags;
+  bool some_plugin_failed = false;
+
+  Diagnostic& add(const std::string& file, const YAML::Mark& m, std::string stage, std::string plugin,
+                  std::string key, std::string msg) {
+    Diagnostic d;
+    d.file = file;
+    if (!m.is_null()) {
+      d.line = m.line + 1;
+      d.column = m.column + 1;
+    }
+    d.stage_id = std::move(stage);
+    d.plugin = std::move(plugin);
+    d.key = std::move(key);
+    d.message = std::move(msg);
+    diags.push_back(d);
+    return diags.back();
+  }
+
+  // Checks a map's keys against the allowed set; reports unknown ones and missing required ones.
+  void check_keys(const std::string& file, const YAML::Node& map, const std::set<std::string>& allowed,
+                  const std::set<std::string>& required, const std::string& stage, const std::string& plugin,
+                  const std::string& what) {
+    for (auto it = map.begin(); it != map.end(); ++it) {
+      auto k = it->first.as<std::string>();
+      if (!allowed.count(k)) {
+        std::string known;
+        for (const auto& a : allowed) known += (known.empty() ? "" : ", ") + a;
+        add(file, it->first.Mark(), stage, plugin, k, "unknown key in " + what + " (allowed: " + known + ")");
+      }
+    }
+    for (const auto& r : required)
+      if (!map[r]) add(file, map.Mark(), stage, plugin, r, "missing required key in " + what);
+  }
+
+  static bool parse_bool(const std::string& s, bool& out) {
+    if (s == "true") return out = true, true;
+    if (s == "false") return out = false, true;
+    return false;
+  }
+  static bool parse_int(const std::string& s, long long& out) {
+    try {
+      size_t pos = 0;
+      out = std::stoll(s, &pos);
+      return pos == s.size();
+    } catch (...) {
+      return false;
+    }
+  }
+  static bool parse_real(const std::string& s, double& out) {
+    try {
+      size_t pos = 0;
+      out = std::stod(s, &pos);
+      return pos == s.size();
+    } catch (...) {
+      return false;
+    }
+  }
+
+  // YAML -> typed value per the spec; "" on success, else what is wrong.
+  static std::string convert(const ParamSpec& spec, const YAML::Node& n, ParamValue& out) {
+    if (spec.type == ParamType::real_list) {
+      if (!n.IsSequence()) return std::string("expected a list of real numbers, got ") + (n.IsMap() ? "a map" : "a scalar");
+      std::vector<double> v;
+      for (const auto& e : n) {
+        double d;
+        if (!e.IsScalar() || !parse_real(e.Scalar(), d)) return "expected a list of real numbers";
+        v.push_back(d);
+      }
+      out = v;
+      return "";
+    }
+    if (!n.IsScalar()) return std::string("expected a ") + param_type_name(spec.type) + ", got a " + (n.IsMap() ? "map" : "list");
+    const std::string& s = n.Scalar();
+    switch (spec.type) {
+      case ParamType::boolean: {
+        bool b;
+        if (!parse_bool(s, b)) return "expected a bool (true/false), got '" + s + "'";
+        out = b;
+        return "";
+      }
+      case ParamType::integer: {
+        long long i;
+        if (!parse_int(s, i)) return "expected an integer, got '" + s + "'";
+        out = i;
+        return "";
+      }
+      case ParamType::real: {
+        double d;
+        if (!parse_real(s, d)) return "expected a real number, got '" + s + "'";
+        out = d;
+        return "";
+      }
+      case ParamType::text:
+        out = s;
+        return "";
+      default: return "unsupported parameter type";
+    }
+  }
+
+  // Params of one stage: declared ones from YAML (checked) or defaults; unknown/missing reported.
+  ParamValues parse_params(const std::string& file, const YAML::Node& params, const YAML::Node& overrides,
+                           const std::string& overrides_file, const LoadedPlugin& p, const std::string& stage) {
+    ParamValues values;
+    std::map<std::string, const ParamSpec*> specs;
+    for (const auto& s : p.info.params) specs[s.name] = &s;
+    auto take = [&](const std::string& f, const YAML::Node& map) {
+      if (!map) return;
+      if (!map.IsMap()) {
+        add(f, map.Mark(), stage, p.info.name, "params", "expected a map of parameter: value");
+        return;
+      }
+      for (auto it = map.begin(); it != map.end(); ++it) {
+        auto k = it->first.as<std::string>();
+        auto sp = specs.find(k);
+        if (sp == specs.end()) {
+          std::vector<std::string> known;
+          for (const auto& [n, s] : specs) known.push_back(n);
+          std::string msg = "unknown parameter";
+          auto near = nearest_name(k, known);
+          if (!near.empty()) msg += " (did you mean '" + near + "'?)";
+          msg += "; declared:";
+          for (const auto& n : known) msg += " " + n;
+          if (known.empty()) msg += " none";
+          add(f, it->first.Mark(), stage, p.info.name, k, msg);
+          continue;
+        }
+        ParamValue v;
+        std::string err = convert(*sp->second, it->second, v);
+        if (err.empty()) err = check_param_value(*sp->second, v);
+        if (!err.empty()) {
+          add(f, it->second.Mark(), stage, p.info.name, k, err);
+          continue;
+        }
+        if (sp->second->type == ParamType::real && std::holds_alternative<long long>(v))
+          v = static_cast<double>(std::get<long long>(v));
+        values.set(k, v);
+      }
+    };
+    take(file, params);
+    take(overrides_file, overrides);
+    for (const auto& s : p.info.params) {
+      if (values.has(s.name)) continue;
+      if (s.default_value) values.set(s.name, *s.default_value);
+      else add(file, params ? params.Mark() : YAML::Mark::null_mark(), stage, p.info.name, s.name,
+               "missing required parameter (" + std::string(param_type_name(s.type)) + "): " + s.doc);
+    }
+    return values;
+  }
+
+  const LoadedPlugin* load_plugin(const std::string& file, const YAML::Node& node, const std::string& stage,
+                                  const std::string& name) {
+    try {
+      return &registry.load(name);
+    } catch (const Error& e) {
+      some_plugin_failed = true;
+      add(file, node.Mark(), stage, name, "plugin", e.what());
+      return nullptr;
+    }
+  }
+};
+
+struct RawStage {
+  std::string file;
+  YAML::Node node;
+  YAML::Node overrides;  // params overrides from an include
+  std::string overrides_file;
+};
+
+void collect_stages(Parser& P, const std::string& file, const YAML::Node& list, std::vector<RawStage>& out,
+                    int depth, std::map<std::string, std::pair<std::string, YAML::Node>>& overrides) {
+  if (!list || !list.IsSequence()) {
+    P.add(file, list ? list.Mark() : YAML::Mark::null_mark(), "", "", "stages", "expected a list of stages");
+    return;
+  }
+  for (const auto& item : list) {
+    if (!item.IsMap()) {
+      P.add(file, item.Mark(), "", "", "stages", "each stage must be a map with 'plugin' (or an 'include')");
+      continue;
+    }
+    if (item["include"]) {
+      P.check_keys(file, item, {"include", "params"}, {"include"}, "", "", "an include");
+      auto rel = item["include"].as<std::string>();
+      fs::path inc = fs::path(file).parent_path() / rel;
+      if (depth > 8) {
+        P.add(file, item["include"].Mark(), "", "", "include", "includes nested deeper than 8 (a cycle?)");
+        continue;
+      }
+      YAML::Node doc;
+      try {
+        doc = YAML::LoadFile(inc.string());
+      } catch (const YAML::BadFile&) {
+        P.add(file, item["include"].Mark(), "", "", "include", "cannot read included file " + inc.string());
+        continue;
+      } catch (const YAML::ParserException& e) {
+        P.add(inc.string(), e.mark, "", "", "", "YAML syntax error: " + e.msg);
+        continue;
+      }
+      if (item["params"]) {
+        if (!item["params"].IsMap())
+          P.add(file, item["params"].Mark(), "", "", "params", "expected a map of stage id: {param: value}");
+        else
+          for (auto it = item["params"].begin(); it != item["params"].end(); ++it)
+            overrides[it->first.as<std::string>()] = {file, it->second};
+      }
+      if (!doc.IsMap()) {
+        P.add(inc.string(), doc.Mark(), "", "", "", "an included file must be a map with 'stages'");
+        continue;
+      }
+      P.check_keys(inc.string(), doc, {"stages", "description"}, {"stages"}, "", "", "an included stage list");
+      collect_stages(P, inc.string(), doc["stages"], out, depth + 1, overrides);
+      continue;
+    }
+    out.push_back(RawStage{file, item, {}, {}});
+  }
+}
+
+}  // namespace
+
+PipelineSpec load_pipeline(const std::string& path, Registry& registry, const LoadOptions& options) {
+  Parser P{registry, {}, false};
+  PipelineSpec spec;
+  spec.file = path;
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    Diagnostic d;
+    d.file = path;
+    d.message = "cannot read the pipeline descriptor (no such file or not readable)";
+    throw ConfigError({d});
+  } catch (const YAML::ParserException& e) {
+    P.add(path, e.mark, "", "", "", "YAML syntax error: " + e.msg);
+    throw ConfigError(P.diags);
+  }
+  if (!root.IsMap()) {
+    P.add(path, root.Mark(), "", "", "", "a pipeline descriptor must be a YAML map");
+    throw ConfigError(P.diags);
+  }
+  P.check_keys(path, root, {"crease", "name", "description", "source", "stages", "outputs"},
+               {"crease", "name", "source", "stages"}, "", "", "the pipeline");
+  if (root["crease"] && root["crease"].Scalar() != "1")
+    P.add(path, root["crease"].Mark(), "", "", "crease", "unsupported descriptor format version '" +
+          root["crease"].Scalar() + "' (this crease reads version 1)");
+  if (root["name"]) spec.name = root["name"].Scalar();
+  if (root["description"]) spec.description = root["description"].Scalar();
+
+  // Outputs produced so far: key -> type, and port name -> latest key (default wiring).
+  std::map<std::string, PortType> produced;
+  std::map<std::string, std::string> latest_by_port;
+  std::set<std::string> ids;
+  std::set<std::string> failed_ids;
+
+  auto bind_outputs = [&](StageSpec& st) {
+    for (const auto& o : st.loaded->info.outputs) {
+      std::string key = st.id + "." + o.name;
+      st.binding.outputs[o.name] = {key, o.type};
+      produced[key] = o.type;
+      latest_by_port[o.name] = key;
+    }
+  };
+
+  // Source.
+  YAML::Node src = root["source"];
+  if (options.input_override) {
+    YAML::Node n;
+    n["plugin"] = "file";
+    n["params"]["path"] = *options.input_override;
+    src = n;
+  }
+  if (src && src.IsMap()) {
+    P.check_keys(path, src, {"id", "plugin", "params"}, {"plugin"}, "source", "", "the source");
+    spec.source.id = src["id"] ? src["id"].Scalar() : "source";
+    spec.source.file = path;
+    spec.source.line = src.Mark().line + 1;
+    spec.source.column = src.Mark().column + 1;
+    if (src["plugin"]) {
+      spec.source.plugin = src["plugin"].Scalar();
+      spec.source.loaded = P.load_plugin(path, src["plugin"], spec.source.id, spec.source.plugin);
+      if (spec.source.loaded) {
+        if (spec.source.loaded->info.kind != PluginKind::source) {
+          P.add(path, src["plugin"].Mark(), spec.source.id, spec.source.plugin, "plugin",
+                std::string("plugin is a ") + plugin_kind_name(spec.source.loaded->info.kind) +
+                    ", not a source");
+          spec.source.loaded = nullptr;
+        } else {
+          spec.source.params = P.parse_params(path, src["params"], {}, "", *spec.source.loaded, spec.source.id);
+          spec.source.binding.stage_id = spec.source.id;
+          spec.source.binding.plugin = spec.source.plugin;
+          bind_outputs(spec.source);
+        }
+      }
+    }
+    ids.insert(spec.source.id);
+  } else if (root["source"]) {
+    P.add(path, root["source"].Mark(), "", "", "source", "expected a map with 'plugin' and 'params'");
+  }
+
+  // Stages, with includes expanded in place.
+  std::vector<RawStage> raw;
+  std::map<std::string, std::pair<std::string, YAML::Node>> overrides;
+  if (root["stages"]) collect_stages(P, path, root["stages"], raw, 0, overrides);
+  std::set<std::string> used_overrides;
+
+  for (auto& r : raw) {
+    const YAML::Node& n = r.node;
+    StageSpec st;
+    st.file = r.file;
+    st.line = n.Mark().line + 1;
+    st.column = n.Mark().column + 1;
+    st.plugin = n["plugin"] ? n["plugin"].Scalar() : "";
+    st.id = n["id"] ? n["id"].Scalar() : st.plugin;
+    P.check_keys(r.file, n, {"id", "plugin", "params", "inputs"}, {"plugin"}, st.id, st.plugin, "a stage");
+    if (st.plugin.empty()) continue;
+    if (st.id.find('.') != std::string::npos || st.id.empty()) {
+      P.add(r.file, n["id"].Mark(), st.id, st.plugin, "id", "a stage id must be non-empty and contain no '.'");
+      continue;
+    }
+    if (!ids.insert(st.id).second) {
+      P.add(r.file, n["id"] ? n["id"].Mark() : n.Mark(), st.id, st.plugin, "id",
+            "duplicate stage id (give each stage a unique 'id')");
+      continue;
+    }
+    st.loaded = P.load_plugin(r.file, n["plugin"], st.id, st.plugin);
+    if (!st.loaded) {
+      failed_ids.insert(st.id);
+      continue;
+    }
+    if (st.loaded->info.kind == PluginKind::source) {
+      P.add(r.file, n["plugin"].Mark(), st.id, st.plugin, "plugin", "a source plugin can only be used under 'source:'");
+      failed_ids.insert(st.id);
+      continue;
+    }
+    YAML::Node ov;
+    std::string ov_file;
+    if (auto it = overrides.find(st.id); it != overrides.end()) {
+      ov_file = it->second.first;
+      ov = it->second.second;
+      used_overrides.insert(st.id);
+    }
+    st.params = P.parse_params(r.file, n["params"], ov, ov_file, *st.loaded, st.id);
+    st.binding.stage_id = st.id;
+    st.binding.plugin = st.plugin;
+
+    // Inputs: explicit wiring first, then by port name from the latest earlier producer.
+    std::map<std::string, YAML::Node> explicit_inputs;
+    if (n["inputs"]) {
+      if (!n["inputs"].IsMap()) P.add(r.file, n["inputs"].Mark(), st.id, st.plugin, "inputs", "expected a map of port: stage.port");
+      else
+        for (auto it = n["inputs"].begin(); it != n["inputs"].end(); ++it) {
+          auto port_name = it->first.as<std::string>();
+          bool declared = false;
+          for (const auto& i : st.loaded->info.inputs) declared |= i.name == port_name;
+          if (!declared) {
+            std::string known;
+            for (const auto& i : st.loaded->info.inputs) known += " " + i.name;
+            P.add(r.file, it->first.Mark(), st.id, st.plugin, "inputs." + port_name,
+                  "the plugin has no input port of this name; its inputs are:" + (known.empty() ? " none" : known));
+            continue;
+          }
+          explicit_inputs[port_name] = it->second;
+        }
+    }
+    for (const auto& in : st.loaded->info.inputs) {
+      std::string key;
+      if (auto e = explicit_inputs.find(in.name); e != explicit_inputs.end()) {
+        key = e->second.Scalar();
+        auto producer = key.substr(0, key.find('.'));
+        if (failed_ids.count(producer)) continue;  // already reported
+        auto pr = produced.find(key);
+        if (pr == produced.end()) {
+          std::string avail;
+          for (const auto& [k, t] : produced)
+            if (t == in.type) avail += " " + k;
+          P.add(r.file, e->second.Mark(), st.id, st.plugin, "inputs." + in.name,
+                "'" + key + "' is not an output of an earlier stage (use stage_id.port); earlier outputs of type " +
+                    port_type_name(in.type) + ":" + (avail.empty() ? " none" : avail));
+          continue;
+        }
+        if (pr->second != in.type) {
+          P.add(r.file, e->second.Mark(), st.id, st.plugin, "inputs." + in.name,
+                std::string("type mismatch: input '") + in.name + "' is a " + port_type_name(in.type) + " but '" +
+                    key + "' is a " + port_type_name(pr->second));
+          continue;
+        }
+      } else if (auto l = latest_by_port.find(in.name); l != latest_by_port.end()) {
+        key = l->second;
+        if (produced[key] != in.type) {
+          P.add(r.file, n.Mark(), st.id, st.plugin, "inputs." + in.name,
+                std::string("type mismatch: input '") + in.name + "' is a " + port_type_name(in.type) +
+                    " but the latest output of that name, '" + key + "', is a " + port_type_name(produced[key]) +
+                    "; wire it explicitly with inputs: {" + in.name + ": stage.port}");
+          continue;
+        }
+      } else if (!in.optional) {
+        if (!P.some_plugin_failed)
+          P.add(r.file, n.Mark(), st.id, st.plugin, "inputs." + in.name,
+                std::string("input port '") + in.name + "' (" + port_type_name(in.type) +
+                    ") is not connected: no earlier stage outputs '" + in.name +
+                    "'; wire it with inputs: {" + in.name + ": stage.port}");
+        continue;
+      }
+      st.binding.inputs[in.name] = {key, in.type};
+    }
+    bind_outputs(st);
+    spec.stages.push_back(std::move(st));
+  }
+  for (const auto& [id, ov] : overrides)
+    if (!used_overrides.count(id))
+      P.add(ov.first, ov.second.Mark(), id, "", "params", "parameter override for a stage id that the include does not define");
+
+  // Which outputs are the result.
+  for (const auto& st : spec.stages)
+    for (const auto& o : st.loaded->info.outputs) {
+      if (o.type == PortType::grasp) spec.grasp_key = st.id + "." + o.name;
+      if (o.type == PortType::pose_list) spec.candidates_key = st.id + "." + o.name;
+    }
+  if (auto out = root["outputs"]) {
+    if (!out.IsMap()) P.add(path, out.Mark(), "", "", "outputs", "expected a map with 'grasp' and/or 'candidates'");
+    else {
+      P.check_keys(path, out, {"grasp", "candidates"}, {}, "", "", "outputs");
+      auto pick = [&](const char* k, PortType t, std::string& dst) {
+        if (!out[k]) return;
+        auto key = out[k].Scalar();
+        auto pr = produced.find(key);
+        if (pr == produced.end()) P.add(path, out[k].Mark(), "", "", std::string("outputs.") + k, "'" + key + "' is not a stage output");
+        else if (pr->second != t)
+          P.add(path, out[k].Mark(), "", "", std::string("outputs.") + k,
+                "'" + key + "' is a " + port_type_name(pr->second) + ", expected a " + port_type_name(t));
+        else dst = key;
+      };
+      pick("grasp", PortType::grasp, spec.grasp_key);
+      pick("candidates", PortType::pose_list, spec.candidates_key);
+    }
+  }
+  if (!P.diags.empty()) throw ConfigError(P.diags);
+  return spec;
+}
+
+Pipeline::Pipeline(PipelineSpec spec) : spec_(std::move(spec)) {
+  std::vector<Diagnostic> diags;
+  auto fail = [&](const StageSpec& st, const std::string& msg) {
+    Diagnostic d;
+    d.file = st.file;
+    d.line = st.line;
+    d.column = st.column;
+    d.stage_id = st.id;
+    d.plugin = st.plugin;
+    d.key = "params";
+    d.message = msg;
+    diags.push_back(d);
+  };
+  try {
+    source_ = spec_.source.loaded->create_source();
+    source_->configure(spec_.source.params);
+  } catch (const std::exception& e) {
+    fail(spec_.source, std::string("configure failed: ") + e.what());
+  }
+  for (const auto& st : spec_.stages) {
+    try {
+      auto s = st.loaded->create_stage();
+      s->configure(st.params);
+      stages_.push_back(s);
+    } catch (const std::exception& e) {
+      fail(st, std::string("configure failed: ") + e.what());
+    }
+  }
+  if (!diags.empty()) throw ConfigError(diags);
+}
+
+bool Pipeline::next(Frame& frame) {
+  frame = Frame();
+  Cloud cloud;
+  auto t0 = std::chrono::steady_clock::now();
+  bool got;
+  try {
+    got = source_->next(cloud);
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError("source '" + spec_.source.id + "' (" + spec_.source.plugin + "): " + e.what());
+  }
+  if (!got) return false;
+  cloud.check();
+  frame.name = source_->frame_name();
+  frame.put(spec_.source.id + ".cloud", std::move(cloud));
+  double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  frame.timings.push_back({spec_.source.id, ms});
+  return true;
+}
+
+void Pipeline::process(Frame& frame, const std::string& debug_dir) {
+  for (size_t i = 0; i < stages_.size(); ++i) {
+    const auto& st = spec_.stages[i];
+    StageContext ctx(frame, st.binding, debug_dir);
+    auto t0 = std::chrono::steady_clock::now();
+    try {
+      stages_[i]->process(ctx);
+    } catch (const std::exception& e) {
+      throw StageError("stage '" + st.id + "' (" + st.plugin + ") failed on frame '" + frame.name + "': " + e.what());
+    }
+    double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    frame.timings.push_back({st.id, ms});
+    if (frame.ended) return;
+  }
+  if (!spec_.grasp_key.empty() && !frame.has(spec_.grasp_key)) {
+    frame.status = "nothing_to_grasp";
+    if (frame.reason.empty()) frame.reason = "no stage produced a grasp";
+  }
+}
+
+}  // namespace crease

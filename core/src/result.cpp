@@ -1,0 +1,51 @@
+#include <crease/geometry.hpp>
+#include <crease/result.hpp>
+
+namespace crease {
+
+namespace {
+nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+}  // namespace
+
+nlohmann::json grasp_to_json(const GraspPose& g) {
+  auto q = quaternion_xyzw(g.rotation);
+  return {{"position", vec(g.position)},
+          {"orientation_xyzw", {q[0], q[1], q[2], q[3]}},
+          {"approach_axis", vec(g.approach_axis())},
+          {"sliding_axis", vec(g.sliding_axis())},
+          {"closing_axis", vec(g.closing_axis())},
+          {"score", g.score},
+          {"spline_id", g.spline_id},
+          {"height_above_floor_m", g.height_above_floor_m},
+          {"depth_below_top_m", g.depth_below_top_m}};
+}
+
+nlohmann::json frame_result_json(const Frame& frame, const PipelineSpec& spec) {
+  nlohmann::json j;
+  j["pipeline"] = spec.name;
+  j["frame"] = frame.name;
+  j["status"] = frame.status;
+  j["reason"] = frame.reason;
+  if (!frame.ended_by.empty()) j["ended_by"] = frame.ended_by;
+  std::string frame_id = "sensor";
+  if (frame.has(spec.source.id + ".cloud")) frame_id = frame.get<Cloud>(spec.source.id + ".cloud").frame_id;
+  j["frame_id"] = frame_id;
+  if (!spec.grasp_key.empty() && frame.has(spec.grasp_key) && !frame.ended)
+    j["grasp"] = grasp_to_json(frame.get<GraspPose>(spec.grasp_key));
+  else
+    j["grasp"] = nullptr;
+  j["candidates"] = nlohmann::json::array();
+  if (!spec.candidates_key.empty() && frame.has(spec.candidates_key))
+    for (const auto& g : frame.get<PoseList>(spec.candidates_key).poses) j["candidates"].push_back(grasp_to_json(g));
+  nlohmann::json t = nlohmann::json::object();
+  double total = 0;
+  for (const auto& s : frame.timings) {
+    t[s.stage_id] = s.ms;
+    total += s.ms;
+  }
+  t["total"] = total;
+  j["timings_ms"] = t;
+  return j;
+}
+
+}  // namespace crease

@@ -1,0 +1,1 @@
+# Pipelines are data; nothing to build.

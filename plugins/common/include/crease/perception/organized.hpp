@@ -1,0 +1,16 @@
+#pragma once
+// Image-space helpers for organised clouds: a metric radius becomes a pixel radius at the
+// scene's typical depth, so neighbourhoods are windows of the organised image instead of kd-tree
+// queries (Debian's PCL kd-tree costs ~1.5 us a query here; see the shared build notes).
+#include <crease/types.hpp>
+
+namespace crease::organized {
+
+/// Median depth (z) of the valid points selected by `mask` (all valid points if mask is empty).
+double median_depth(const Cloud& cloud, const std::vector<std::uint8_t>& mask = {});
+/// Pixel radius covering `radius_m` at depth `depth_m` for focal length `focal_px` (>= 1).
+int pixel_radius(double radius_m, double depth_m, double focal_px);
+/// Focal length estimate in pixels (pinhole fit; 216 px = PicoFlexx when the fit fails).
+double focal_px(const Cloud& cloud);
+
+}  // namespace crease::organized

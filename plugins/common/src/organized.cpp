@@ -1,0 +1,27 @@
+#include <crease/geometry.hpp>
+#include <crease/perception/organized.hpp>
+
+#include <algorithm>
+
+namespace crease::organized {
+
+double median_depth(const Cloud& c, const std::vector<std::uint8_t>& mask) {
+  std::vector<float> z;
+  z.reserve(c.size());
+  for (std::size_t i = 0; i < c.size(); ++i)
+    if (c.valid(i) && (mask.empty() || mask[i])) z.push_back(c.points[i].z());
+  if (z.empty()) return 1.0;
+  std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
+  return z[z.size() / 2];
+}
+
+int pixel_radius(double radius_m, double depth_m, double focal_px) {
+  return std::max(1, static_cast<int>(std::lround(radius_m * focal_px / std::max(0.05, depth_m))));
+}
+
+double focal_px(const Cloud& c) {
+  auto k = estimate_pinhole(c);
+  return k ? 0.5 * (k->fx + k->fy) : 216.0;
+}
+
+}  // namespace crease::organized
