@@ -122,7 +122,7 @@ struct Parser {
     std::map<std::string, const ParamSpec*> specs;
     for (const auto& s : p.info.params) specs[s.name] = &s;
     auto take = [&](const std::string& f, const YAML::Node& map) {
-      if (!map) return;
+      if (!map || map.IsNull()) return;
       if (!map.IsMap()) {
         add(f, map.Mark(), stage, p.info.name, "params", "expected a map of parameter: value");
         return;

@@ -1,6 +1,6 @@
 # Code shared by the perception plugins (debug pictures, organised-image helpers, PLY output).
 # A plain shared library the plugins link; no plugin object crosses it.
-add_library(crease_perception SHARED src/debug_image.cpp src/organized.cpp src/ply.cpp)
+add_library(crease_perception SHARED src/debug_image.cpp src/organized.cpp src/ply.cpp src/synthetic_scene.cpp)
 add_library(crease::perception ALIAS crease_perception)
 target_include_directories(crease_perception PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(crease_perception PUBLIC crease::core opencv_core opencv_imgproc opencv_imgcodecs)

@@ -1,0 +1,58 @@
+// Source `file`: one .pcd/.ply file, or every .pcd/.ply of a directory in name order.
+#include "cloud_io.hpp"
+
+#include <crease/plugin.hpp>
+#include <filesystem>
+
+namespace fs = std::filesystem;
+
+class FileSource final : public crease::Source {
+ public:
+  static crease::PluginInfo info() {
+    return {"file",
+            crease::PluginKind::source,
+            "Reads organised point clouds from a .pcd/.ply file or a directory of them (PicoFlexx fields kept)",
+            {},
+            {crease::port<crease::Cloud>("cloud", "the organised cloud, sensor optical frame, NaN = invalid")},
+            {crease::param_text("path", std::nullopt, {}, "a .pcd or .ply file, or a directory of them (read in name order)"),
+             crease::param_bool("loop", false, "start again at the first file after the last (for long-running demos)"),
+             crease::param_text("frame_id", std::string(""), {}, "overrides the cloud's frame id when not empty")}};
+  }
+  void configure(const crease::ParamValues& p) override {
+    path_ = p.text("path");
+    loop_ = p.boolean("loop");
+    frame_id_ = p.text("frame_id");
+    std::error_code ec;
+    if (!fs::exists(path_, ec)) throw crease::InputError("input '" + path_ + "' does not exist");
+    if (fs::is_directory(path_, ec)) {
+      for (const auto& e : fs::directory_iterator(path_)) {
+        auto ext = e.path().extension().string();
+        if (e.is_regular_file() && (ext == ".pcd" || ext == ".ply" || ext == ".PCD" || ext == ".PLY"))
+          files_.push_back(e.path().string());
+      }
+      std::sort(files_.begin(), files_.end());
+      if (files_.empty()) throw crease::InputError("input directory '" + path_ + "' holds no .pcd or .ply file");
+    } else {
+      files_.push_back(path_);
+    }
+  }
+  bool next(crease::Cloud& cloud) override {
+    if (index_ >= files_.size()) {
+      if (!loop_) return false;
+      index_ = 0;
+    }
+    name_ = fs::path(files_[index_]).stem().string();
+    cloud = crease::io::read_cloud(files_[index_++]);
+    if (!frame_id_.empty()) cloud.frame_id = frame_id_;
+    return true;
+  }
+  std::string frame_name() const override { return name_; }
+
+ private:
+  std::string path_, frame_id_, name_;
+  bool loop_ = false;
+  std::vector<std::string> files_;
+  std::size_t index_ = 0;
+};
+
+CREASE_PLUGIN(FileSource)

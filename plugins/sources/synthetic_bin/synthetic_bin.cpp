@@ -1,0 +1,50 @@
+// Source `synthetic_bin`: the built-in default input, a procedural bin of cloth with ridges.
+#include <crease/perception/synthetic_scene.hpp>
+#include <crease/plugin.hpp>
+
+class SyntheticBinSource final : public crease::Source {
+ public:
+  static crease::PluginInfo info() {
+    using namespace crease;
+    return {"synthetic_bin",
+            PluginKind::source,
+            "Procedural bin-of-cloth scene (height field with ridges) rendered as a PicoFlexx-like cloud; no physics",
+            {},
+            {port<Cloud>("cloud", "organised 224x171 cloud in the camera optical frame")},
+            {param_int("seed", 7, 0, std::nullopt, "random seed; the same seed gives the same cloud"),
+             param_int("frames", 1, 1, 100000, "number of frames (seed, seed+1, ...)"),
+             param_int("ridges", 3, 0, 12, "number of random ridges (wrinkles) on the cloth"),
+             param_real("bin_yaw", 0.3, "rad", -3.1416, 3.1416, "bin yaw about the vertical"),
+             param_real("camera_height", 0.85, "m", 0.3, 1.5, "camera height above the ground"),
+             param_real("camera_tilt", 0.05, "rad", -0.4, 0.4, "camera tilt about its x axis"),
+             param_bool("with_bin", true, "false: the cloth lies on a flat table (no bin)"),
+             param_bool("with_cloth", true, "false: an empty bin")}};
+  }
+  void configure(const crease::ParamValues& v) override {
+    p_.seed = static_cast<std::uint64_t>(v.integer("seed"));
+    frames_ = v.integer("frames");
+    p_.random_ridges = static_cast<int>(v.integer("ridges"));
+    p_.bin_yaw_rad = v.real("bin_yaw");
+    p_.camera_height_m = v.real("camera_height");
+    p_.camera_tilt_rad = v.real("camera_tilt");
+    p_.with_bin = v.boolean("with_bin");
+    p_.with_cloth = v.boolean("with_cloth");
+  }
+  bool next(crease::Cloud& cloud) override {
+    if (index_ >= frames_) return false;
+    auto p = p_;
+    p.seed = p_.seed + static_cast<std::uint64_t>(index_);
+    name_ = "synthetic_bin_" + std::to_string(p.seed);
+    cloud = crease::synthetic::render(p).cloud;
+    ++index_;
+    return true;
+  }
+  std::string frame_name() const override { return name_; }
+
+ private:
+  crease::synthetic::SceneParams p_;
+  long long frames_ = 1, index_ = 0;
+  std::string name_;
+};
+
+CREASE_PLUGIN(SyntheticBinSource)
