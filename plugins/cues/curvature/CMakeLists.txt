@@ -1,0 +1,1 @@
+crease_add_plugin(NAME curvature KIND cue SOURCES curvature.cpp LIBRARIES crease::perception)

@@ -1,0 +1,39 @@
+// Cue `curvature`: surface variation l0 / (l0 + l1 + l2) of a local window (integral images).
+#include <crease/perception/debug_image.hpp>
+#include <crease/perception/organized.hpp>
+#include <crease/perception/surface.hpp>
+#include <crease/plugin.hpp>
+
+using namespace crease;
+
+class Curvature final : public Stage {
+ public:
+  static PluginInfo info() {
+    return {"curvature",
+            PluginKind::cue,
+            "Surface variation (curvature) per point from the covariance of a metric window",
+            {port<Cloud>("cloud", "organised cloud"), port<PointMask>("inside", "compute only here (optional)", true)},
+            {port<ScalarField>("curvature", "surface variation in [0, 1/3]; NaN outside the mask")},
+            {param_real("radius", 0.01, "m", 0.002, 0.1, "half-size of the covariance window at the median depth"),
+             param_real("max_depth_change", 0.02, "", 0.001, 0.2, "relative depth change that breaks a neighbourhood")}};
+  }
+  void configure(const ParamValues& p) override { p_ = p; }
+  void process(StageContext& ctx) override {
+    const Cloud& c = ctx.input<Cloud>("cloud");
+    const PointMask* mask = ctx.optional_input<PointMask>("inside");
+    if (!c.organized()) throw InputError("curvature needs an organised cloud");
+    int r = organized::pixel_radius(p_.real("radius"), organized::median_depth(c, mask ? mask->values : std::vector<std::uint8_t>{}),
+                                    organized::focal_px(c));
+    auto e = surface::integral_image(c, 2 * r + 1, static_cast<float>(p_.real("max_depth_change")));
+    ScalarField f{std::move(e.curvature), ""};
+    if (mask)
+      for (std::size_t i = 0; i < c.size(); ++i)
+        if (!mask->values[i]) f.values[i] = std::numeric_limits<float>::quiet_NaN();
+    if (ctx.debug()) vis::save_png(ctx.debug_path("curvature.png"), vis::field_image(c, f.values, 0.f, 0.05f));
+    ctx.output("curvature", std::move(f));
+  }
+
+ private:
+  ParamValues p_;
+};
+CREASE_PLUGIN(Curvature)

@@ -1,0 +1,67 @@
+// Cue `depth`: the combined depth + edges map. Height above the reference plane (in cm, as the
+// method weights entropy by it, favouring the top of the pile), set to 0 on and near depth
+// discontinuities (a jump there is an occlusion edge, not a wrinkle).
+#include <crease/perception/debug_image.hpp>
+#include <crease/plugin.hpp>
+
+#include <opencv2/imgproc.hpp>
+
+using namespace crease;
+
+class DepthEdges final : public Stage {
+ public:
+  static PluginInfo info() {
+    return {"depth",
+            PluginKind::cue,
+            "Height above the reference plane (cm) with depth-discontinuity edges suppressed",
+            {port<Cloud>("cloud", "organised cloud"), port<Plane>("plane", "reference plane, normal up"),
+             port<PointMask>("inside", "compute only here (optional)", true)},
+            {port<ScalarField>("depth", "height above the plane in cm (0 at edges); NaN outside the mask"),
+             port<PointMask>("edges", "depth-discontinuity pixels (dilated)")},
+            {param_real("edge_jump", 0.02, "m", 0.002, 0.2, "range jump to a 4-neighbour that marks an edge (method: ~2 cm)"),
+             param_int("edge_dilation_px", 2, 0, 10, "edges are widened by this many pixels"),
+             param_real("scale", 100.0, "1/m", 0.001, 1e4, "height multiplier (100 = centimetres, the method's unit)")}};
+  }
+  void configure(const ParamValues& p) override { p_ = p; }
+  void process(StageContext& ctx) override {
+    const Cloud& c = ctx.input<Cloud>("cloud");
+    const Plane& pl = ctx.input<Plane>("plane");
+    const PointMask* mask = ctx.optional_input<PointMask>("inside");
+    const int W = static_cast<int>(c.width), H = static_cast<int>(c.height);
+    const float jump = static_cast<float>(p_.real("edge_jump"));
+    cv::Mat edge(H, W, CV_8U, cv::Scalar(0));
+    for (int r = 0; r < H; ++r)
+      for (int k = 0; k < W; ++k) {
+        std::size_t i = static_cast<std::size_t>(r) * W + k;
+        if (!c.valid(i)) continue;
+        float ri = c.points[i].norm();
+        bool e = false;
+        if (k + 1 < W && c.valid(i + 1)) e |= std::abs(c.points[i + 1].norm() - ri) > jump;
+        if (k > 0 && c.valid(i - 1)) e |= std::abs(c.points[i - 1].norm() - ri) > jump;
+        if (r + 1 < H && c.valid(i + W)) e |= std::abs(c.points[i + W].norm() - ri) > jump;
+        if (r > 0 && c.valid(i - W)) e |= std::abs(c.points[i - W].norm() - ri) > jump;
+        if (e) edge.at<uchar>(r, k) = 255;
+      }
+    int d = static_cast<int>(p_.integer("edge_dilation_px"));
+    if (d > 0) cv::dilate(edge, edge, cv::getStructuringElement(cv::MORPH_RECT, {2 * d + 1, 2 * d + 1}));
+    ScalarField f;
+    f.unit = "cm";
+    f.values.assign(c.size(), std::numeric_limits<float>::quiet_NaN());
+    PointMask edges;
+    edges.values.assign(c.size(), 0);
+    const double scale = p_.real("scale");
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      edges.values[i] = edge.at<uchar>(static_cast<int>(i / W), static_cast<int>(i % W)) != 0;
+      if (!c.valid(i) || (mask && !mask->values[i])) continue;
+      double h = std::max(0.0, pl.signed_distance(c.points[i].cast<double>()));
+      f.values[i] = edges.values[i] ? 0.f : static_cast<float>(h * scale);
+    }
+    if (ctx.debug()) vis::save_png(ctx.debug_path("depth.png"), vis::field_image(c, f.values));
+    ctx.output("depth", std::move(f));
+    ctx.output("edges", std::move(edges));
+  }
+
+ private:
+  ParamValues p_;
+};
+CREASE_PLUGIN(DepthEdges)

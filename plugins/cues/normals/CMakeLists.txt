@@ -1,0 +1,1 @@
+crease_add_plugin(NAME normals KIND cue SOURCES normals.cpp LIBRARIES crease::perception)

@@ -1,0 +1,137 @@
+// Cue `wrinkledness` (Ramisa et al.; the entropy-map method): Shannon entropy of the 2D
+// histogram of normal orientations (inclination x azimuth, relative to the reference plane)
+// over a neighbourhood of about `neighbours` points.
+//
+// The method's neighbourhood is the 500 nearest points of a 5 mm voxel grid. On an organised
+// cloud that is a square image window of the same metric area (sqrt(500) x 5 mm ~ 11 cm at
+// the scene's median depth), which lets the histogram slide along each row: each step removes
+// one window column and adds one, and the entropy is kept up to date in O(1) per change
+// (H = -(1/M) (sum c log2 c - N log2 M) with max-bin normalisation M, or log2 N - S/N with
+// sum normalisation), instead of one kd-tree query and one histogram per point. No library
+// offers this sliding-window entropy, hence the hand-written loop.
+#include <crease/perception/debug_image.hpp>
+#include <crease/perception/organized.hpp>
+#include <crease/perception/surface.hpp>
+#include <crease/plugin.hpp>
+
+using namespace crease;
+
+namespace {
+
+class SlidingHistogram {
+ public:
+  SlidingHistogram(int bins, int max_count) : count_(bins, 0), count_of_count_(max_count + 2, 0), clog_(max_count + 2) {
+    for (int c = 0; c <= max_count + 1; ++c) clog_[c] = c > 0 ? c * std::log2(static_cast<double>(c)) : 0.0;
+    count_of_count_[0] = bins;
+  }
+  void add(int b) {
+    int c = count_[b]++;
+    s_ += clog_[c + 1] - clog_[c];
+    --count_of_count_[c];
+    ++count_of_count_[c + 1];
+    if (c + 1 > max_) max_ = c + 1;
+    ++n_;
+  }
+  void remove(int b) {
+    int c = count_[b]--;
+    s_ += clog_[c - 1] - clog_[c];
+    --count_of_count_[c];
+    ++count_of_count_[c - 1];
+    while (max_ > 0 && count_of_count_[max_] == 0) --max_;
+    --n_;
+  }
+  int size() const { return n_; }
+  double entropy(bool max_normalised) const {
+    if (n_ == 0) return 0.0;
+    if (max_normalised) return -(s_ - n_ * std::log2(static_cast<double>(max_))) / max_;
+    return std::log2(static_cast<double>(n_)) - s_ / n_;
+  }
+  void clear() {
+    std::fill(count_.begin(), count_.end(), 0);
+    std::fill(count_of_count_.begin(), count_of_count_.end(), 0);
+    count_of_count_[0] = static_cast<int>(count_.size());
+    s_ = 0;
+    max_ = 0;
+    n_ = 0;
+  }
+
+ private:
+  std::vector<int> count_, count_of_count_;
+  std::vector<double> clog_;
+  double s_ = 0;
+  int max_ = 0, n_ = 0;
+};
+
+}  // namespace
+
+class Wrinkledness final : public Stage {
+ public:
+  static PluginInfo info() {
+    return {"wrinkledness",
+            PluginKind::cue,
+            "Entropy of the local histogram of normal orientations (inclination x azimuth) over a sliding window",
+            {port<Cloud>("cloud", "organised cloud"), port<NormalField>("normals", "normals facing the camera"),
+             port<Plane>("plane", "reference plane: orientations are measured from its normal"),
+             port<PointMask>("inside", "neighbourhoods and output only here (optional)", true)},
+            {port<ScalarField>("wrinkledness", "entropy (bits) per point; NaN outside the mask")},
+            {param_int("inclination_bins", 64, 2, 256, "histogram bins over inclination [0, pi/2] (method: 64)"),
+             param_int("azimuth_bins", 64, 2, 256, "histogram bins over azimuth [-pi, pi) (method: 64)"),
+             param_int("neighbours", 500, 9, 20000, "neighbourhood size in points of a voxel_size grid (method: 500)"),
+             param_real("voxel_size", 0.005, "m", 0.001, 0.05, "grid spacing the neighbourhood size refers to (method: 5 mm)"),
+             param_text("normalisation", std::string("max"), {"max", "sum"}, "histogram normalisation: by its largest bin (the authors' code) or by its sum (Shannon)")}};
+  }
+  void configure(const ParamValues& p) override { p_ = p; }
+  void process(StageContext& ctx) override {
+    const Cloud& c = ctx.input<Cloud>("cloud");
+    const auto& nf = ctx.input<NormalField>("normals").normals;
+    const Plane& pl = ctx.input<Plane>("plane");
+    const PointMask* mask = ctx.optional_input<PointMask>("inside");
+    const int W = static_cast<int>(c.width), H = static_cast<int>(c.height);
+    const int bi = static_cast<int>(p_.integer("inclination_bins")), ba = static_cast<int>(p_.integer("azimuth_bins"));
+    const double side_m = std::sqrt(static_cast<double>(p_.integer("neighbours"))) * p_.real("voxel_size");
+    const int r = organized::pixel_radius(0.5 * side_m, organized::median_depth(c, mask ? mask->values : std::vector<std::uint8_t>{}),
+                                          organized::focal_px(c));
+    const bool by_max = p_.text("normalisation") == "max";
+
+    // Bin index of every usable pixel (-1 = not counted).
+    Eigen::Vector3d u, v;
+    pl.basis(u, v);
+    const Eigen::Vector3f up = pl.normal.cast<float>(), uf = u.cast<float>(), vf = v.cast<float>();
+    std::vector<int> bin(c.size(), -1);
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      if (!std::isfinite(nf[i].x()) || (mask && !mask->values[i])) continue;
+      float inc, az;
+      surface::spherical(nf[i], up, uf, vf, inc, az);
+      int a = std::clamp(static_cast<int>(inc / (0.5 * M_PI) * bi), 0, bi - 1);
+      int b = std::clamp(static_cast<int>((az + M_PI) / (2 * M_PI) * ba), 0, ba - 1);
+      bin[i] = a * ba + b;
+    }
+    ScalarField f;
+    f.unit = "bit";
+    f.values.assign(c.size(), std::numeric_limits<float>::quiet_NaN());
+    SlidingHistogram hist(bi * ba, (2 * r + 1) * (2 * r + 1));
+    auto column = [&](int row, int col, bool add) {
+      if (col < 0 || col >= W) return;
+      for (int rr = std::max(0, row - r); rr <= std::min(H - 1, row + r); ++rr) {
+        int b = bin[static_cast<std::size_t>(rr) * W + col];
+        if (b >= 0) add ? hist.add(b) : hist.remove(b);
+      }
+    };
+    for (int row = 0; row < H; ++row) {
+      hist.clear();
+      for (int col = -r; col < r; ++col) column(row, col, true);
+      for (int col = 0; col < W; ++col) {
+        column(row, col + r, true);
+        std::size_t i = static_cast<std::size_t>(row) * W + col;
+        if (bin[i] >= 0) f.values[i] = static_cast<float>(hist.entropy(by_max));
+        column(row, col - r, false);
+      }
+    }
+    if (ctx.debug()) vis::save_png(ctx.debug_path("wrinkledness.png"), vis::field_image(c, f.values));
+    ctx.output("wrinkledness", std::move(f));
+  }
+
+ private:
+  ParamValues p_;
+};
+CREASE_PLUGIN(Wrinkledness)

@@ -1,0 +1,81 @@
+// Pose estimator `spline_frames` (the paper, section III-B): splines projected on the reference
+// plane; per control (path) node, the target is the closest spline point; the frame has
+// sliding axis = spline tangent projected on the plane, approach axis = -plane normal (into the
+// bin), closing = sliding x approach.
+#include "wrinkle_path.hpp"
+
+#include <crease/perception/debug_image.hpp>
+#include <crease/perception/ply.hpp>
+#include <crease/plugin.hpp>
+
+#include <opencv2/imgproc.hpp>
+
+using namespace crease;
+
+class SplineFrames final : public Stage {
+ public:
+  static PluginInfo info() {
+    return {"spline_frames",
+            PluginKind::pose,
+            "One grasp frame per spline control node: origin on the spline, sliding = tangent, approach = -plane normal",
+            {port<Cloud>("cloud", "organised cloud"), port<Plane>("plane", "reference plane, normal up"),
+             port<SplineSet>("splines", "wrinkle splines"),
+             port<ScalarField>("height", "height above the floor of every kept point (for the depth below the local top)"),
+             port<PointMask>("inside", "the segmented cloth region (for the PLY and the local top)", true)},
+            {port<PoseList>("poses", "candidate grasp frames, with spline id, height above floor, depth below the local top")},
+            {param_real("top_radius", 0.02, "m", 0.001, 0.2, "radius (in the plane) of the neighbourhood whose highest point is the local cloth top"),
+             param_int("samples", 400, 10, 100000, "spline samples for the closest-point search"),
+             param_real("frame_length", 0.05, "m", 0.005, 0.5, "axis length of frames drawn in debug pictures and the PLY")}};
+  }
+  void configure(const ParamValues& p) override { p_ = p; }
+  void process(StageContext& ctx) override {
+    const Cloud& c = ctx.input<Cloud>("cloud");
+    const Plane& pl = ctx.input<Plane>("plane");
+    const auto& splines = ctx.input<SplineSet>("splines").splines;
+    const auto& height = ctx.input<ScalarField>("height").values;
+    const PointMask* inside = ctx.optional_input<PointMask>("inside");
+    std::vector<std::pair<Eigen::Vector3d, float>> top_pts;  // projected point, height
+    for (std::size_t i = 0; i < c.size(); ++i)
+      if (std::isfinite(height[i])) top_pts.emplace_back(pl.project(c.points[i].cast<double>()), height[i]);
+    const double r2 = std::pow(p_.real("top_radius"), 2);
+    PoseList out;
+    for (const auto& s : splines)
+      for (const auto& node : s.nodes) {
+        double u = wrinkle::closest_parameter_projected(s, pl, node, static_cast<int>(p_.integer("samples")));
+        Eigen::Vector3d pos = s.evaluate(u);
+        Eigen::Vector3d tangent = s.derivative(u);
+        tangent -= tangent.dot(pl.normal) * pl.normal;
+        GraspPose g = GraspPose::from_axes(pos, -pl.normal, tangent);
+        g.spline_id = s.id;
+        g.height_above_floor_m = pl.signed_distance(pos);
+        const Eigen::Vector3d q = pl.project(pos);
+        float top = static_cast<float>(g.height_above_floor_m);
+        for (const auto& [p, h] : top_pts)
+          if ((p - q).squaredNorm() < r2) top = std::max(top, h);
+        g.depth_below_top_m = top - g.height_above_floor_m;
+        g.score = g.height_above_floor_m;
+        out.poses.push_back(g);
+      }
+    if (ctx.debug()) {
+      if (auto K = estimate_pinhole(c)) {
+        cv::Mat img = vis::depth_image(c);
+        for (const auto& s : splines) {
+          std::vector<Eigen::Vector3d> pts;
+          for (int k = 0; k <= 100; ++k) pts.push_back(s.evaluate(k / 100.0));
+          vis::draw_polyline(img, *K, pts, vis::palette(s.id), 3, false, 2);
+        }
+        for (const auto& g : out.poses) vis::draw_frame(img, *K, g, p_.real("frame_length"));
+        vis::save_png(ctx.debug_path("frames.png"), img);
+      }
+      ply::write_cloud_with_frames(ctx.debug_path("frames.ply"), c, inside ? inside->values : std::vector<std::uint8_t>{},
+                                   out.poses, p_.real("frame_length"));
+    }
+    bool none = out.poses.empty();
+    ctx.output("poses", std::move(out));
+    if (none) ctx.end_frame("nothing_to_grasp", "no spline gave a grasp frame");
+  }
+
+ private:
+  ParamValues p_;
+};
+CREASE_PLUGIN(SplineFrames)

@@ -1,0 +1,41 @@
+// Baseline selector `centroid`: the cloth point nearest (in the plane) to the cloth region's
+// centroid, as the authors' 2019 code did per cluster.
+#include "common/region_pose.hpp"
+
+using namespace crease;
+
+class Centroid final : public Stage {
+ public:
+  static PluginInfo info() {
+    return {"centroid", PluginKind::selector,
+            "Baseline: grasp the cloth point nearest to the cloth region's centroid (in the floor plane)",
+            selectors::region_inputs(), selectors::grasp_outputs(), {selectors::neighbourhood_param()}};
+  }
+  void configure(const ParamValues& p) override { p_ = p; }
+  void process(StageContext& ctx) override {
+    const Cloud& c = ctx.input<Cloud>("cloud");
+    const Plane& pl = ctx.input<Plane>("plane");
+    const auto& h = ctx.input<ScalarField>("height").values;
+    const auto& cloth = ctx.input<PointMask>("cloth").values;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < c.size(); ++i)
+      if (cloth[i] && std::isfinite(h[i])) mean += pl.project(c.points[i].cast<double>()), ++n;
+    if (n == 0) return ctx.end_frame("nothing_to_grasp", "no cloth region");
+    mean /= static_cast<double>(n);
+    std::size_t best = c.size();
+    double bd = 1e30;
+    for (std::size_t i = 0; i < c.size(); ++i)
+      if (cloth[i] && std::isfinite(h[i])) {
+        double d = (pl.project(c.points[i].cast<double>()) - mean).squaredNorm();
+        if (d < bd) bd = d, best = i;
+      }
+    GraspPose g = selectors::region_pose(c, pl, h, cloth, best, p_.real("neighbourhood_radius"));
+    selectors::draw_choice(ctx, c, g);
+    ctx.output("grasp", g);
+  }
+
+ private:
+  ParamValues p_;
+};
+CREASE_PLUGIN(Centroid)

@@ -1,0 +1,31 @@
+// Baseline selector `highest_point`: the highest cloth point above the floor (a classic
+// heuristic for picking clothes from a pile).
+#include "common/region_pose.hpp"
+
+using namespace crease;
+
+class HighestPoint final : public Stage {
+ public:
+  static PluginInfo info() {
+    return {"highest_point", PluginKind::selector,
+            "Baseline: grasp the highest cloth point above the floor (sliding axis from the local principal direction)",
+            selectors::region_inputs(), selectors::grasp_outputs(), {selectors::neighbourhood_param()}};
+  }
+  void configure(const ParamValues& p) override { p_ = p; }
+  void process(StageContext& ctx) override {
+    const Cloud& c = ctx.input<Cloud>("cloud");
+    const auto& h = ctx.input<ScalarField>("height").values;
+    const auto& cloth = ctx.input<PointMask>("cloth").values;
+    std::size_t best = c.size();
+    for (std::size_t i = 0; i < c.size(); ++i)
+      if (cloth[i] && std::isfinite(h[i]) && (best == c.size() || h[i] > h[best])) best = i;
+    if (best == c.size()) return ctx.end_frame("nothing_to_grasp", "no cloth region");
+    GraspPose g = selectors::region_pose(c, ctx.input<Plane>("plane"), h, cloth, best, p_.real("neighbourhood_radius"));
+    selectors::draw_choice(ctx, c, g);
+    ctx.output("grasp", g);
+  }
+
+ private:
+  ParamValues p_;
+};
+CREASE_PLUGIN(HighestPoint)
