@@ -1,1 +1,49 @@
-# tests
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Test plugins live in their own folder with their manifests, so they never show up in the
+# real search path. The ABI-mismatch fixture is the probe built with a different tag.
+set(TEST_PLUGIN_DIR "${PROJECT_BINARY_DIR}/test_plugins")
+function(crease_test_plugin target name kind src)
+  add_library(${target} MODULE ${src})
+  target_link_libraries(${target} PRIVATE crease::core)
+  set_target_properties(${target} PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
+    LIBRARY_OUTPUT_DIRECTORY "${TEST_PLUGIN_DIR}" PREFIX "lib")
+  if(name)
+    file(WRITE "${TEST_PLUGIN_DIR}/${name}.plugin.yaml" "name: ${name}\nkind: ${kind}\nlibrary: lib${target}.so\n")
+  endif()
+endfunction()
+crease_test_plugin(crease_test_probe probe stage fixtures/plugins/probe_stage.cpp)
+crease_test_plugin(crease_test_probe_source probe_source source fixtures/plugins/probe_source.cpp)
+crease_test_plugin(crease_test_plane_maker plane_maker stage fixtures/plugins/plane_maker.cpp)
+crease_test_plugin(crease_test_no_entry "" "" fixtures/plugins/no_entry.cpp)
+crease_test_plugin(crease_test_bad_abi "" "" fixtures/plugins/probe_stage.cpp)
+target_compile_definitions(crease_test_bad_abi PRIVATE "CREASE_ABI_TAG_OVERRIDE=\"crease-0.0.0|other-compiler\"")
+
+add_executable(crease_core_tests core/test_params.cpp core/test_frame.cpp core/test_registry.cpp
+  core/test_pipeline.cpp core/test_types.cpp)
+target_link_libraries(crease_core_tests PRIVATE crease::core GTest::gtest_main)
+add_dependencies(crease_core_tests crease_test_probe crease_test_probe_source crease_test_plane_maker
+  crease_test_no_entry crease_test_bad_abi)
+target_compile_definitions(crease_core_tests PRIVATE
+  CREASE_TEST_PLUGIN_DIR="${TEST_PLUGIN_DIR}"
+  CREASE_TEST_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
+gtest_discover_tests(crease_core_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(crease_plugin_tests plugins/test_wrinkle_path.cpp plugins/test_perception.cpp plugins/test_cloud_io.cpp)
+target_link_libraries(crease_plugin_tests PRIVATE crease::core crease::perception crease_wrinkle_path crease_cloud_io GTest::gtest_main)
+target_compile_definitions(crease_plugin_tests PRIVATE
+  CREASE_PLUGIN_DIR="${CREASE_PLUGIN_OUTPUT_DIR}"
+  CREASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(crease_plugin_tests crease)
+gtest_discover_tests(crease_plugin_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+add_executable(crease_cli_tests cli/test_cli.cpp)
+target_link_libraries(crease_cli_tests PRIVATE crease::core GTest::gtest_main)
+target_compile_definitions(crease_cli_tests PRIVATE
+  CREASE_EXE="$<TARGET_FILE:crease>"
+  CREASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  CREASE_TEST_PLUGIN_DIR="${TEST_PLUGIN_DIR}"
+  CREASE_TEST_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
+add_dependencies(crease_cli_tests crease crease_test_probe crease_test_probe_source)
+gtest_discover_tests(crease_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

@@ -83,9 +83,10 @@ std::unique_ptr<Source> make_source() {
                 "CREASE_PLUGIN needs a crease::Stage or crease::Source");                    \
   namespace crease_plugin_registration {                                                     \
   static const ::crease::PluginEntry* crease_entry_function() {                              \
-    static const ::crease::PluginEntry entry{CREASE_ABI_TAG, &Class::info,                   \
-                                             &::crease::detail::make_stage<Class>,           \
-                                             &::crease::detail::make_source<Class>};         \
+    static const ::crease::PluginEntry entry{                                                \
+        CREASE_ABI_TAG, &Class::info,                                                        \
+        std::is_base_of_v<::crease::Stage, Class> ? &::crease::detail::make_stage<Class> : nullptr, \
+        std::is_base_of_v<::crease::Source, Class> ? &::crease::detail::make_source<Class> : nullptr}; \
     return &entry;                                                                           \
   }                                                                                          \
   }                                                                                          \

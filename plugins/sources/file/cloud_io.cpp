@@ -2,7 +2,9 @@
 
 #include <crease/error.hpp>
 
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
@@ -30,6 +32,29 @@ const pcl::PCLPointField* field(const pcl::PCLPointCloud2& c, const std::string&
     if (f.name == name) return &f;
   return nullptr;
 }
+// PCL 1.12's PCD reader can crash on a file whose header is garbage, so the header is checked
+// here first: every required keyword must appear before DATA. Returns "" or what is missing.
+std::string check_pcd_header(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::string line;
+  std::vector<std::string> seen;
+  for (int n = 0; n < 64 && std::getline(f, line); ++n) {
+    if (line.empty() || line[0] == '#') continue;
+    std::string key = line.substr(0, line.find(' '));
+    seen.push_back(key);
+    if (key == "DATA") break;
+  }
+  for (const char* k : {"FIELDS", "SIZE", "TYPE", "WIDTH", "HEIGHT", "POINTS", "DATA"})
+    if (std::find(seen.begin(), seen.end(), k) == seen.end()) return std::string("its header has no ") + k + " line";
+  return "";
+}
+std::string check_ply_header(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::string line;
+  std::getline(f, line);
+  if (line.rfind("ply", 0) != 0) return "it does not start with 'ply'";
+  return "";
+}
 }  // namespace
 
 Cloud read_cloud(const std::string& path) {
@@ -39,6 +64,10 @@ Cloud read_cloud(const std::string& path) {
   if (fs::file_size(path, ec) == 0) throw InputError("cannot read point cloud '" + path + "': the file is empty");
   auto ext = fs::path(path).extension().string();
   for (auto& ch : ext) ch = static_cast<char>(std::tolower(ch));
+  if (ext == ".pcd" || ext == ".ply") {
+    std::string bad = ext == ".pcd" ? check_pcd_header(path) : check_ply_header(path);
+    if (!bad.empty()) throw InputError("cannot read point cloud '" + path + "': not a valid " + ext.substr(1) + " file: " + bad);
+  }
   pcl::PCLPointCloud2 blob;
   // PCL reports its own parse errors on the console; we turn its return code into an exception,
   // so silence the console and say what failed ourselves.

@@ -1,0 +1,122 @@
+// The crease executable's exit codes and outputs, run as a user would.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sys/wait.h>
+
+namespace fs = std::filesystem;
+
+namespace {
+struct Run {
+  int code;
+  std::string out;
+};
+Run run(const std::string& args) {
+  std::string cmd = "CREASE_PLUGIN_PATH=" CREASE_TEST_PLUGIN_DIR " " CREASE_EXE " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
+  int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+std::string fixture(const std::string& n) { return std::string(CREASE_TEST_FIXTURES) + "/pipelines/" + n; }
+std::string pipeline(const std::string& n) { return std::string(CREASE_SOURCE_DIR) + "/pipelines/" + n; }
+fs::path temp_dir(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("crease_cli_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+}  // namespace
+
+TEST(Cli, HelpOnEverySubcommand) {
+  for (const char* c : {"run", "validate", "plugins", "describe", "docs", "bench"}) {
+    auto r = run(std::string(c) + " --help");
+    EXPECT_EQ(r.code, 0) << c;
+    EXPECT_NE(r.out.find("usage: crease"), std::string::npos) << c << ": " << r.out;
+  }
+  EXPECT_EQ(run("--help").code, 0);
+}
+
+TEST(Cli, UsageErrorsExit2) {
+  EXPECT_EQ(run("").code, 2);
+  auto r = run("frobnicate");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("unknown command 'frobnicate'"), std::string::npos);
+  EXPECT_EQ(run("run").code, 2);
+  EXPECT_EQ(run("run x.yaml --bogus").code, 2);
+}
+
+TEST(Cli, ValidateGoodAndBad) {
+  EXPECT_EQ(run("validate " + fixture("good.yaml")).code, 0);
+  auto r = run("validate " + fixture("many_errors.yaml"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("4 problems"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("many_errors.yaml:7:"), std::string::npos) << r.out;
+}
+
+TEST(Cli, RunExitCodes) {
+  EXPECT_EQ(run("run " + fixture("ends_frame.yaml") + " --quiet").code, 1);  // ran, found nothing
+  auto r = run("run " + fixture("fails.yaml"));
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.out.find("probe asked to fail"), std::string::npos) << r.out;
+}
+
+TEST(Cli, PluginsAndDescribe) {
+  auto r = run("plugins");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("probe"), std::string::npos);
+  EXPECT_NE(r.out.find("bin"), std::string::npos);  // the real plugins next to the executable
+  auto d = run("describe probe");
+  EXPECT_EQ(d.code, 0);
+  EXPECT_NE(d.out.find("gain : real = 1"), std::string::npos) << d.out;
+  EXPECT_NE(d.out.find("cloud : cloud"), std::string::npos) << d.out;
+  auto u = run("describe probx");
+  EXPECT_EQ(u.code, 2);
+  EXPECT_NE(u.out.find("did you mean 'probe'"), std::string::npos) << u.out;
+}
+
+TEST(Cli, BadInputFilesAreRefusedWithTheirPath) {
+  auto dir = temp_dir("bad");
+  std::ofstream(dir / "empty.pcd").close();
+  std::ofstream(dir / "junk.pcd") << "this is not a point cloud\n";
+  auto r = run("run " + pipeline("bin_picking.yaml") + " --input " + (dir / "empty.pcd").string());
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.out.find("empty.pcd': the file is empty"), std::string::npos) << r.out;
+  r = run("run " + pipeline("bin_picking.yaml") + " --input " + (dir / "junk.pcd").string());
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.out.find("junk.pcd"), std::string::npos) << r.out;
+  r = run("run " + pipeline("bin_picking.yaml") + " --input /no/such/file.pcd");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("/no/such/file.pcd"), std::string::npos) << r.out;
+}
+
+TEST(Cli, MainJobWritesResultAndPictures) {
+  auto dir = temp_dir("main");
+  auto r = run("run " + pipeline("bin_picking.yaml") + " --output " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream f(dir / "result.json");
+  ASSERT_TRUE(f.good());
+  auto j = nlohmann::json::parse(f);
+  EXPECT_EQ(j["status"], "ok");
+  ASSERT_TRUE(j["grasp"].is_object());
+  EXPECT_EQ(j["grasp"]["position"].size(), 3u);
+  EXPECT_EQ(j["grasp"]["orientation_xyzw"].size(), 4u);
+  for (const char* axis : {"approach_axis", "sliding_axis", "closing_axis"}) {
+    double n = 0;
+    for (double x : j["grasp"][axis]) n += x * x;
+    EXPECT_NEAR(n, 1.0, 1e-6) << axis;
+  }
+  EXPECT_GE(j["candidates"].size(), 1u);
+  EXPECT_TRUE(j["timings_ms"].contains("total"));
+  EXPECT_TRUE(j["timings_ms"].contains("segment"));
+  for (const char* png : {"segment_segmentation.png", "wrinkledness_wrinkledness.png", "convexity_convexity.png",
+                          "curvature_curvature.png", "depth_depth.png", "entropy_entropy.png", "paths_graph.png",
+                          "paths_splines.png", "poses_frames.png", "poses_frames.ply", "select_grasp.png"})
+    EXPECT_TRUE(fs::exists(dir / png)) << png;
+}

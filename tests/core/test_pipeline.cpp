@@ -1,0 +1,153 @@
+#include <crease/pipeline.hpp>
+#include <gtest/gtest.h>
+
+using namespace crease;
+
+namespace {
+Registry& test_registry() {
+  static Registry r({CREASE_TEST_PLUGIN_DIR});
+  return r;
+}
+std::string fixture(const std::string& name) { return std::string(CREASE_TEST_FIXTURES) + "/pipelines/" + name; }
+
+// Loads a fixture that must fail; returns its diagnostics.
+std::vector<Diagnostic> errors_of(const std::string& name) {
+  try {
+    auto spec = load_pipeline(fixture(name), test_registry());
+    Pipeline p(spec);
+  } catch (const ConfigError& e) {
+    return e.diagnostics();
+  }
+  ADD_FAILURE() << name << " loaded without errors";
+  return {};
+}
+bool has(const std::vector<Diagnostic>& ds, int line, const std::string& key, const std::string& text) {
+  for (const auto& d : ds)
+    if (d.line == line && d.key == key && d.message.find(text) != std::string::npos) return true;
+  std::string all;
+  for (const auto& d : ds) all += "\n  " + d.str();
+  ADD_FAILURE() << "no diagnostic at line " << line << " key '" << key << "' containing '" << text << "'; got:" << all;
+  return false;
+}
+}  // namespace
+
+TEST(Pipeline, GoodDescriptorWithIncludeAndOverrides) {
+  auto spec = load_pipeline(fixture("good.yaml"), test_registry());
+  ASSERT_EQ(spec.stages.size(), 2u);
+  EXPECT_EQ(spec.stages[0].id, "first");
+  EXPECT_EQ(spec.stages[1].id, "second");
+  EXPECT_NE(spec.stages[1].file.find("parts/more.yaml"), std::string::npos);
+  EXPECT_DOUBLE_EQ(spec.stages[1].params.real("gain"), 3.0);  // override from the include
+  EXPECT_EQ(spec.stages[0].params.integer("repeat"), 1);      // default
+  EXPECT_EQ(spec.stages[0].binding.inputs.at("cloud").key, "source.cloud");
+  EXPECT_EQ(spec.stages[0].binding.inputs.at("plane").key, "");  // optional, unconnected
+  Pipeline p(spec);
+  Frame f;
+  int frames = 0;
+  while (p.next(f)) {
+    p.process(f, "");
+    EXPECT_DOUBLE_EQ(f.get<Scalar>("first.count").value, 24.0);
+    EXPECT_DOUBLE_EQ(f.get<Scalar>("second.count").value, 36.0);
+    ASSERT_EQ(f.timings.size(), 3u);  // source + 2 stages
+    EXPECT_EQ(f.timings[1].stage_id, "first");
+    ++frames;
+  }
+  EXPECT_EQ(frames, 2);
+}
+
+TEST(Pipeline, UnknownPluginListsKnownAndNearest) {
+  auto ds = errors_of("unknown_plugin.yaml");
+  ASSERT_EQ(ds.size(), 1u);
+  has(ds, 6, "plugin", "unknown plugin 'prob'");
+  EXPECT_NE(ds[0].message.find("did you mean 'probe'"), std::string::npos);
+  EXPECT_NE(ds[0].message.find("plane_maker"), std::string::npos);
+  EXPECT_EQ(ds[0].stage_id, "s");
+  EXPECT_NE(ds[0].str().find("unknown_plugin.yaml:6:13: stage 's' (prob): key 'plugin':"), std::string::npos) << ds[0].str();
+}
+
+TEST(Pipeline, UnknownParameter) {
+  auto ds = errors_of("unknown_param.yaml");
+  ASSERT_EQ(ds.size(), 1u);
+  has(ds, 9, "gian", "did you mean 'gain'");
+}
+
+TEST(Pipeline, MissingRequiredParameter) {
+  auto ds = errors_of("missing_param.yaml");
+  ASSERT_EQ(ds.size(), 1u);
+  has(ds, 8, "label", "missing required parameter");
+}
+
+TEST(Pipeline, WrongType) { has(errors_of("wrong_type.yaml"), 9, "repeat", "expected an integer"); }
+TEST(Pipeline, OutOfRange) { has(errors_of("out_of_range.yaml"), 9, "gain", "out of range"); }
+TEST(Pipeline, BadChoice) { has(errors_of("bad_choice.yaml"), 7, "mode", "'c' is not one of: a b"); }
+TEST(Pipeline, UnconnectedInput) {
+  has(errors_of("unconnected.yaml"), 8, "inputs.cloud", "'nowhere.cloud' is not an output of an earlier stage");
+}
+TEST(Pipeline, TypeMismatchByName) {
+  has(errors_of("type_mismatch.yaml"), 7, "inputs.cloud", "type mismatch: input 'cloud' is a cloud but the latest output of that name, 'maker.cloud', is a plane");
+}
+TEST(Pipeline, TypeMismatchExplicit) {
+  has(errors_of("explicit_mismatch.yaml"), 10, "inputs.cloud", "is a cloud but 'maker.plane' is a plane");
+}
+TEST(Pipeline, YamlSyntaxErrorNamesFileAndLine) {
+  auto ds = errors_of("syntax_error.yaml");
+  ASSERT_EQ(ds.size(), 1u);
+  EXPECT_NE(ds[0].file.find("syntax_error.yaml"), std::string::npos);
+  EXPECT_GT(ds[0].line, 0);
+  EXPECT_NE(ds[0].message.find("YAML syntax error"), std::string::npos);
+}
+TEST(Pipeline, UnknownKeys) {
+  auto ds = errors_of("unknown_key.yaml");
+  has(ds, 3, "sauce", "unknown key in the pipeline");
+  has(ds, 8, "parms", "unknown key in a stage");
+}
+TEST(Pipeline, AllErrorsAtOnce) {
+  auto ds = errors_of("many_errors.yaml");
+  EXPECT_EQ(ds.size(), 4u);  // gain out of range, unknown labl, missing label, unknown plugin
+  has(ds, 7, "gain", "out of range");
+  has(ds, 10, "labl", "unknown parameter");
+  has(ds, 12, "plugin", "unknown plugin 'nosuch'");
+}
+TEST(Pipeline, DuplicateId) { has(errors_of("duplicate_id.yaml"), 8, "id", "duplicate stage id"); }
+TEST(Pipeline, SourceMustBeASource) { has(errors_of("source_is_stage.yaml"), 3, "plugin", "not a source"); }
+TEST(Pipeline, MissingFile) {
+  auto ds = errors_of("does_not_exist.yaml");
+  ASSERT_EQ(ds.size(), 1u);
+  EXPECT_NE(ds[0].message.find("cannot read"), std::string::npos);
+}
+
+TEST(Pipeline, StageEndsFrameWithReason) {
+  Pipeline p(load_pipeline(fixture("ends_frame.yaml"), test_registry()));
+  Frame f;
+  ASSERT_TRUE(p.next(f));
+  p.process(f, "");
+  EXPECT_TRUE(f.ended);
+  EXPECT_EQ(f.status, "nothing_to_grasp");
+  EXPECT_EQ(f.reason, "probe ended the frame");
+  EXPECT_EQ(f.ended_by, "s");
+  EXPECT_FALSE(f.has("never.count"));
+  EXPECT_TRUE(f.has("s.count"));  // outputs before the end are kept
+}
+
+TEST(Pipeline, StageExceptionNamesStage) {
+  Pipeline p(load_pipeline(fixture("fails.yaml"), test_registry()));
+  Frame f;
+  ASSERT_TRUE(p.next(f));
+  try {
+    p.process(f, "");
+    FAIL() << "no exception";
+  } catch (const StageError& e) {
+    EXPECT_NE(std::string(e.what()).find("stage 's' (probe) failed on frame 'probe_1': probe asked to fail"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Pipeline, EmptyCloudFromSourceIsRefused) {
+  Pipeline p(load_pipeline(fixture("broken_source.yaml"), test_registry()));
+  Frame f;
+  try {
+    p.next(f);
+    FAIL() << "no exception";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("empty"), std::string::npos) << e.what();
+  }
+}

@@ -1,0 +1,198 @@
+// The bin-picking plugins, loaded through the real registry, on synthetic scenes the tests
+// build (with known ridges), and on the real PicoFlexx recordings when they are available.
+#include "cloud_io.hpp"
+
+#include <crease/perception/synthetic_scene.hpp>
+#include <crease/pipeline.hpp>
+#include <crease/reference.hpp>
+#include <fstream>
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+namespace fs = std::filesystem;
+using namespace crease;
+
+namespace {
+Registry& registry() {
+  static Registry r({CREASE_PLUGIN_DIR});
+  return r;
+}
+std::string pipeline(const std::string& n) { return std::string(CREASE_SOURCE_DIR) + "/pipelines/" + n; }
+
+struct Outcome {
+  PipelineSpec spec;
+  Frame frame;
+};
+Outcome run_on(const Cloud& cloud, const std::string& descriptor = "bin_picking.yaml") {
+  static int counter = 0;
+  fs::path f = fs::temp_directory_path() / ("crease_perc_" + std::to_string(::getpid()) + "_" + std::to_string(counter++) + ".pcd");
+  io::write_pcd(f.string(), cloud);
+  LoadOptions lo;
+  lo.input_override = f.string();
+  Outcome o{load_pipeline(pipeline(descriptor), registry(), lo), {}};
+  Pipeline p(o.spec);
+  EXPECT_TRUE(p.next(o.frame));
+  p.process(o.frame, "");
+  fs::remove(f);
+  return o;
+}
+
+synthetic::SceneParams ridge_scene(double yaw) {
+  synthetic::SceneParams p;
+  p.bin_yaw_rad = yaw;
+  p.camera_height_m = 0.62;
+  p.bin_length_m = 0.42;
+  p.bin_width_m = 0.32;
+  p.cloth_half_extent = {0.16, 0.12};
+  p.seed = 3;
+  return p;
+}
+
+double distance_to_segment(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Plane& pl) {
+  Eigen::Vector3d pa = pl.project(a), pb = pl.project(b), pp = pl.project(p);
+  double t = std::clamp((pp - pa).dot(pb - pa) / (pb - pa).squaredNorm(), 0.0, 1.0);
+  return (pp - (pa + t * (pb - pa))).norm();
+}
+}  // namespace
+
+TEST(BinSegmenter, FindsTheBinAtSeveralYaws) {
+  for (double yaw : {0.0, 0.35, 0.8, 1.3, -0.6}) {
+    auto p = ridge_scene(yaw);
+    p.random_ridges = 2;
+    auto s = synthetic::render(p);
+    auto o = run_on(s.cloud, "segment_only.yaml");
+    ASSERT_EQ(o.frame.status, "ok") << "yaw " << yaw << ": " << o.frame.reason;
+    const Plane& pl = o.frame.get<Plane>("segment.plane");
+    // The floor plane's normal is the world's up, seen from the camera.
+    Eigen::Vector3d up_c = s.X_WC.linear().transpose() * Eigen::Vector3d::UnitZ();
+    EXPECT_GT(pl.normal.dot(up_c), std::cos(2.0 * M_PI / 180)) << "yaw " << yaw;
+    // The floor lies at the bin floor's height (world z = floor thickness).
+    Eigen::Vector3d floor_point_c = s.X_WC.inverse() * Eigen::Vector3d(0, 0, s.floor_z_world);
+    EXPECT_NEAR(pl.signed_distance(floor_point_c), 0.0, 0.01) << "yaw " << yaw;
+    // The contour's long side is the bin's length along its yaw (mod pi).
+    const auto& v = o.frame.get<Polygon>("segment.contour").vertices;
+    ASSERT_EQ(v.size(), 4u);
+    Eigen::Vector3d e0 = v[1] - v[0], e1 = v[2] - v[1];
+    Eigen::Vector3d longer = e0.norm() > e1.norm() ? e0 : e1;
+    EXPECT_NEAR(longer.norm(), p.bin_length_m + 2 * p.wall_m, 0.03) << "yaw " << yaw;
+    Eigen::Vector3d bin_x_c = s.X_WC.linear().transpose() * (s.X_WB.linear() * Eigen::Vector3d::UnitX());
+    EXPECT_GT(std::abs(longer.normalized().dot(bin_x_c)), std::cos(4.0 * M_PI / 180)) << "yaw " << yaw;
+    EXPECT_GT(o.frame.get<PointMask>("segment.inside").count(), 2000u);
+  }
+}
+
+TEST(BinSegmenter, RejectsASceneWithoutABin) {
+  auto p = ridge_scene(0.0);
+  p.with_bin = false;
+  p.random_ridges = 3;
+  auto o = run_on(synthetic::render(p).cloud, "segment_only.yaml");
+  EXPECT_EQ(o.frame.status, "no_bin");
+  EXPECT_NE(o.frame.reason.find("no bin found"), std::string::npos);
+}
+
+TEST(BinSegmenter, EmptyBinIsNothingToGrasp) {
+  auto p = ridge_scene(0.4);
+  p.with_cloth = false;
+  auto o = run_on(synthetic::render(p).cloud);
+  EXPECT_EQ(o.frame.status, "nothing_to_grasp");
+  EXPECT_EQ(o.frame.ended_by, "segment");
+}
+
+TEST(BinPicking, SingleRidgeGivesOnePathAlongIt) {
+  for (double angle : {0.3, 1.2, 2.4}) {
+    auto p = ridge_scene(0.25);
+    p.ridges = {{Eigen::Vector2d(0.01, -0.01), angle, 0.18, 0.04, 0.012}};
+    auto s = synthetic::render(p);
+    auto o = run_on(s.cloud);
+    ASSERT_EQ(o.frame.status, "ok") << "angle " << angle << ": " << o.frame.reason;
+    EXPECT_EQ(o.frame.get<SplineSet>("paths.splines").splines.size(), 1u) << "angle " << angle;
+    const auto& g = o.frame.get<GraspPose>("select.grasp");
+    const Plane& pl = o.frame.get<Plane>("segment.plane");
+    auto [a, b] = s.crest_segments_camera[0];
+    Eigen::Vector3d crest = pl.project(b) - pl.project(a);
+    double cosang = std::abs(g.sliding_axis().dot(crest.normalized()));
+    EXPECT_GT(cosang, std::cos(10.0 * M_PI / 180)) << "angle " << angle << ": sliding axis off by "
+                                                   << std::acos(std::min(1.0, cosang)) * 180 / M_PI << " deg";
+    EXPECT_LT(distance_to_segment(g.position, a, b, pl), 0.01) << "angle " << angle;
+    EXPECT_NEAR(g.rotation.determinant(), 1.0, 1e-9);
+  }
+}
+
+TEST(BinPicking, TwoSeparatedRidgesGiveTwoPaths) {
+  auto p = ridge_scene(0.1);
+  p.ridges = {{Eigen::Vector2d(0.0, -0.06), 0.1, 0.18, 0.04, 0.012}, {Eigen::Vector2d(0.0, 0.06), 0.2, 0.18, 0.035, 0.012}};
+  auto o = run_on(synthetic::render(p).cloud);
+  ASSERT_EQ(o.frame.status, "ok") << o.frame.reason;
+  EXPECT_EQ(o.frame.get<SplineSet>("paths.splines").splines.size(), 2u);
+}
+
+TEST(BinPicking, FlatClothGivesNoTarget) {
+  auto p = ridge_scene(0.5);
+  p.ridges.clear();
+  p.random_ridges = 0;
+  auto o = run_on(synthetic::render(p).cloud);
+  EXPECT_EQ(o.frame.status, "nothing_to_grasp") << o.frame.reason;
+  EXPECT_FALSE(o.frame.has("select.grasp"));
+}
+
+namespace {
+std::string data_dir() {
+  if (const char* d = std::getenv("CREASE_DATA")) return std::string(d) + "/picoflexx/bin";
+  for (const char* rel : {"/../shared/data/picoflexx/bin", "/../../shared/data/picoflexx/bin"}) {
+    fs::path p = fs::path(CREASE_SOURCE_DIR).string() + rel;
+    if (fs::is_directory(p)) return p.string();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(RealRecordings, BinPickingOnEveryRecording) {
+  std::string dir = data_dir();
+  if (dir.empty()) GTEST_SKIP() << "real PicoFlexx recordings not found (set CREASE_DATA or put shared/ beside the repository)";
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().extension() != ".pcd") continue;
+    ++files;
+    Cloud c = io::read_cloud(e.path().string());
+    auto o = run_on(c);
+    const std::string name = e.path().stem().string();
+    ASSERT_NE(o.frame.status, "no_bin") << name << ": " << o.frame.reason;
+    if (o.frame.status != "ok") {
+      EXPECT_EQ(o.frame.status, "nothing_to_grasp") << name;
+      EXPECT_EQ(name, "bin_5") << "only bin_5 is empty: " << o.frame.reason;
+      continue;
+    }
+    EXPECT_NE(name, "bin_5") << "the empty bin gave a grasp";
+    const auto& g = o.frame.get<GraspPose>("select.grasp");
+    const Plane& pl = o.frame.get<Plane>("segment.plane");
+    EXPECT_GE(pl.signed_distance(g.position), 0.01) << name << ": target not on cloth";
+    // Inside the bin: within the rim contour (in the plane).
+    const auto& v = o.frame.get<Polygon>("segment.contour").vertices;
+    Eigen::Vector3d q = pl.project(g.position);
+    int sign = 0;
+    bool inside = true;
+    for (int k = 0; k < 4; ++k) {
+      Eigen::Vector3d a = pl.project(v[k]), b = pl.project(v[(k + 1) % 4]);
+      double s = (b - a).cross(q - a).dot(pl.normal);
+      int sg = s > 0 ? 1 : -1;
+      if (sign == 0) sign = sg;
+      inside &= sg == sign;
+    }
+    EXPECT_TRUE(inside) << name << ": target outside the bin contour";
+    EXPECT_NEAR((g.rotation.transpose() * g.rotation - Eigen::Matrix3d::Identity()).norm(), 0, 1e-9) << name;
+    EXPECT_NEAR(g.rotation.determinant(), 1.0, 1e-9) << name;
+  }
+  EXPECT_EQ(files, 7);
+}
+
+TEST(Reference, GeneratedDocsAreUpToDate) {
+  std::vector<PluginInfo> infos;
+  for (const auto& n : registry().names()) infos.push_back(registry().load(n).info);
+  fs::path doc = fs::path(CREASE_SOURCE_DIR) / "docs/reference/plugins.md";
+  ASSERT_TRUE(fs::exists(doc)) << doc;
+  std::ifstream f(doc);
+  std::string committed((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(committed, reference_markdown(infos)) << "docs/reference/plugins.md is stale: run `build/bin/crease docs`";
+}

@@ -1,0 +1,105 @@
+#include "wrinkle_path.hpp"
+
+#include <crease/error.hpp>
+
+#include <gtest/gtest.h>
+
+using namespace crease;
+using namespace crease::wrinkle;
+
+TEST(VonMises, MatchesTheClosedForm) {
+  // I0(1) = 1.2660658777520082
+  EXPECT_NEAR(von_mises(M_PI, M_PI, 1.0), std::exp(1.0) / (2 * M_PI * 1.2660658777520082), 1e-12);
+  EXPECT_NEAR(von_mises(0.0, M_PI, 1.0), std::exp(-1.0) / (2 * M_PI * 1.2660658777520082), 1e-12);
+  EXPECT_NEAR(von_mises(1.0, 0.0, 0.0), 1.0 / (2 * M_PI), 1e-12);  // kappa 0 = uniform
+  EXPECT_GT(von_mises(M_PI, M_PI, 1.0), von_mises(M_PI / 2, M_PI, 1.0));  // straight on wins
+}
+
+TEST(VonMises, TurnAngle) {
+  Eigen::Vector3d prev(0, 0, 0), last(1, 0, 0);
+  EXPECT_NEAR(turn_angle(prev, last, {2, 0, 0}), M_PI, 1e-12);      // straight on
+  EXPECT_NEAR(turn_angle(prev, last, {1, 1, 0}), M_PI / 2, 1e-12);  // right angle
+  EXPECT_NEAR(turn_angle(prev, last, {0, 0, 0}), 0.0, 1e-12);       // back
+}
+
+namespace {
+Graph chain_graph(const std::vector<Eigen::Vector3d>& pos, const std::vector<double>& intensity,
+                  const std::vector<std::pair<int, int>>& edges) {
+  Graph g;
+  for (std::size_t i = 0; i < pos.size(); ++i) {
+    Graph::Node n;
+    n.position = n.projected = pos[i];
+    n.intensity = intensity[i];
+    g.nodes.push_back(n);
+  }
+  g.edges = edges;
+  label_components(g);
+  return g;
+}
+}  // namespace
+
+TEST(Paths, GrowsBothWaysFromTheMostIntenseNode) {
+  // A straight chain 0-1-2-3-4, most intense in the middle.
+  Graph g = chain_graph({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {3, 0, 0}, {4, 0, 0}}, {1, 2, 5, 2, 1}, {{0, 1}, {1, 2}, {2, 3}, {3, 4}});
+  auto paths = build_paths(g, {});
+  ASSERT_EQ(paths.size(), 1u);
+  ASSERT_EQ(paths[0].size(), 5u);
+  // Merged at the start node: one half reversed, then the other.
+  EXPECT_EQ(paths[0][2], 2);
+  EXPECT_TRUE((paths[0] == std::vector<int>{0, 1, 2, 3, 4}) || (paths[0] == std::vector<int>{4, 3, 2, 1, 0}));
+}
+
+TEST(Paths, PrefersGoingStraightOverAMoreIntenseTurn) {
+  // From 0->1, candidates: 2 straight on (intensity 1) and 3 at a right angle (intensity 1.2).
+  // Straight: 1 * f(pi) = 0.342; turn: 1.2 * f(pi/2) = 1.2 * 0.1257 = 0.151.
+  Graph g = chain_graph({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {1, 1, 0}}, {10, 5, 1, 1.2}, {{0, 1}, {1, 2}, {1, 3}});
+  auto p = build_paths(g, {});
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_EQ(p[0], (std::vector<int>{0, 1, 2}));
+}
+
+TEST(Paths, StopsWhenAllCandidatesScoreZero) {
+  Graph g = chain_graph({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {3, 0, 0}}, {3, 2, 0, 1}, {{0, 1}, {1, 2}, {2, 3}});
+  auto p = build_paths(g, {});
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_EQ(p[0], (std::vector<int>{0, 1}));  // node 2 scores 0: growth stops before it
+  PathRules strict;
+  strict.min_score = 10.0;  // nothing beats it: the path is the start and its best neighbour
+  EXPECT_EQ(build_paths(g, strict)[0].size(), 2u);
+}
+
+TEST(Paths, OnePathPerComponentAndNoRevisits) {
+  Graph g = chain_graph({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {10, 0, 0}, {11, 0, 0}}, {1, 2, 3, 4, 1, 2},
+                        {{0, 1}, {1, 2}, {2, 3}, {0, 3}, {4, 5}});
+  EXPECT_EQ(g.component_count, 2);
+  auto p = build_paths(g, {});
+  ASSERT_EQ(p.size(), 2u);
+  for (const auto& path : p) {
+    std::vector<int> s = path;
+    std::sort(s.begin(), s.end());
+    EXPECT_EQ(std::unique(s.begin(), s.end()), s.end());  // no node twice
+  }
+  EXPECT_EQ(p[0].size(), 4u);  // the square is walked around
+  EXPECT_EQ(p[1].size(), 2u);
+}
+
+TEST(Splines, InterpolatesTheNodesWithDegreeTwo) {
+  std::vector<Eigen::Vector3d> pts = {{0, 0, 0}, {1, 0.5, 0}, {2, 0, 0.1}, {3, -0.5, 0}};
+  Spline s = fit_spline(pts, 2, 7);
+  EXPECT_EQ(s.id, 7);
+  EXPECT_EQ(s.degree, 2);
+  for (std::size_t i = 0; i < pts.size(); ++i) EXPECT_NEAR((s.evaluate(s.node_parameters[i]) - pts[i]).norm(), 0, 1e-9);
+  // Derivative against a finite difference.
+  double u = 0.4, h = 1e-6;
+  EXPECT_NEAR((s.derivative(u) - (s.evaluate(u + h) - s.evaluate(u - h)) / (2 * h)).norm(), 0, 1e-5);
+  Spline line = fit_spline({{0, 0, 0}, {1, 1, 0}}, 2, 0);
+  EXPECT_EQ(line.degree, 1);  // too few points for degree 2
+  EXPECT_THROW(fit_spline({{0, 0, 0}}, 2, 0), Error);
+}
+
+TEST(Splines, ClosestParameterOnProjection) {
+  Spline s = fit_spline({{0, 0, 1}, {1, 0, 1.2}, {2, 0, 1}}, 2, 0);
+  Plane pl{Eigen::Vector3d(0, 0, 1), 0.0};
+  double u = closest_parameter_projected(s, pl, {1, 0.3, 5}, 1000);
+  EXPECT_NEAR(s.evaluate(u).x(), 1.0, 5e-3);
+}
