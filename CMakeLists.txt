@@ -11,7 +11,6 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(CREASE_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(CREASE_BUILD_BENCHMARKS "Build the benchmark tools" ON)
 option(CREASE_NATIVE "Optimise for this machine's CPU (-march=native); off for portable builds" OFF)
 if(CREASE_NATIVE)
   add_compile_options(-march=native)
@@ -43,9 +42,6 @@ add_subdirectory(pipelines)
 if(CREASE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
-endif()
-if(CREASE_BUILD_BENCHMARKS)
-  add_subdirectory(bench)
 endif()
 
 # Package config so external plugins build against an installed crease (docs/02-write-a-plugin.md).

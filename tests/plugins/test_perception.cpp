@@ -34,7 +34,13 @@ Outcome run_on(const Cloud& cloud, const std::string& descriptor = "bin_picking.
   Outcome o{load_pipeline(pipeline(descriptor), registry(), lo), {}};
   Pipeline p(o.spec);
   EXPECT_TRUE(p.next(o.frame));
-  p.process(o.frame, "");
+  // CREASE_TEST_DEBUG_DIR=dir writes every stage's debug pictures there (for a person to look).
+  std::string dbg;
+  if (const char* d = std::getenv("CREASE_TEST_DEBUG_DIR")) {
+    dbg = (fs::path(d) / std::to_string(counter)).string();
+    fs::create_directories(dbg);
+  }
+  p.process(o.frame, dbg);
   fs::remove(f);
   return o;
 }

@@ -14,7 +14,7 @@ class Curvature final : public Stage {
             "Surface variation (curvature) per point from the covariance of a metric window",
             {port<Cloud>("cloud", "organised cloud"), port<PointMask>("inside", "compute only here (optional)", true)},
             {port<ScalarField>("curvature", "surface variation in [0, 1/3]; NaN outside the mask")},
-            {param_real("radius", 0.01, "m", 0.002, 0.1, "half-size of the covariance window at the median depth"),
+            {param_real("radius", 0.03, "m", 0.002, 0.1, "half-size of the covariance window at the median depth (the method's MLS radius, 3 cm)"),
              param_real("max_depth_change", 0.02, "", 0.001, 0.2, "relative depth change that breaks a neighbourhood")}};
   }
   void configure(const ParamValues& p) override { p_ = p; }

@@ -78,7 +78,7 @@ class Wrinkledness final : public Stage {
              param_int("azimuth_bins", 64, 2, 256, "histogram bins over azimuth [-pi, pi) (method: 64)"),
              param_int("neighbours", 500, 9, 20000, "neighbourhood size in points of a voxel_size grid (method: 500)"),
              param_real("voxel_size", 0.005, "m", 0.001, 0.05, "grid spacing the neighbourhood size refers to (method: 5 mm)"),
-             param_text("normalisation", std::string("max"), {"max", "sum"}, "histogram normalisation: by its largest bin (the authors' code) or by its sum (Shannon)")}};
+             param_text("normalisation", std::string("sum"), {"sum", "max"}, "histogram normalisation: by its sum (Shannon entropy, as the method states) or by its largest bin (as the authors' 2019 code does)")}};
   }
   void configure(const ParamValues& p) override { p_ = p; }
   void process(StageContext& ctx) override {

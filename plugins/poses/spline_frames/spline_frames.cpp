@@ -24,6 +24,9 @@ class SplineFrames final : public Stage {
              port<PointMask>("inside", "the segmented cloth region (for the PLY and the local top)", true)},
             {port<PoseList>("poses", "candidate grasp frames, with spline id, height above floor, depth below the local top")},
             {param_real("top_radius", 0.02, "m", 0.001, 0.2, "radius (in the plane) of the neighbourhood whose highest point is the local cloth top"),
+             param_text("tangent", std::string("secant"), {"secant", "derivative"},
+                        "sliding axis: secant over the neighbouring nodes, or the spline derivative at the target (the paper)"),
+             param_int("secant_span", 2, 1, 20, "nodes on each side that the secant spans"),
              param_int("samples", 400, 10, 100000, "spline samples for the closest-point search"),
              param_real("frame_length", 0.05, "m", 0.005, 0.5, "axis length of frames drawn in debug pictures and the PLY")}};
   }
@@ -39,11 +42,18 @@ class SplineFrames final : public Stage {
       if (std::isfinite(height[i])) top_pts.emplace_back(pl.project(c.points[i].cast<double>()), height[i]);
     const double r2 = std::pow(p_.real("top_radius"), 2);
     PoseList out;
+    const bool secant = p_.text("tangent") == "secant";
+    const std::size_t span = static_cast<std::size_t>(p_.integer("secant_span"));
     for (const auto& s : splines)
-      for (const auto& node : s.nodes) {
+      for (std::size_t k = 0; k < s.nodes.size(); ++k) {
+        const auto& node = s.nodes[k];
         double u = wrinkle::closest_parameter_projected(s, pl, node, static_cast<int>(p_.integer("samples")));
         Eigen::Vector3d pos = s.evaluate(u);
-        Eigen::Vector3d tangent = s.derivative(u);
+        // The interpolating spline's derivative wiggles between noisy nodes, most at the ends;
+        // the secant over the neighbouring nodes is the tangent at the scale of the path.
+        Eigen::Vector3d tangent = secant ? Eigen::Vector3d(s.evaluate(s.node_parameters[std::min(k + span, s.nodes.size() - 1)]) -
+                                                           s.evaluate(s.node_parameters[k > span ? k - span : 0]))
+                                         : s.derivative(u);
         tangent -= tangent.dot(pl.normal) * pl.normal;
         GraspPose g = GraspPose::from_axes(pos, -pl.normal, tangent);
         g.spline_id = s.id;

@@ -1,1 +1,0 @@
-# benchmark tools
