@@ -13,8 +13,10 @@ function(crease_add_plugin)
   set(target "crease_${P_KIND}_${P_NAME}")
   add_library(${target} MODULE ${P_SOURCES})
   target_link_libraries(${target} PRIVATE crease::core ${P_LIBRARIES})
+  # Installed plugins live in <prefix>/lib/crease/plugins and find crease's libraries two up.
   set_target_properties(${target} PROPERTIES
-    CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON PREFIX "lib")
+    CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON PREFIX "lib"
+    INSTALL_RPATH "$ORIGIN:$ORIGIN/../..")
   if(DEFINED CREASE_PLUGIN_OUTPUT_DIR)
     set(out "${CREASE_PLUGIN_OUTPUT_DIR}")
   else()
