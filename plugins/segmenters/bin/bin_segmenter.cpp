@@ -158,7 +158,6 @@ class BinSegmenter final : public Stage {
     int rim_n = 0;
     for (int b = best - 1; b <= best + 1; ++b) rim_sum += hist[b] * (b + 0.5) * bin_w, rim_n += hist[b];
     const double h_rim = rim_sum / rim_n;
-    if (std::getenv("CREASE_DEBUG_BIN")) std::fprintf(stderr, "ground n=(%.3f %.3f %.3f) d=%.3f h_rim=%.3f\n", ground.normal.x(), ground.normal.y(), ground.normal.z(), ground.offset, h_rim);
 
     // Rim ring = largest connected image component of points at rim height.
     const double tol = p_.real("rim_tolerance");
