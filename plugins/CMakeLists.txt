@@ -1,5 +1,6 @@
 add_subdirectory(common)
-foreach(kind sources segmenters cues paths poses selectors)
+add_subdirectory(sim)
+foreach(kind sources segmenters cues paths poses selectors planners judges)
   file(GLOB dirs LIST_DIRECTORIES true "${CMAKE_CURRENT_SOURCE_DIR}/${kind}/*")
   foreach(d ${dirs})
     if(IS_DIRECTORY "${d}" AND EXISTS "${d}/CMakeLists.txt")

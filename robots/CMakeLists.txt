@@ -1,1 +1,7 @@
-# Robot and sensor plugins (robots/<name>/) are added here as they are written.
+# Robot and sensor plugins: one folder each.
+file(GLOB dirs LIST_DIRECTORIES true "${CMAKE_CURRENT_SOURCE_DIR}/*")
+foreach(d ${dirs})
+  if(IS_DIRECTORY "${d}" AND EXISTS "${d}/CMakeLists.txt")
+    add_subdirectory("${d}")
+  endif()
+endforeach()

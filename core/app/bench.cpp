@@ -26,6 +26,9 @@ struct Result {
   std::map<std::string, std::vector<double>> ms;
   std::vector<double> totals;
   int ok = 0, frames = 0;
+  // Report numbers (e.g. a judge's success) of the first repeat, per "stage.port/key".
+  std::vector<std::string> report_order;
+  std::map<std::string, std::vector<double>> reports;
 };
 }  // namespace
 
@@ -57,6 +60,14 @@ void run_bench(const BenchOptions& o, std::ostream& out) {
         if (rep == 0) {
           r.ok += fr.status == "ok";
           ++r.frames;
+          for (const auto& key : fr.keys()) {
+            if (fr.type_of(key) != PortType::report) continue;
+            for (const auto& [k, v] : fr.get<Report>(key).numbers) {
+              const std::string name = key + "/" + k;
+              if (!r.reports.count(name)) r.report_order.push_back(name);
+              r.reports[name].push_back(v);
+            }
+          }
         }
       }
       std::cerr << "  repeat " << rep + 1 << "/" << o.repeat << " done\n";
@@ -86,6 +97,16 @@ void run_bench(const BenchOptions& o, std::ostream& out) {
     }
     out << std::left << std::setw(22) << "total (per frame)" << std::right << std::setw(12) << std::setprecision(3)
         << total << std::setw(11) << std::setprecision(2) << total / std::max(1e-9, base_total) << "x\n";
+    for (const auto& name : r.report_order) {
+      const auto& v = r.reports.at(name);
+      double sum = 0;
+      for (double x : v) sum += x;
+      out << std::left << std::setw(40) << ("mean " + name) << std::right << std::setw(10) << std::setprecision(3)
+          << sum / static_cast<double>(v.size()) << "  over " << v.size() << " frames that reached it; "
+          << sum << "/" << r.frames << " of all frames\n";
+      jr["report_means"][name] = sum / static_cast<double>(v.size());
+      jr["report_frames"][name] = v.size();
+    }
     jr["total_ms"] = total;
     jr["ratio_to_baseline"] = total / std::max(1e-9, base_total);
     j.push_back(jr);

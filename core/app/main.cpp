@@ -5,7 +5,10 @@
 #include <crease/reference.hpp>
 #include <crease/result.hpp>
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
+#include <unistd.h>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -32,6 +35,7 @@ commands:
   describe NAME     print a plugin's ports and parameters
   docs              write the generated plugin reference (docs/reference/plugins.md)
   bench             time pipelines per stage on recordings (medians, ratios to a baseline)
+  sim               generate simulated scenes (Bullet cloth, PicoFlexx model) as datasets
 
 'crease <command> --help' tells more. Plugins are searched in $CREASE_PLUGIN_PATH, then next to
 the executable (../lib/crease/plugins), then the install prefix.
@@ -230,6 +234,19 @@ int main(int argc, char** argv) {
     return argc < 2 ? kUsage : kOk;
   }
   std::string cmd = argv[1];
+  if (cmd == "sim") {
+    // git-style: `crease sim ...` runs the `crease-sim` next to this executable, so the core
+    // CLI does not link the physics engine.
+    const auto exe = std::filesystem::read_symlink("/proc/self/exe").parent_path() / "crease-sim";
+    std::vector<char*> args;
+    std::string path = exe.string();
+    args.push_back(path.data());
+    for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
+    args.push_back(nullptr);
+    execv(path.c_str(), args.data());
+    std::cerr << "crease sim: cannot run " << path << ": " << std::strerror(errno) << "\n";
+    return kRuntime;
+  }
   try {
     static const std::map<std::string, std::pair<std::vector<std::string>, std::vector<std::string>>> opts = {
         {"run", {{"input", "output"}, {"quiet"}}}, {"validate", {{"input"}, {}}}, {"plugins", {{}, {}}},

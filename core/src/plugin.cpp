@@ -17,6 +17,7 @@ const char* plugin_kind_name(PluginKind k) {
     case PluginKind::selector: return "selector";
     case PluginKind::planner: return "planner";
     case PluginKind::robot: return "robot";
+    case PluginKind::judge: return "judge";
     case PluginKind::stage: return "stage";
   }
   return "?";
@@ -29,7 +30,7 @@ PluginKind plugin_kind_from_name(const std::string& name) {
     if (name == n || name == n + "s") return k;
   }
   throw Error("unknown plugin kind '" + name +
-              "' (known: source, segmenter, cue, path, pose, selector, planner, robot, stage)");
+              "' (known: source, segmenter, cue, path, pose, selector, planner, robot, judge, stage)");
 }
 
 }  // namespace crease

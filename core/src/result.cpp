@@ -37,6 +37,16 @@ nlohmann::json frame_result_json(const Frame& frame, const PipelineSpec& spec) {
   j["candidates"] = nlohmann::json::array();
   if (!spec.candidates_key.empty() && frame.has(spec.candidates_key))
     for (const auto& g : frame.get<PoseList>(spec.candidates_key).poses) j["candidates"].push_back(grasp_to_json(g));
+  nlohmann::json reports = nlohmann::json::object();
+  for (const auto& key : frame.keys()) {
+    if (frame.type_of(key) != PortType::report) continue;
+    const auto& r = frame.get<Report>(key);
+    nlohmann::json jr = nlohmann::json::object();
+    for (const auto& [k, v] : r.numbers) jr[k] = v;
+    for (const auto& [k, v] : r.texts) jr[k] = v;
+    reports[key] = jr;
+  }
+  j["reports"] = reports;
   nlohmann::json t = nlohmann::json::object();
   double total = 0;
   for (const auto& s : frame.timings) {

@@ -99,12 +99,13 @@ const char* port_type_name(PortType t) {
     case PortType::grasp: return "grasp";
     case PortType::scalar: return "scalar";
     case PortType::joint_trajectory: return "joint_trajectory";
+    case PortType::report: return "report";
   }
   return "?";
 }
 
 PortType port_type_from_name(const std::string& name) {
-  for (int i = 0; i <= static_cast<int>(PortType::joint_trajectory); ++i)
+  for (int i = 0; i <= static_cast<int>(PortType::report); ++i)
     if (name == port_type_name(static_cast<PortType>(i))) return static_cast<PortType>(i);
   throw Error("unknown port type '" + name + "'");
 }
@@ -144,6 +145,24 @@ Eigen::Vector4d quaternion_xyzw(const Eigen::Matrix3d& r) {
   q.normalize();
   if (q.w() < 0) q.coeffs() *= -1;
   return {q.x(), q.y(), q.z(), q.w()};
+}
+
+void Report::set(const std::string& key, double value) {
+  for (auto& [k, v] : numbers)
+    if (k == key) { v = value; return; }
+  numbers.emplace_back(key, value);
+}
+
+void Report::set_text(const std::string& key, const std::string& value) {
+  for (auto& [k, v] : texts)
+    if (k == key) { v = value; return; }
+  texts.emplace_back(key, value);
+}
+
+const double* Report::number(const std::string& key) const {
+  for (const auto& [k, v] : numbers)
+    if (k == key) return &v;
+  return nullptr;
 }
 
 }  // namespace crease

@@ -16,7 +16,7 @@
 
 namespace crease {
 
-enum class PluginKind { source, segmenter, cue, path, pose, selector, planner, robot, stage };
+enum class PluginKind { source, segmenter, cue, path, pose, selector, planner, robot, judge, stage };
 const char* plugin_kind_name(PluginKind k);
 /// Parses "segmenter", "segmenters" (folder name) ...; throws Error when unknown.
 PluginKind plugin_kind_from_name(const std::string& name);

@@ -21,6 +21,7 @@ enum class PortType {
   grasp,
   scalar,
   joint_trajectory,
+  report,
 };
 
 const char* port_type_name(PortType t);
@@ -47,6 +48,7 @@ CREASE_PORT_TYPE(PoseList, pose_list)
 CREASE_PORT_TYPE(GraspPose, grasp)
 CREASE_PORT_TYPE(Scalar, scalar)
 CREASE_PORT_TYPE(JointTrajectory, joint_trajectory)
+CREASE_PORT_TYPE(Report, report)
 #undef CREASE_PORT_TYPE
 
 /// A declared input or output of a plugin.

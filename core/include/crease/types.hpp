@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace crease {
@@ -147,6 +148,16 @@ struct JointTrajectory {
   std::vector<std::vector<double>> positions;  // per time step, per joint (rad)
   bool reachable = false;
   std::string reason;
+};
+
+/// A stage's account of what it did, for result.json and benchmarks: named numbers (rates,
+/// distances, flags as 0/1) and texts. Benchmarks average each number over frames.
+struct Report {
+  std::vector<std::pair<std::string, double>> numbers;
+  std::vector<std::pair<std::string, std::string>> texts;
+  void set(const std::string& key, double value);
+  void set_text(const std::string& key, const std::string& value);
+  const double* number(const std::string& key) const;  // nullptr when absent
 };
 
 }  // namespace crease

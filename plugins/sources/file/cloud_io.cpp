@@ -3,6 +3,8 @@
 #include <crease/error.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <pcl/PCLPointCloud2.h>
@@ -138,23 +140,32 @@ void write_pcd(const std::string& path, const Cloud& c, bool binary) {
   blob.width = c.width;
   blob.height = c.height;
   blob.header.frame_id = c.frame_id;
+  // The driver's layout, as in the recordings: x y z noise float32, intensity uint16, gray uint8.
   const char* names[6] = {"x", "y", "z", "noise", "intensity", "gray"};
+  const std::uint32_t offsets[6] = {0, 4, 8, 12, 16, 18};
+  const std::uint8_t types[6] = {pcl::PCLPointField::FLOAT32, pcl::PCLPointField::FLOAT32, pcl::PCLPointField::FLOAT32,
+                                 pcl::PCLPointField::FLOAT32, pcl::PCLPointField::UINT16, pcl::PCLPointField::UINT8};
   for (int k = 0; k < 6; ++k) {
     pcl::PCLPointField f;
     f.name = names[k];
-    f.offset = 4 * k;
-    f.datatype = pcl::PCLPointField::FLOAT32;
+    f.offset = offsets[k];
+    f.datatype = types[k];
     f.count = 1;
     blob.fields.push_back(f);
   }
-  blob.point_step = 24;
+  blob.point_step = 19;
   blob.row_step = blob.point_step * c.width;
   blob.is_dense = false;
   blob.data.resize(static_cast<std::size_t>(blob.row_step) * c.height);
+  auto to_u = [](float v, float hi) { return std::isfinite(v) ? std::clamp(std::round(v), 0.f, hi) : 0.f; };
   for (std::size_t i = 0; i < c.size(); ++i) {
-    float v[6] = {c.points[i].x(), c.points[i].y(), c.points[i].z(), c.noise.empty() ? 0.f : c.noise[i],
-                  c.intensity.empty() ? 0.f : c.intensity[i], c.gray.empty() ? 0.f : c.gray[i]};
-    std::memcpy(blob.data.data() + i * 24, v, 24);
+    const float v[4] = {c.points[i].x(), c.points[i].y(), c.points[i].z(), c.noise.empty() ? 0.f : c.noise[i]};
+    const std::uint16_t intensity = static_cast<std::uint16_t>(to_u(c.intensity.empty() ? 0.f : c.intensity[i], 65535.f));
+    const std::uint8_t gray = static_cast<std::uint8_t>(to_u(c.gray.empty() ? 0.f : c.gray[i], 255.f));
+    std::uint8_t* out = blob.data.data() + i * 19;
+    std::memcpy(out, v, 16);
+    std::memcpy(out + 16, &intensity, 2);
+    std::memcpy(out + 18, &gray, 1);
   }
   pcl::PCDWriter w;
   if (w.write(path, blob, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity(), binary) != 0)

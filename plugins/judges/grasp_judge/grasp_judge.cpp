@@ -1,0 +1,103 @@
+// Judge `grasp_judge`: replays the selected grasp in the simulated scene the cloud came from
+// and reports the outcome (model and criteria: crease/sim/judge.hpp, docs/simulation.md).
+#include <crease/error.hpp>
+#include <crease/plugin.hpp>
+#include <crease/sim/judge.hpp>
+
+#include <cstring>
+#include <map>
+
+class GraspJudge final : public crease::Stage {
+ public:
+  static crease::PluginInfo info() {
+    using namespace crease;
+    const sim::JudgeParams d;
+    return {"grasp_judge",
+            PluginKind::judge,
+            "Simulates the grasp (approach, close, lift 1 m / push into the drum) in the cloud's simulated scene and reports success",
+            {port<Cloud>("cloud", "the rendered cloud; its origin names the simulated scene"),
+             port<GraspPose>("grasp", "the selected grasp, camera optical frame")},
+            {port<Report>("outcome", "success, full_success, reason, anchored nodes, collisions, fractions, costs")},
+            {param_real("finger_length", d.gripper.finger_length_m, "m", 0.02, 0.3, "finger length (Rethink narrow extended 0.1127)"),
+             param_real("pad_width", d.gripper.pad_width_m, "m", 0.005, 0.1, "finger pad width along the sliding axis"),
+             param_real("finger_thickness", d.gripper.finger_thickness_m, "m", 0.002, 0.05, "finger thickness along the closing axis"),
+             param_real("open_gap", d.gripper.open_gap_m, "m", 0.01, 0.2, "jaw gap while approaching"),
+             param_real("closed_gap", d.gripper.closed_gap_m, "m", 0.0, 0.1, "jaw gap when closed"),
+             param_real("anchor_gap", d.gripper.anchor_gap_m, "m", 0.001, 0.2,
+                        "calibration: at this gap the nodes between the pads are attached"),
+             param_real("tip_clearance", d.tip_clearance_m, "m", 0.0, 0.1,
+                        "calibration: closest approach of the jaw tips to the bin floor / machine front"),
+             param_real("depth_below_target", d.depth_below_target_m, "m", -0.05, 0.1, "tips aim this far past the target"),
+             param_real("approach_distance", d.approach_distance_m, "m", 0.02, 0.5, "pre-grasp distance along the approach axis"),
+             param_real("lift_height", d.lift_height_m, "m", 0.1, 2.0, "bin task lift"),
+             param_real("success_fraction", d.bin_success_fraction, "", 0.0, 1.0, "bin: fraction of the cloth above the rim"),
+             param_real("push_depth", d.push_depth_m, "m", 0.0, 0.5, "recovery: push past the opening along the drum axis"),
+             param_real("min_inside_gain", d.min_inside_gain, "", 0.0, 1.0, "recovery: inside fraction must grow by this")}};
+  }
+  void configure(const crease::ParamValues& p) override {
+    params_.gripper.finger_length_m = p.real("finger_length");
+    params_.gripper.pad_width_m = p.real("pad_width");
+    params_.gripper.finger_thickness_m = p.real("finger_thickness");
+    params_.gripper.open_gap_m = p.real("open_gap");
+    params_.gripper.closed_gap_m = p.real("closed_gap");
+    params_.gripper.anchor_gap_m = p.real("anchor_gap");
+    params_.tip_clearance_m = p.real("tip_clearance");
+    params_.depth_below_target_m = p.real("depth_below_target");
+    params_.approach_distance_m = p.real("approach_distance");
+    params_.lift_height_m = p.real("lift_height");
+    params_.bin_success_fraction = p.real("success_fraction");
+    params_.push_depth_m = p.real("push_depth");
+    params_.min_inside_gain = p.real("min_inside_gain");
+    const auto& g = params_.gripper;
+    if (!(g.closed_gap_m < g.anchor_gap_m && g.anchor_gap_m < g.open_gap_m))
+      throw crease::Error("grasp_judge: need closed_gap < anchor_gap < open_gap");
+  }
+  void process(crease::StageContext& ctx) override {
+    using namespace crease;
+    const Cloud& cloud = ctx.input<Cloud>("cloud");
+    const GraspPose& grasp = ctx.input<GraspPose>("grasp");
+    if (!sim::SceneSpec::is_id(cloud.origin))
+      throw StageError("grasp_judge needs a simulated scene, but the cloud came from '" + cloud.origin +
+                       "': use the picoflexx source without `replay`, or replay a `crease sim` dataset");
+    auto truth = sim::find_scene(cloud.origin);
+    if (!truth) truth = sim::cached_scene(sim::SceneSpec::parse(cloud.origin));  // regenerate: deterministic
+    GraspPose pose_W = grasp;
+    pose_W.position = truth->X_WC * grasp.position;
+    pose_W.rotation = truth->X_WC.rotation() * grasp.rotation;
+    // The judge is deterministic, so a repeated (scene, pose) (benchmark repeats) is answered
+    // from memory; the first run's cost is in the report's wall_s.
+    std::string key = cloud.origin;
+    key.append(reinterpret_cast<const char*>(pose_W.position.data()), sizeof(double) * 3);
+    key.append(reinterpret_cast<const char*>(pose_W.rotation.data()), sizeof(double) * 9);
+    auto it = memo_.find(key);
+    if (it == memo_.end()) it = memo_.emplace(key, sim::judge_grasp(*truth, pose_W, params_)).first;
+    const auto& o = it->second;
+    Report r;
+    r.set("success", o.success ? 1 : 0);
+    if (o.task == "recovery") {
+      r.set("full_success", o.full_success ? 1 : 0);
+      r.set("inside_before", o.inside_before);
+      r.set("inside_after", o.inside_after);
+      r.set("outside_after", o.outside_after);
+    } else {
+      r.set("fraction_above_rim", o.fraction_above_rim);
+    }
+    r.set("collision_before_close", o.collision_before_close ? 1 : 0);
+    r.set("collisions_after_close", o.collisions_after_close);
+    r.set("anchored_nodes", o.anchored_nodes);
+    r.set("tip_depth_past_target_m", o.tip_stop_depth_m);
+    r.set("simulated_s", o.simulated_s);
+    r.set("wall_s", o.wall_s);
+    r.set_text("task", o.task);
+    r.set_text("reason", o.reason);
+    r.set_text("scene", cloud.origin);
+    if (!o.collision_with.empty()) r.set_text("collision_with", o.collision_with);
+    ctx.output("outcome", std::move(r));
+  }
+
+ private:
+  crease::sim::JudgeParams params_;
+  std::map<std::string, crease::sim::JudgeOutcome> memo_;
+};
+
+CREASE_PLUGIN(GraspJudge)

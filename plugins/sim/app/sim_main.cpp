@@ -1,0 +1,135 @@
+// crease sim: generate simulated scenes and save them as datasets (cloud.pcd in the real
+// driver's format + ground truth), optionally next to a real recording for comparison.
+#include <crease/error.hpp>
+#include <crease/perception/debug_image.hpp>
+#include <crease/picoflexx/simulated.hpp>
+#include <crease/sim/scene.hpp>
+
+#include <cloud_io.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+const char* kUsage =
+    "usage: crease sim [options]\n"
+    "  --scene bin|drum|drum_empty   scene kind (default bin)\n"
+    "  --cloth K[,K...]              cloth kinds: towel, small_towel, shirt, jeans (default towel)\n"
+    "  --stiffness default|soft|stiff\n"
+    "  --seed N                      first seed (default 7)\n"
+    "  --count N                     scenes seed, seed+1, ... (default 1); N > 1 writes one folder each\n"
+    "  --mode USE_CASE               PicoFlexx use case (default MODE_9_5FPS_2000)\n"
+    "  --output DIR                  where to write (required)\n"
+    "  --binary                      binary PCD (default ascii, as the recordings)\n"
+    "  --compare-real PCD            also write DIR/sim_vs_real.png: this scene next to a recording\n"
+    "Writes per scene: cloud.pcd (224x171, x y z noise intensity gray, optical frame), truth.json\n"
+    "(scene id, camera/bin/machine poses, drum centre), cloth_<i>.ply, static.ply, depth.png.\n";
+
+// Height above the far (floor) level of a view, for pictures: 95th percentile depth minus depth.
+std::vector<float> relief(const crease::Cloud& c) {
+  std::vector<float> z;
+  for (std::size_t i = 0; i < c.size(); ++i)
+    if (c.valid(i)) z.push_back(c.points[i].z());
+  std::vector<float> out(c.size(), std::numeric_limits<float>::quiet_NaN());
+  if (z.empty()) return out;
+  std::nth_element(z.begin(), z.begin() + static_cast<long>(z.size() * 95 / 100), z.end());
+  const float floor = z[z.size() * 95 / 100];
+  for (std::size_t i = 0; i < c.size(); ++i)
+    if (c.valid(i)) out[i] = std::max(0.f, floor - c.points[i].z());
+  return out;
+}
+
+cv::Mat labelled(cv::Mat img, const std::string& text) {
+  cv::putText(img, text, {8, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(255, 255, 255), 2);
+  return img;
+}
+
+int run(int argc, char** argv) {
+  std::string scene = "bin", cloths = "towel", stiffness = "default", mode = "MODE_9_5FPS_2000", output, compare;
+  std::uint64_t seed = 7;
+  int count = 1;
+  bool binary = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) throw crease::Error("option " + a + " needs a value\n" + kUsage);
+      return argv[++i];
+    };
+    if (a == "--help" || a == "-h") { std::cout << kUsage; return 0; }
+    else if (a == "--scene") scene = value();
+    else if (a == "--cloth") cloths = value();
+    else if (a == "--stiffness") stiffness = value();
+    else if (a == "--seed") seed = std::stoull(value());
+    else if (a == "--count") count = std::stoi(value());
+    else if (a == "--mode") mode = value();
+    else if (a == "--output") output = value();
+    else if (a == "--binary") binary = true;
+    else if (a == "--compare-real") compare = value();
+    else throw crease::Error("unknown option '" + a + "'\n" + kUsage);
+  }
+  if (output.empty()) throw crease::Error(std::string("--output is required\n") + kUsage);
+  if (count < 1) throw crease::Error("--count must be at least 1");
+  crease::sim::SceneSpec spec;
+  spec.kind = crease::sim::scene_kind_from_name(scene);
+  spec.cloths.clear();
+  std::stringstream ss(cloths);
+  for (std::string c; std::getline(ss, c, ',');) {
+    crease::sim::cloth_kind(c, stiffness);
+    spec.cloths.push_back(c);
+  }
+  spec.stiffness = stiffness;
+  const crease::picoflexx::Sensor sensor({}, {}, crease::picoflexx::use_case(mode));
+  for (int k = 0; k < count; ++k) {
+    spec.seed = seed + static_cast<std::uint64_t>(k);
+    const std::string dir = count == 1 ? output : output + "/" + std::string(crease::sim::scene_kind_name(spec.kind)) + "_" + std::to_string(spec.seed);
+    const auto t0 = std::chrono::steady_clock::now();
+    auto world = crease::sim::World::generate(spec);
+    const auto t1 = std::chrono::steady_clock::now();
+    const auto meshes = world->meshes();
+    crease::Cloud cloud = crease::picoflexx::render_world(sensor, meshes, world->truth().X_WC, spec.id(), spec.seed);
+    const auto t2 = std::chrono::steady_clock::now();
+    std::filesystem::create_directories(dir);
+    crease::io::write_pcd(dir + "/cloud.pcd", cloud, binary);
+    std::vector<crease::sim::Mesh> statics;
+    for (const auto& m : meshes)
+      if (m.name.rfind("cloth_", 0) != 0) statics.push_back(m);
+    crease::sim::save_truth(dir, world->truth(), statics);
+    crease::vis::save_png(dir + "/depth.png", crease::vis::depth_image(cloud));
+    if (!compare.empty()) {
+      const crease::Cloud real = crease::io::read_cloud(compare);
+      cv::Mat a = labelled(crease::vis::field_image(cloud, relief(cloud), 0.0f, 0.15f), "simulated " + spec.id());
+      cv::Mat b = labelled(crease::vis::field_image(real, relief(real), 0.0f, 0.15f), "real " + std::filesystem::path(compare).filename().string());
+      if (b.rows != a.rows) cv::resize(b, b, {b.cols * a.rows / b.rows, a.rows});
+      cv::Mat both;
+      cv::hconcat(a, b, both);
+      crease::vis::save_png(dir + "/sim_vs_real.png", both);
+    }
+    std::printf("[%d/%d] %s: generated in %.2f s (%d drop%s), rendered in %.3f s, %zu/%zu valid points -> %s\n", k + 1, count,
+                spec.id().c_str(), std::chrono::duration<double>(t1 - t0).count(), world->truth().generation_attempts,
+                world->truth().generation_attempts == 1 ? "" : "s", std::chrono::duration<double>(t2 - t1).count(),
+                cloud.count_valid(), cloud.size(), dir.c_str());
+    std::fflush(stdout);
+  }
+  return 0;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const crease::InputError& e) {
+    std::cerr << "crease sim: input error: " << e.what() << "\n";
+    return 3;
+  } catch (const std::exception& e) {
+    std::cerr << "crease sim: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,123 @@
+#pragma once
+// The simulated world: Bullet soft-body cloth in a bin or at a washing-machine door, generated
+// reproducibly from (scene kind, cloths, stiffness, seed), with its ground truth.
+// World frame: z up, ground at z = 0, metres. Settings follow ../shared/docs/simulation.md.
+#include <crease/types.hpp>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace crease::sim {
+
+struct Mesh {
+  std::string name;
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<Eigen::Vector3i> triangles;
+  double albedo = 0.5;
+};
+
+/// A cloth type: patch size, mass and bending stiffness (simulation.md: 0.1 soft, 0.5 stiff).
+struct ClothKind {
+  std::string name;
+  double length_m = 0.5, width_m = 0.3;
+  double mass_kg = 0.05;
+  double bending_stiffness = 0.1;
+  double albedo = 0.5;
+};
+std::vector<std::string> cloth_kind_names();
+/// `stiffness`: "default" (the kind's own: jeans stiff, others soft), "soft" or "stiff".
+/// Throws Error listing the known kinds.
+ClothKind cloth_kind(const std::string& name, const std::string& stiffness = "default");
+
+enum class SceneKind { bin, drum, drum_empty };
+const char* scene_kind_name(SceneKind k);
+SceneKind scene_kind_from_name(const std::string& name);  // throws Error listing the kinds
+
+struct SceneSpec {
+  SceneKind kind = SceneKind::bin;
+  std::vector<std::string> cloths = {"towel"};  // ignored for drum_empty
+  std::string stiffness = "default";
+  std::uint64_t seed = 7;
+  /// "sim:bin:towel+small_towel:default:7": carried in Cloud::origin so a judge downstream
+  /// can find the scene a cloud was rendered from.
+  std::string id() const;
+  /// Throws Error when `id` is not a scene id.
+  static SceneSpec parse(const std::string& id);
+  static bool is_id(const std::string& text);
+};
+
+struct BinGeometry {
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();  // bin centre on the ground, x along length
+  double inner_length_m = 0.50, inner_width_m = 0.38, height_m = 0.12, wall_m = 0.02;
+  double floor_top_z = 0.02;  // world z of the floor's top face
+  double rim_z = 0.12;        // world z of the rim
+};
+
+struct MachineGeometry {
+  Eigen::Isometry3d X_WM = Eigen::Isometry3d::Identity();  // opening centre on the front face; y = outward normal
+  Eigen::Vector3d opening_centre_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d drum_centre_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d front_normal_W = Eigen::Vector3d::UnitY();
+  double opening_radius_m = 0.15, drum_radius_m = 0.24, drum_depth_m = 0.40, panel_thickness_m = 0.02;
+};
+
+struct Truth {
+  SceneSpec spec;
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();  // camera optical frame in world
+  std::optional<BinGeometry> bin;
+  std::optional<MachineGeometry> machine;
+  /// The surface the jaw-tip clearance is measured from: bin floor or machine front (world).
+  Plane reference_plane;
+  std::vector<std::string> cloth_names;
+  std::vector<std::vector<Eigen::Vector3d>> cloth_nodes;       // settled, world
+  std::vector<std::vector<Eigen::Vector3i>> cloth_triangles;
+  int generation_attempts = 0;
+  double generation_wall_s = 0;
+};
+
+class World {
+ public:
+  /// Builds the scene and runs the generation (drop, settle). Throws Error if no valid scene
+  /// results after a few re-drops.
+  static std::unique_ptr<World> generate(const SceneSpec& spec);
+  /// A world whose cloths start at rest at the truth's node positions (no generation).
+  static std::unique_ptr<World> restore(const Truth& truth);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  const Truth& truth() const;
+  /// Static geometry and the cloths as they are now (world frame).
+  std::vector<Mesh> meshes() const;
+  std::vector<std::vector<Eigen::Vector3d>> cloth_nodes() const;
+  void step(int steps);
+  static constexpr double kStep = 1.0 / 240.0;
+
+  struct Impl;
+  Impl& impl() { return *impl_; }
+
+ private:
+  explicit World(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Settled scenes by id, shared in the process (the source that renders a scene and the
+/// judge that grasps in it both link this library): generated once, then reused.
+std::shared_ptr<const Truth> cached_scene(const SceneSpec& spec);
+/// Registers a truth read from disk so a judge can find clouds that came from a dataset.
+void remember_scene(std::shared_ptr<const Truth> truth);
+std::shared_ptr<const Truth> find_scene(const std::string& id);
+
+/// Dataset IO: truth.json + cloth_<i>.ply (+ static.ply); float-exact node positions.
+void save_truth(const std::string& directory, const Truth& truth, const std::vector<Mesh>& static_meshes);
+Truth load_truth(const std::string& directory);
+
+/// Fraction of a cloth's nodes with world z above `z`.
+double fraction_above(const std::vector<Eigen::Vector3d>& nodes, double z);
+/// Recovery-task measures: nodes behind the panel (inside) / in front of it beyond 5 mm (outside).
+double fraction_inside_drum(const MachineGeometry& m, const std::vector<Eigen::Vector3d>& nodes);
+double fraction_outside_machine(const MachineGeometry& m, const std::vector<Eigen::Vector3d>& nodes);
+
+}  // namespace crease::sim

@@ -1,0 +1,772 @@
+// Scene generation: static geometry (ground, bin, washing-machine front and drum), cloth patches
+// and the scripted drops that crumple them. Settings: ../shared/docs/simulation.md.
+#include "world_impl.hpp"
+
+#include <crease/error.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <random>
+#include <sstream>
+
+namespace crease::sim {
+
+btTransform bt(const Eigen::Isometry3d& X) {
+  const Eigen::Quaterniond q(X.rotation());
+  return btTransform(btQuaternion(btScalar(q.x()), btScalar(q.y()), btScalar(q.z()), btScalar(q.w())), bt(Eigen::Vector3d(X.translation())));
+}
+
+// ---------------------------------------------------------------- cloth kinds and scene ids
+namespace {
+const std::vector<ClothKind>& kinds() {
+  // Sizes from the issue; masses in simulation.md's 36-72 g range (jeans heavier and stiff).
+  static const std::vector<ClothKind> k = {
+      {"towel", 0.50, 0.30, 0.060, 0.1, 0.55},
+      {"small_towel", 0.30, 0.30, 0.036, 0.1, 0.60},
+      {"shirt", 0.60, 0.60, 0.072, 0.1, 0.50},
+      {"jeans", 0.50, 0.40, 0.090, 0.5, 0.30}};
+  return k;
+}
+}  // namespace
+
+std::vector<std::string> cloth_kind_names() {
+  std::vector<std::string> n;
+  for (const auto& k : kinds()) n.push_back(k.name);
+  return n;
+}
+
+ClothKind cloth_kind(const std::string& name, const std::string& stiffness) {
+  for (auto k : kinds()) {
+    if (k.name != name) continue;
+    if (stiffness == "soft") k.bending_stiffness = 0.1;
+    else if (stiffness == "stiff") k.bending_stiffness = 0.5;
+    else if (stiffness != "default") throw Error("cloth stiffness '" + stiffness + "': use default, soft or stiff");
+    return k;
+  }
+  std::string known;
+  for (const auto& n : cloth_kind_names()) known += (known.empty() ? "" : ", ") + n;
+  throw Error("unknown cloth kind '" + name + "'; known: " + known);
+}
+
+const char* scene_kind_name(SceneKind k) {
+  switch (k) {
+    case SceneKind::bin: return "bin";
+    case SceneKind::drum: return "drum";
+    case SceneKind::drum_empty: return "drum_empty";
+  }
+  return "?";
+}
+
+SceneKind scene_kind_from_name(const std::string& name) {
+  for (auto k : {SceneKind::bin, SceneKind::drum, SceneKind::drum_empty})
+    if (name == scene_kind_name(k)) return k;
+  throw Error("unknown scene kind '" + name + "'; known: bin, drum, drum_empty");
+}
+
+std::string SceneSpec::id() const {
+  std::string c;
+  if (kind != SceneKind::drum_empty)
+    for (const auto& n : cloths) c += (c.empty() ? "" : "+") + n;
+  if (c.empty()) c = "none";
+  return std::string("sim:") + scene_kind_name(kind) + ":" + c + ":" + stiffness + ":" + std::to_string(seed);
+}
+
+bool SceneSpec::is_id(const std::string& text) { return text.rfind("sim:", 0) == 0; }
+
+SceneSpec SceneSpec::parse(const std::string& id) {
+  std::vector<std::string> parts;
+  std::stringstream ss(id);
+  for (std::string p; std::getline(ss, p, ':');) parts.push_back(p);
+  if (parts.size() != 5 || parts[0] != "sim")
+    throw Error("'" + id + "' is not a scene id (sim:<kind>:<cloth+cloth>:<stiffness>:<seed>)");
+  SceneSpec s;
+  s.kind = scene_kind_from_name(parts[1]);
+  s.cloths.clear();
+  if (parts[2] != "none") {
+    std::stringstream cs(parts[2]);
+    for (std::string c; std::getline(cs, c, '+');) {
+      cloth_kind(c);  // validates
+      s.cloths.push_back(c);
+    }
+  }
+  s.stiffness = parts[3];
+  cloth_kind("towel", s.stiffness);  // validates the stiffness word
+  try {
+    s.seed = std::stoull(parts[4]);
+  } catch (const std::exception&) {
+    throw Error("scene id '" + id + "': seed '" + parts[4] + "' is not a number");
+  }
+  return s;
+}
+
+// ---------------------------------------------------------------- Bullet world
+World::Impl::Impl() {
+  world = std::make_unique<btSoftRigidDynamicsWorld>(&dispatcher, &broadphase, &solver, &config);
+  const btVector3 g(0, 0, btScalar(-9.81));
+  world->setGravity(g);
+  auto& info = world->getWorldInfo();
+  info.m_gravity = g;  // the soft-body world keeps its own gravity (simulation.md pitfall)
+  info.m_dispatcher = &dispatcher;
+  info.m_broadphase = &broadphase;
+  info.air_density = btScalar(1.2);
+  // A large hash: the default 2383 buckets give long chains with dozens of static shapes.
+  info.m_sparsesdf.Initialize(400009, 2 * 1024 * 1024);
+  info.m_sparsesdf.setDefaultVoxelsz(btScalar(0.004));  // the 0.25 m default leaks through thin parts
+  info.m_sparsesdf.Reset();
+}
+
+World::Impl::~Impl() {
+  for (auto& c : cloths) {
+    world->removeSoftBody(c.body);
+    delete c.body;
+  }
+  for (auto& b : statics) world->removeRigidBody(b->body.get());
+  for (auto& b : kinematics) world->removeRigidBody(b->body.get());
+}
+
+namespace {
+// Splits each triangle until no edge is longer than `max_edge`, so the camera's rasteriser
+// (which bounds triangles by their projected corners) stays exact under lens distortion.
+void subdivide(Mesh& m, double max_edge) {
+  for (int pass = 0; pass < 12; ++pass) {
+    std::vector<Eigen::Vector3i> out;
+    bool split = false;
+    for (const auto& t : m.triangles) {
+      double longest = 0;
+      int k = 0;
+      for (int e = 0; e < 3; ++e) {
+        const double l = (m.vertices[t[e]] - m.vertices[t[(e + 1) % 3]]).norm();
+        if (l > longest) { longest = l; k = e; }
+      }
+      if (longest <= max_edge) { out.push_back(t); continue; }
+      split = true;
+      const int a = t[k], b = t[(k + 1) % 3], c = t[(k + 2) % 3];
+      m.vertices.push_back(0.5 * (m.vertices[a] + m.vertices[b]));
+      const int mid = static_cast<int>(m.vertices.size()) - 1;
+      out.push_back({a, mid, c});
+      out.push_back({mid, b, c});
+    }
+    m.triangles.swap(out);
+    if (!split) break;
+  }
+}
+}  // namespace
+
+void World::Impl::add_static_convex(const std::string& name, const std::vector<Eigen::Vector3d>& points_W,
+                                    const std::vector<Eigen::Vector3i>& faces, double albedo) {
+  auto b = std::make_unique<Body>();
+  b->name = name;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const auto& p : points_W) centre += p;
+  centre /= static_cast<double>(points_W.size());
+  auto hull = std::make_unique<btConvexHullShape>();
+  for (const auto& p : points_W) hull->addPoint(bt(Eigen::Vector3d(p - centre)), false);
+  hull->recalcLocalAabb();
+  hull->setMargin(btScalar(0.001));
+  b->shape = std::move(hull);
+  btTransform X;
+  X.setIdentity();
+  X.setOrigin(bt(centre));
+  b->motion = std::make_unique<btDefaultMotionState>(X);
+  btRigidBody::btRigidBodyConstructionInfo ci(0, b->motion.get(), b->shape.get());
+  ci.m_friction = btScalar(0.8);
+  b->body = std::make_unique<btRigidBody>(ci);
+  b->body->setUserPointer(b.get());
+  world->addRigidBody(b->body.get());
+  Mesh m{name, points_W, faces, albedo};
+  subdivide(m, 0.03);
+  static_meshes.push_back(std::move(m));
+  statics.push_back(std::move(b));
+}
+
+void World::Impl::add_static_box(const std::string& name, const Eigen::Isometry3d& X_W, const Eigen::Vector3d& h, double albedo) {
+  std::vector<Eigen::Vector3d> p;
+  for (int i = 0; i < 8; ++i)
+    p.push_back(X_W * Eigen::Vector3d((i & 1 ? 1 : -1) * h.x(), (i & 2 ? 1 : -1) * h.y(), (i & 4 ? 1 : -1) * h.z()));
+  // Outward-wound faces of the box corners indexed by bits (x, y, z).
+  const std::vector<Eigen::Vector3i> f = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
+                                          {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
+  add_static_convex(name, p, f, albedo);
+}
+
+btRigidBody* World::Impl::add_kinematic_box(const std::string& name, const Eigen::Vector3d& h) {
+  auto b = std::make_unique<Body>();
+  b->name = name;
+  auto box = std::make_unique<btBoxShape>(bt(h));
+  box->setMargin(btScalar(0.001));
+  b->shape = std::move(box);
+  b->motion = std::make_unique<btDefaultMotionState>();
+  btRigidBody::btRigidBodyConstructionInfo ci(0, b->motion.get(), b->shape.get());
+  ci.m_friction = btScalar(0.8);
+  b->body = std::make_unique<btRigidBody>(ci);
+  b->body->setCollisionFlags(b->body->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
+  b->body->setActivationState(DISABLE_DEACTIVATION);
+  b->body->setUserPointer(nullptr);  // kinematic: not a static obstacle
+  world->addRigidBody(b->body.get());
+  auto* raw = b->body.get();
+  kinematics.push_back(std::move(b));
+  return raw;
+}
+
+World::Impl::ClothBody& World::Impl::add_cloth(const ClothKind& kind, const Eigen::Isometry3d& X) {
+  constexpr double spacing = 0.01;  // simulation.md: 10 mm nodes
+  const int rx = static_cast<int>(std::lround(kind.length_m / spacing)) + 1;
+  const int ry = static_cast<int>(std::lround(kind.width_m / spacing)) + 1;
+  const double L = kind.length_m, Wd = kind.width_m;
+  auto corner = [&](double x, double y) { return bt(Eigen::Vector3d(X * Eigen::Vector3d(x, y, 0))); };
+  btSoftBody* psb = btSoftBodyHelpers::CreatePatch(world->getWorldInfo(), corner(-L / 2, -Wd / 2), corner(L / 2, -Wd / 2),
+                                                   corner(-L / 2, Wd / 2), corner(L / 2, Wd / 2), rx, ry, 0, true);
+  psb->m_materials[0]->m_kLST = btScalar(0.9);
+  btSoftBody::Material* bend = psb->appendMaterial();
+  bend->m_kLST = btScalar(kind.bending_stiffness);
+  psb->generateBendingConstraints(2, bend);
+  psb->m_cfg.piterations = 10;
+  psb->m_cfg.kDF = btScalar(0.8);
+  psb->m_cfg.kCHR = btScalar(1.0);
+  psb->m_cfg.kKHR = btScalar(0.5);
+  psb->m_cfg.kAHR = btScalar(0.9);
+  psb->m_cfg.kDP = btScalar(0.01);
+  // Soft-rigid only: cloth-cloth contact is our own node separation (separate_cloth_nodes),
+  // because Bullet's VF_SS has no self-collision and CL_SS|CL_SELF silently disables it.
+  psb->m_cfg.collisions = btSoftBody::fCollision::SDF_RS;
+  psb->getCollisionShape()->setMargin(btScalar(0.004));
+  psb->setTotalMass(btScalar(kind.mass_kg), false);
+  world->addSoftBody(psb);
+  ClothBody c;
+  c.kind = kind;
+  c.body = psb;
+  c.rest.resize(static_cast<std::size_t>(rx * ry));
+  for (int iy = 0; iy < ry; ++iy)
+    for (int ix = 0; ix < rx; ++ix)
+      c.rest[static_cast<std::size_t>(iy * rx + ix)] = {-L / 2 + ix * L / (rx - 1), -Wd / 2 + iy * Wd / (ry - 1)};
+  const btSoftBody::Node* base = &psb->m_nodes[0];
+  for (int f = 0; f < psb->m_faces.size(); ++f) {
+    const auto& face = psb->m_faces[f];
+    c.triangles.push_back({static_cast<int>(face.m_n[0] - base), static_cast<int>(face.m_n[1] - base), static_cast<int>(face.m_n[2] - base)});
+  }
+  cloths.push_back(std::move(c));
+  return cloths.back();
+}
+
+void World::Impl::remove_cloth(std::size_t i) {
+  world->removeSoftBody(cloths[i].body);
+  delete cloths[i].body;
+  cloths.erase(cloths.begin() + static_cast<long>(i));
+}
+
+void World::Impl::set_damping(double d) {
+  for (auto& c : cloths) c.body->m_cfg.kDP = btScalar(d);
+}
+
+void World::Impl::step() {
+  world->stepSimulation(btScalar(World::kStep), 0, btScalar(World::kStep));
+  separate_cloth_nodes();
+}
+
+// Cloth-cloth contact as a thickness constraint between nodes (position-based, as in PBD
+// cloth): any two nodes closer than `self_contact_distance_m` that are not mesh neighbours are
+// pushed apart and their approach velocity removed. With 10 mm nodes and 8 mm distance, no node
+// can cross a triangle without coming that close to one of its corners. Hand-written because
+// Bullet 3.24's soft-soft colliders either skip self-collision or misbehave (simulation.md).
+void World::Impl::separate_cloth_nodes() {
+  struct Ref { std::int64_t key; int cloth; int node; };
+  const double h = self_contact_distance_m;
+  std::vector<Ref> refs;
+  auto cell = [&](const btVector3& x, int d0, int d1, int d2) {
+    const std::int64_t ix = static_cast<std::int64_t>(std::floor(x.x() / h)) + d0 + (1 << 20);
+    const std::int64_t iy = static_cast<std::int64_t>(std::floor(x.y() / h)) + d1 + (1 << 20);
+    const std::int64_t iz = static_cast<std::int64_t>(std::floor(x.z() / h)) + d2 + (1 << 20);
+    return (ix << 42) | (iy << 21) | iz;
+  };
+  for (int c = 0; c < static_cast<int>(cloths.size()); ++c) {
+    auto& nodes = cloths[static_cast<std::size_t>(c)].body->m_nodes;
+    for (int i = 0; i < nodes.size(); ++i) refs.push_back({cell(nodes[i].m_x, 0, 0, 0), c, i});
+  }
+  std::sort(refs.begin(), refs.end(), [](const Ref& a, const Ref& b) {
+    return a.key != b.key ? a.key < b.key : (a.cloth != b.cloth ? a.cloth < b.cloth : a.node < b.node);
+  });
+  const double rest_skip2 = 0.015 * 0.015;  // direct and diagonal neighbours in the patch
+  // Cells as ranges of the sorted node list; every pair of nodes is visited once, from the
+  // lower of the two cells (its own cell and 13 "forward" neighbours).
+  std::vector<std::pair<std::int64_t, std::pair<std::size_t, std::size_t>>> cells;
+  for (std::size_t i = 0; i < refs.size();) {
+    std::size_t j = i;
+    while (j < refs.size() && refs[j].key == refs[i].key) ++j;
+    cells.push_back({refs[i].key, {i, j}});
+    i = j;
+  }
+  auto separate = [&](const Ref& ra, const Ref& rb) {
+    auto& ca = cloths[static_cast<std::size_t>(ra.cloth)];
+    if (ra.cloth == rb.cloth &&
+        (ca.rest[static_cast<std::size_t>(ra.node)] - ca.rest[static_cast<std::size_t>(rb.node)]).squaredNorm() < rest_skip2)
+      return;
+    auto& na = ca.body->m_nodes[ra.node];
+    auto& nb = cloths[static_cast<std::size_t>(rb.cloth)].body->m_nodes[rb.node];
+    btVector3 d = na.m_x - nb.m_x;
+    const btScalar dist2 = d.length2();
+    if (dist2 >= btScalar(h * h) || dist2 < btScalar(1e-14)) return;
+    const btScalar wa = na.m_im, wb = nb.m_im;
+    if (wa + wb <= 0) return;
+    const btScalar dist = btSqrt(dist2);
+    d /= dist;
+    const btScalar corr = btScalar(h) - dist;
+    na.m_x += d * (corr * wa / (wa + wb));
+    nb.m_x -= d * (corr * wb / (wa + wb));
+    const btScalar approach = (na.m_v - nb.m_v).dot(d);
+    if (approach < 0) {
+      na.m_v -= d * (approach * wa / (wa + wb));
+      nb.m_v += d * (approach * wb / (wa + wb));
+    }
+  };
+  constexpr std::int64_t one_x = std::int64_t(1) << 42, one_y = std::int64_t(1) << 21, one_z = 1;
+  std::vector<std::int64_t> forward;
+  for (int d0 = -1; d0 <= 1; ++d0)
+    for (int d1 = -1; d1 <= 1; ++d1)
+      for (int d2 = -1; d2 <= 1; ++d2) {
+        const std::int64_t off = d0 * one_x + d1 * one_y + d2 * one_z;
+        if (off > 0) forward.push_back(off);
+      }
+  for (const auto& [key, range] : cells) {
+    for (std::size_t a = range.first; a < range.second; ++a)
+      for (std::size_t b = a + 1; b < range.second; ++b) separate(refs[a], refs[b]);
+    for (const std::int64_t off : forward) {
+      auto it = std::lower_bound(cells.begin(), cells.end(), key + off, [](const auto& c, std::int64_t k) { return c.first < k; });
+      if (it == cells.end() || it->first != key + off) continue;
+      for (std::size_t a = range.first; a < range.second; ++a)
+        for (std::size_t b = it->second.first; b < it->second.second; ++b) separate(refs[a], refs[b]);
+    }
+  }
+}
+
+bool World::Impl::touches_static(btCollisionObject* obj, std::string* name) {
+  struct Callback : btCollisionWorld::ContactResultCallback {
+    bool hit = false;
+    btScalar addSingleResult(btManifoldPoint& cp, const btCollisionObjectWrapper*, int, int,
+                             const btCollisionObjectWrapper*, int, int) override {
+      if (cp.getDistance() < btScalar(-0.0005)) hit = true;
+      return 0;
+    }
+  };
+  btVector3 lo, hi;
+  obj->getCollisionShape()->getAabb(obj->getWorldTransform(), lo, hi);
+  for (auto& s : statics) {
+    btVector3 slo, shi;
+    s->body->getAabb(slo, shi);
+    if (lo.x() > shi.x() || hi.x() < slo.x() || lo.y() > shi.y() || hi.y() < slo.y() || lo.z() > shi.z() || hi.z() < slo.z()) continue;
+    Callback cb;
+    world->contactPairTest(obj, s->body.get(), cb);
+    if (cb.hit) {
+      if (name) *name = s->name;
+      return true;
+    }
+  }
+  return false;
+}
+
+// ---------------------------------------------------------------- geometry builders
+namespace {
+Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eigen::Vector3d& x_hint) {
+  const Eigen::Vector3d z = (target - eye).normalized();
+  const Eigen::Vector3d x = (x_hint - x_hint.dot(z) * z).normalized();
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear().col(0) = x;
+  X.linear().col(1) = z.cross(x);
+  X.linear().col(2) = z;
+  X.translation() = eye;
+  return X;
+}
+
+void build_ground(World::Impl& w) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = Eigen::Vector3d(0, 0, -0.025);
+  w.add_static_box("ground", X, {1.5, 1.5, 0.025}, 0.35);
+}
+
+BinGeometry build_bin(World::Impl& w, double yaw) {
+  BinGeometry b;
+  b.X_WB = Eigen::Isometry3d::Identity();
+  b.X_WB.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const double L = b.inner_length_m, Wd = b.inner_width_m, H = b.height_m, t = b.wall_m;
+  b.floor_top_z = t;
+  b.rim_z = H;
+  auto place = [&](const Eigen::Vector3d& c) {
+    Eigen::Isometry3d X = b.X_WB;
+    X.translation() = b.X_WB * c;
+    return X;
+  };
+  const double albedo = 0.65;
+  w.add_static_box("bin_floor", place({0, 0, t / 2}), {L / 2 + t, Wd / 2 + t, t / 2}, albedo);
+  w.add_static_box("bin_wall_+x", place({L / 2 + t / 2, 0, H / 2}), {t / 2, Wd / 2 + t, H / 2}, albedo);
+  w.add_static_box("bin_wall_-x", place({-L / 2 - t / 2, 0, H / 2}), {t / 2, Wd / 2 + t, H / 2}, albedo);
+  w.add_static_box("bin_wall_+y", place({0, Wd / 2 + t / 2, H / 2}), {L / 2, t / 2, H / 2}, albedo);
+  w.add_static_box("bin_wall_-y", place({0, -Wd / 2 - t / 2, H / 2}), {L / 2, t / 2, H / 2}, albedo);
+  return b;
+}
+
+// The machine front: a panel with a round opening (as convex sectors between the opening's
+// polygon and the panel's outline), a drum of staves behind it and a back plate.
+MachineGeometry build_machine(World::Impl& w) {
+  MachineGeometry m;
+  const double opening_z = 0.45;
+  m.opening_centre_W = {0, 0, opening_z};
+  m.X_WM = Eigen::Isometry3d::Identity();
+  m.X_WM.translation() = m.opening_centre_W;
+  m.front_normal_W = Eigen::Vector3d::UnitY();
+  m.drum_centre_W = m.opening_centre_W - m.front_normal_W * (m.panel_thickness_m + m.drum_depth_m / 2);
+  const double r = m.opening_radius_m, t = m.panel_thickness_m;
+  const double xmin = -0.30, xmax = 0.30, zmin = 0.0 - opening_z + 0.001, zmax = 0.85 - opening_z;
+  const double two_pi = 2 * M_PI;
+  // Convex pieces with tight bounding boxes (Bullet tests every node against every piece whose
+  // box it is in): four boxes around the square that holds the opening, then per corner of that
+  // square a fan of triangular prisms between the corner and the opening's arc.
+  auto panel_box = [&](double x0, double x1, double z0, double z1) {
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.translation() = m.opening_centre_W + Eigen::Vector3d((x0 + x1) / 2, -t / 2, (z0 + z1) / 2);
+    w.add_static_box("machine_front", X, {(x1 - x0) / 2, t / 2, (z1 - z0) / 2}, 0.7);
+  };
+  panel_box(xmin, -r, zmin, zmax);
+  panel_box(r, xmax, zmin, zmax);
+  panel_box(-r, r, r, zmax);
+  panel_box(-r, r, zmin, -r);
+  const int per_quadrant = 8;
+  for (int q = 0; q < 4; ++q) {
+    const Eigen::Vector2d corner(q == 0 || q == 3 ? r : -r, q < 2 ? r : -r);
+    for (int k = 0; k < per_quadrant; ++k) {
+      const double a0 = two_pi * (q + static_cast<double>(k) / per_quadrant) / 4;
+      const double a1 = two_pi * (q + static_cast<double>(k + 1) / per_quadrant) / 4;
+      const std::vector<Eigen::Vector2d> poly = {corner, r * Eigen::Vector2d(std::cos(a0), std::sin(a0)),
+                                                 r * Eigen::Vector2d(std::cos(a1), std::sin(a1))};
+      std::vector<Eigen::Vector3d> pts;
+      for (double y : {0.0, -t})
+        for (const auto& p : poly) pts.push_back(m.opening_centre_W + Eigen::Vector3d(p.x(), y, p.y()));
+      const std::vector<Eigen::Vector3i> faces = {{0, 1, 2}, {3, 5, 4}, {0, 3, 4}, {0, 4, 1}, {1, 4, 5}, {1, 5, 2}, {2, 5, 3}, {2, 3, 0}};
+      w.add_static_convex("machine_front", pts, faces, 0.7);
+    }
+  }
+  // Drum: staves around the axis (the inside of a cylinder is not convex), then the back.
+  const int staves = 24;
+  const double R = m.drum_radius_m, depth = m.drum_depth_m, st = 0.02;
+  const double half_width = (R + st) * std::tan(M_PI / staves) + 0.003;
+  for (int i = 0; i < staves; ++i) {
+    const double a = two_pi * (i + 0.5) / staves;
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    // Stave frame: x tangential, y along the drum axis, z radial (outward).
+    const Eigen::Vector3d radial(std::cos(a), 0, std::sin(a));
+    X.linear().col(2) = radial;
+    X.linear().col(1) = Eigen::Vector3d::UnitY();
+    X.linear().col(0) = Eigen::Vector3d::UnitY().cross(radial);
+    X.translation() = m.opening_centre_W + radial * (R + st / 2) - Eigen::Vector3d::UnitY() * (t + depth / 2);
+    w.add_static_box("drum", X, {half_width, depth / 2, st / 2}, 0.45);
+  }
+  Eigen::Isometry3d back = Eigen::Isometry3d::Identity();
+  back.translation() = m.opening_centre_W - Eigen::Vector3d::UnitY() * (t + depth + st / 2);
+  w.add_static_box("drum_back", back, {R + st, st / 2, R + st}, 0.45);
+  return m;
+}
+
+// Holding a node: zero inverse mass and moved by hand. Not setMass(): it flags the body for
+// updateConstants(), which resets every link's rest length to its current (stretched) length.
+void hold_node(btSoftBody* b, int node) {
+  b->m_nodes[node].m_im = 0;
+  b->updateLinkConstants();
+}
+void release_node(btSoftBody* b, int node, btScalar mass) {
+  b->m_nodes[node].m_im = mass > 0 ? 1 / mass : 0;
+  b->updateLinkConstants();
+}
+void pin(btSoftBody* b, int node, const Eigen::Vector3d& x) {
+  b->m_nodes[node].m_x = bt(x);
+  b->m_nodes[node].m_q = bt(x);
+  b->m_nodes[node].m_v.setZero();
+}
+
+double lerp(double a, double b, double s) { return a + (b - a) * std::clamp(s, 0.0, 1.0); }
+}  // namespace
+
+// ---------------------------------------------------------------- generation
+namespace {
+struct Rng {
+  explicit Rng(std::uint64_t seed) : engine(seed) {}
+  double uniform(double a, double b) { return std::uniform_real_distribution<double>(a, b)(engine); }
+  int integer(int a, int b) { return std::uniform_int_distribution<int>(a, b)(engine); }
+  std::mt19937_64 engine;
+};
+
+double fraction_outside_bin(const BinGeometry& b, const std::vector<Eigen::Vector3d>& nodes) {
+  int out = 0;
+  const Eigen::Isometry3d X_BW = b.X_WB.inverse();
+  for (const auto& p : nodes) {
+    const Eigen::Vector3d q = X_BW * p;
+    if (std::abs(q.x()) > b.inner_length_m / 2 + 0.005 || std::abs(q.y()) > b.inner_width_m / 2 + 0.005 || p.z() > b.rim_z + 0.01) ++out;
+  }
+  return nodes.empty() ? 0.0 : static_cast<double>(out) / static_cast<double>(nodes.size());
+}
+
+std::vector<Eigen::Vector3d> nodes_of(const btSoftBody* b) {
+  std::vector<Eigen::Vector3d> n(static_cast<std::size_t>(b->m_nodes.size()));
+  for (int i = 0; i < b->m_nodes.size(); ++i) n[static_cast<std::size_t>(i)] = eig(b->m_nodes[i].m_x);
+  return n;
+}
+
+int steps_for(double seconds) { return static_cast<int>(std::lround(seconds / World::kStep)); }
+
+// Drop one cloth into the bin: hold it by a random node, lower it with a sideways wiggle,
+// release, settle. Returns false when more than 1% of its nodes end outside the bin.
+bool drop_into_bin(World::Impl& w, const ClothKind& kind, const BinGeometry& bin, Rng& rng) {
+  const int rx = static_cast<int>(std::lround(kind.length_m / 0.01)) + 1, ry = static_cast<int>(std::lround(kind.width_m / 0.01)) + 1;
+  const int held = rng.integer(0, ry - 1) * rx + rng.integer(0, rx - 1);
+  const double psi = rng.uniform(-M_PI, M_PI);
+  const Eigen::Vector3d hold_xy = bin.X_WB * Eigen::Vector3d(rng.uniform(-1, 1) * (bin.inner_length_m / 2 - 0.12),
+                                                              rng.uniform(-1, 1) * (bin.inner_width_m / 2 - 0.10), 0);
+  // Patch hangs vertically below the held node: local x down, local y horizontal at psi.
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear().col(0) = -Eigen::Vector3d::UnitZ();
+  X.linear().col(1) = Eigen::Vector3d(std::cos(psi), std::sin(psi), 0);
+  X.linear().col(2) = X.linear().col(0).cross(X.linear().col(1));
+  const double start_z = bin.floor_top_z + 0.08 + kind.length_m;
+  const Eigen::Vector2d rest_h(-kind.length_m / 2 + (held % rx) * 0.01, -kind.width_m / 2 + (held / rx) * 0.01);
+  const Eigen::Vector3d hold0(hold_xy.x(), hold_xy.y(), start_z);
+  X.translation() = hold0 - X.linear() * Eigen::Vector3d(rest_h.x(), rest_h.y(), 0);
+  auto& c = w.add_cloth(kind, X);
+  btSoftBody* b = c.body;
+  const btScalar node_mass = b->getMass(held);
+  w.set_damping(0.08);
+  hold_node(b, held);
+  pin(b, held, hold0);
+  for (int s = 0; s < steps_for(0.4); ++s) w.step();
+  const double wiggle = rng.uniform(0.03, 0.08), freq = rng.uniform(0.8, 1.6), dir = rng.uniform(-M_PI, M_PI);
+  const double end_z = bin.floor_top_z + rng.uniform(0.03, 0.08);
+  const int lower = steps_for(1.0);
+  for (int s = 0; s < lower; ++s) {
+    const double u = static_cast<double>(s + 1) / lower;
+    const double side = wiggle * std::sin(2 * M_PI * freq * u * 1.0);
+    const Eigen::Vector3d p = hold0 + Eigen::Vector3d(side * std::cos(dir), side * std::sin(dir), 0) +
+                              Eigen::Vector3d(0, 0, lerp(start_z, end_z, u) - start_z);
+    pin(b, held, p);
+    w.step();
+  }
+  release_node(b, held, node_mass);
+  w.set_damping(0.01);
+  for (int s = 0; s < steps_for(1.5); ++s) w.step();
+  return fraction_outside_bin(bin, nodes_of(b)) <= 0.01;
+}
+
+// Load a cloth into the drum the way a robot might leave it: held by the middle of one short
+// edge, carried through the opening to a random depth, released; the rest hangs over the lip.
+bool load_into_drum(World::Impl& w, const ClothKind& kind, const MachineGeometry& m, Rng& rng, int attempt) {
+  const int rx = static_cast<int>(std::lround(kind.length_m / 0.01)) + 1, ry = static_cast<int>(std::lround(kind.width_m / 0.01)) + 1;
+  const int held = (ry / 2) * rx;  // ix = 0: a short edge, middle
+  const Eigen::Vector3d O = m.opening_centre_W;
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear().col(0) = -Eigen::Vector3d::UnitZ();
+  X.linear().col(1) = Eigen::Vector3d::UnitX();
+  X.linear().col(2) = X.linear().col(0).cross(X.linear().col(1));
+  const Eigen::Vector3d hold0 = O + Eigen::Vector3d(rng.uniform(-0.03, 0.03), 0.15, 0) +
+                                Eigen::Vector3d(0, 0, std::max(0.12, kind.length_m + 0.03 - O.z()));
+  X.translation() = hold0 - X.linear() * Eigen::Vector3d(-kind.length_m / 2, 0, 0);
+  auto& c = w.add_cloth(kind, X);
+  btSoftBody* b = c.body;
+  const btScalar node_mass = b->getMass(held);
+  w.set_damping(0.08);
+  hold_node(b, held);
+  pin(b, held, hold0);
+  for (int s = 0; s < steps_for(0.3); ++s) w.step();
+  // Deeper insertion on later attempts, so a cloth that slid out is pushed further in.
+  const double depth = std::min(0.36, rng.uniform(0.10, 0.26) + 0.04 * attempt);
+  const Eigen::Vector3d p1 = O + Eigen::Vector3d(rng.uniform(-0.04, 0.04), 0.10, rng.uniform(-0.02, 0.04));
+  const Eigen::Vector3d p2 = O + Eigen::Vector3d(rng.uniform(-0.05, 0.05), -m.panel_thickness_m - depth, -0.06);
+  Eigen::Vector3d p3 = p2;
+  p3.z() = O.z() - m.drum_radius_m + 0.04;
+  auto move = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& bpos, double seconds) {
+    const int n = steps_for(seconds);
+    for (int s = 0; s < n; ++s) {
+      pin(b, held, a + (bpos - a) * (static_cast<double>(s + 1) / n));
+      w.step();
+    }
+  };
+  // While it is carried in, the cloth slides over the lip almost without friction, as a
+  // gathered cloth would; with the settle friction (0.8) it catches on the panel and only the
+  // held node goes in.
+  b->m_cfg.kDF = btScalar(0.05);
+  move(hold0, p1, 0.4);
+  move(p1, p2, 1.2);
+  move(p2, p3, 0.4);
+  b->m_cfg.kDF = btScalar(0.8);
+  release_node(b, held, node_mass);
+  w.set_damping(0.02);
+  for (int s = 0; s < steps_for(2.0); ++s) w.step();
+  const auto nodes = nodes_of(b);
+  return fraction_inside_drum(m, nodes) >= 0.15 && fraction_outside_machine(m, nodes) >= 0.10;
+}
+}  // namespace
+
+double fraction_above(const std::vector<Eigen::Vector3d>& nodes, double z) {
+  if (nodes.empty()) return 0;
+  const auto n = std::count_if(nodes.begin(), nodes.end(), [&](const Eigen::Vector3d& p) { return p.z() > z; });
+  return static_cast<double>(n) / static_cast<double>(nodes.size());
+}
+
+double fraction_inside_drum(const MachineGeometry& m, const std::vector<Eigen::Vector3d>& nodes) {
+  if (nodes.empty()) return 0;
+  const auto n = std::count_if(nodes.begin(), nodes.end(), [&](const Eigen::Vector3d& p) {
+    return (p - m.opening_centre_W).dot(m.front_normal_W) < -m.panel_thickness_m;
+  });
+  return static_cast<double>(n) / static_cast<double>(nodes.size());
+}
+
+double fraction_outside_machine(const MachineGeometry& m, const std::vector<Eigen::Vector3d>& nodes) {
+  if (nodes.empty()) return 0;
+  const auto n = std::count_if(nodes.begin(), nodes.end(), [&](const Eigen::Vector3d& p) {
+    return (p - m.opening_centre_W).dot(m.front_normal_W) > 0.005;
+  });
+  return static_cast<double>(n) / static_cast<double>(nodes.size());
+}
+
+World::World(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+World::~World() = default;
+const Truth& World::truth() const { return impl_->truth; }
+
+void World::step(int steps) {
+  for (int i = 0; i < steps; ++i) impl_->step();
+}
+
+std::vector<std::vector<Eigen::Vector3d>> World::cloth_nodes() const {
+  std::vector<std::vector<Eigen::Vector3d>> out;
+  for (const auto& c : impl_->cloths) out.push_back(nodes_of(c.body));
+  return out;
+}
+
+std::vector<Mesh> World::meshes() const {
+  std::vector<Mesh> out = impl_->static_meshes;
+  for (std::size_t i = 0; i < impl_->cloths.size(); ++i) {
+    const auto& c = impl_->cloths[i];
+    out.push_back({"cloth_" + std::to_string(i) + "_" + c.kind.name, nodes_of(c.body), c.triangles, c.kind.albedo});
+  }
+  return out;
+}
+
+namespace {
+// Static geometry, camera and reference plane of a scene: the part that does not move.
+std::unique_ptr<World::Impl> build_static(const SceneSpec& spec, Rng& rng) {
+  auto w = std::make_unique<World::Impl>();
+  w->truth.spec = spec;
+  build_ground(*w);
+  if (spec.kind == SceneKind::bin) {
+    const auto bin = build_bin(*w, rng.uniform(-0.5, 0.5));
+    w->truth.bin = bin;
+    w->truth.reference_plane.normal = Eigen::Vector3d::UnitZ();
+    w->truth.reference_plane.offset = -bin.floor_top_z;
+    // Eye-in-hand observation pose above the bin; higher than in the recordings (0.45-0.6 m)
+    // because this bin (0.50 x 0.38 m inside) is larger than theirs and must fit the view.
+    const Eigen::Vector3d eye = bin.X_WB.translation() + Eigen::Vector3d(rng.uniform(-0.03, 0.03), rng.uniform(-0.03, 0.03),
+                                                                         bin.floor_top_z + rng.uniform(0.66, 0.76));
+    const Eigen::Vector3d target = bin.X_WB.translation() + Eigen::Vector3d(rng.uniform(-0.03, 0.03), rng.uniform(-0.03, 0.03), 0);
+    w->truth.X_WC = look_at(eye, target, Eigen::Vector3d::UnitX());
+  } else {
+    const auto m = build_machine(*w);
+    w->truth.machine = m;
+    w->truth.reference_plane.normal = m.front_normal_W;
+    w->truth.reference_plane.offset = -m.front_normal_W.dot(m.opening_centre_W);
+    // In front of the door, looking at the lip from slightly above.
+    const Eigen::Vector3d eye = m.opening_centre_W + Eigen::Vector3d(rng.uniform(-0.03, 0.03), rng.uniform(0.60, 0.70), rng.uniform(0.10, 0.18));
+    const Eigen::Vector3d target = m.opening_centre_W + Eigen::Vector3d(0, 0, -m.opening_radius_m * 0.8);
+    // x hint -X: the camera faces -y, so image down is world down.
+    w->truth.X_WC = look_at(eye, target, -Eigen::Vector3d::UnitX());
+  }
+  return w;
+}
+}  // namespace
+
+std::unique_ptr<World> World::generate(const SceneSpec& spec) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Rng rng(spec.seed * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(spec.kind));
+  auto w = build_static(spec, rng);
+  int attempts = 0;
+  if (spec.kind != SceneKind::drum_empty) {
+    if (spec.cloths.empty()) throw Error("scene " + spec.id() + ": a " + scene_kind_name(spec.kind) + " scene needs at least one cloth");
+    if (spec.kind == SceneKind::drum && spec.cloths.size() != 1)
+      throw Error("scene " + spec.id() + ": a drum scene has exactly one cloth");
+    for (const auto& name : spec.cloths) {
+      const ClothKind kind = cloth_kind(name, spec.stiffness);
+      bool ok = false;
+      for (int attempt = 0; attempt < 6 && !ok; ++attempt) {
+        ++attempts;
+        ok = spec.kind == SceneKind::bin ? drop_into_bin(*w, kind, *w->truth.bin, rng)
+                                         : load_into_drum(*w, kind, *w->truth.machine, rng, attempt);
+        if (!ok) w->remove_cloth(w->cloths.size() - 1);
+      }
+      if (!ok) throw Error("scene " + spec.id() + ": the " + name + " did not settle in place after 6 drops");
+    }
+  }
+  std::unique_ptr<World> world(new World(std::move(w)));
+  auto& truth = world->impl_->truth;
+  truth.generation_attempts = attempts;
+  for (const auto& c : world->impl_->cloths) {
+    truth.cloth_names.push_back(c.kind.name);
+    truth.cloth_nodes.push_back(nodes_of(c.body));
+    truth.cloth_triangles.push_back(c.triangles);
+  }
+  truth.generation_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return world;
+}
+
+std::unique_ptr<World> World::restore(const Truth& truth) {
+  Rng rng(truth.spec.seed * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(truth.spec.kind));
+  auto w = build_static(truth.spec, rng);
+  w->truth = truth;  // keeps the recorded camera (a dataset may carry an edited one)
+  for (std::size_t i = 0; i < truth.cloth_nodes.size(); ++i) {
+    const ClothKind kind = cloth_kind(truth.cloth_names.at(i), truth.spec.stiffness);
+    auto& c = w->add_cloth(kind, Eigen::Isometry3d::Identity());
+    if (static_cast<std::size_t>(c.body->m_nodes.size()) != truth.cloth_nodes[i].size())
+      throw Error("scene " + truth.spec.id() + ": cloth " + std::to_string(i) + " has " + std::to_string(truth.cloth_nodes[i].size()) +
+                  " nodes, a " + kind.name + " has " + std::to_string(c.body->m_nodes.size()));
+    for (int n = 0; n < c.body->m_nodes.size(); ++n) {
+      auto& node = c.body->m_nodes[n];
+      node.m_x = node.m_q = bt(truth.cloth_nodes[i][static_cast<std::size_t>(n)]);
+      node.m_v.setZero();
+    }
+    c.body->updateBounds();
+    c.body->updateNormals();
+  }
+  return std::unique_ptr<World>(new World(std::move(w)));
+}
+
+// ---------------------------------------------------------------- scene cache
+namespace {
+std::mutex cache_mutex;
+std::vector<std::shared_ptr<const Truth>>& cache() {
+  static std::vector<std::shared_ptr<const Truth>> c;
+  return c;
+}
+void insert(std::shared_ptr<const Truth> t) {
+  auto& c = cache();
+  c.erase(std::remove_if(c.begin(), c.end(), [&](const auto& x) { return x->spec.id() == t->spec.id(); }), c.end());
+  c.push_back(std::move(t));
+  if (c.size() > 32) c.erase(c.begin());  // bounded: a long benchmark does not grow memory
+}
+}  // namespace
+
+std::shared_ptr<const Truth> find_scene(const std::string& id) {
+  std::lock_guard<std::mutex> lock(cache_mutex);
+  for (const auto& t : cache())
+    if (t->spec.id() == id) return t;
+  return nullptr;
+}
+
+void remember_scene(std::shared_ptr<const Truth> truth) {
+  std::lock_guard<std::mutex> lock(cache_mutex);
+  insert(std::move(truth));
+}
+
+std::shared_ptr<const Truth> cached_scene(const SceneSpec& spec) {
+  if (auto t = find_scene(spec.id())) return t;
+  auto world = World::generate(spec);
+  auto t = std::make_shared<const Truth>(world->truth());
+  remember_scene(t);
+  return t;
+}
+
+}  // namespace crease::sim

@@ -1,0 +1,58 @@
+#pragma once
+// Bullet internals of crease::sim::World, shared by the scene generator and the judge.
+#include <crease/sim/scene.hpp>
+
+#include <BulletSoftBody/btSoftBody.h>
+#include <BulletSoftBody/btSoftBodyHelpers.h>
+#include <BulletSoftBody/btSoftBodyRigidBodyCollisionConfiguration.h>
+#include <BulletSoftBody/btSoftRigidDynamicsWorld.h>
+#include <btBulletDynamicsCommon.h>
+
+namespace crease::sim {
+
+inline btVector3 bt(const Eigen::Vector3d& v) { return {btScalar(v.x()), btScalar(v.y()), btScalar(v.z())}; }
+inline Eigen::Vector3d eig(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
+btTransform bt(const Eigen::Isometry3d& X);
+
+struct World::Impl {
+  Impl();
+  ~Impl();
+  btSoftBodyRigidBodyCollisionConfiguration config;
+  btCollisionDispatcher dispatcher{&config};
+  btDbvtBroadphase broadphase;
+  btSequentialImpulseConstraintSolver solver;
+  std::unique_ptr<btSoftRigidDynamicsWorld> world;
+
+  struct Body {
+    std::string name;
+    std::unique_ptr<btCollisionShape> shape;
+    std::unique_ptr<btDefaultMotionState> motion;
+    std::unique_ptr<btRigidBody> body;
+  };
+  std::vector<std::unique_ptr<Body>> statics;
+  std::vector<std::unique_ptr<Body>> kinematics;  // gripper fingers
+  std::vector<Mesh> static_meshes;
+
+  struct ClothBody {
+    ClothKind kind;
+    btSoftBody* body = nullptr;                 // owned: deleted in ~Impl
+    std::vector<Eigen::Vector2d> rest;          // node position in the flat patch (m)
+    std::vector<Eigen::Vector3i> triangles;
+  };
+  std::vector<ClothBody> cloths;
+  Truth truth;
+  double self_contact_distance_m = 0.008;
+
+  void add_static_convex(const std::string& name, const std::vector<Eigen::Vector3d>& points_W,
+                         const std::vector<Eigen::Vector3i>& faces, double albedo);
+  void add_static_box(const std::string& name, const Eigen::Isometry3d& X_W, const Eigen::Vector3d& half, double albedo);
+  btRigidBody* add_kinematic_box(const std::string& name, const Eigen::Vector3d& half);
+  ClothBody& add_cloth(const ClothKind& kind, const Eigen::Isometry3d& X_W_patch);
+  void remove_cloth(std::size_t i);
+  void set_damping(double d);
+  void step();
+  void separate_cloth_nodes();
+  bool touches_static(btCollisionObject* obj, std::string* name);
+};
+
+}  // namespace crease::sim

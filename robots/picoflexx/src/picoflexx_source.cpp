@@ -1,0 +1,124 @@
+// Source `picoflexx`: the PicoFlexx camera. It renders simulated scenes through the sensor model
+// or, with `replay` set, plays recorded PCD sequences (or saved simulated datasets): swapping
+// simulated for recorded data is one line of a descriptor.
+#include <cloud_io.hpp>
+#include <crease/error.hpp>
+#include <crease/picoflexx/simulated.hpp>
+#include <crease/plugin.hpp>
+#include <crease/sim/scene.hpp>
+
+#include <filesystem>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+class PicoFlexxSource final : public crease::Source {
+ public:
+  static crease::PluginInfo info() {
+    using namespace crease;
+    std::vector<std::string> modes;
+    for (const auto& m : picoflexx::use_cases()) modes.push_back(m.name);
+    const picoflexx::Intrinsics lens;
+    const picoflexx::NoiseModel noise;
+    return {"picoflexx",
+            PluginKind::source,
+            "pmd PicoFlexx ToF camera (224x171): simulated Bullet scenes through the sensor model, or replayed recordings",
+            {},
+            {port<Cloud>("cloud", "organised 224x171 cloud, pico_flexx_optical_frame, fields x y z noise intensity gray")},
+            {param_text("replay", std::string(""), {},
+                        "a recorded .pcd/.ply, a folder of them, or a `crease sim` dataset folder; empty = simulate"),
+             param_text("scene", std::string("bin"), {"bin", "drum", "drum_empty"}, "simulated scene kind"),
+             param_text("cloth", std::string("towel"), {}, "cloth kinds, comma-separated: towel, small_towel, shirt, jeans"),
+             param_text("stiffness", std::string("default"), {"default", "soft", "stiff"}, "cloth bending stiffness"),
+             param_int("seed", 7, 0, std::nullopt, "first scene seed; frame k uses seed + k"),
+             param_int("frames", 1, 1, 100000, "number of simulated scenes"),
+             param_text("mode", std::string("MODE_9_5FPS_2000"), modes, "use case: phases, frame rate, exposure"),
+             param_real_list("intrinsics", {lens.fx, lens.fy, lens.cx, lens.cy}, "px", 0.0, 2000.0, "fx fy cx cy (calibrated unit)"),
+             param_real_list("distortion", {lens.k1, lens.k2, lens.p1, lens.p2, lens.k3}, "", -100.0, 100.0, "k1 k2 p1 p2 k3 (Brown-Conrady)"),
+             param_real("noise_at_half_metre", noise.sigma_at_half_metre_m, "m", 0.0, 0.05,
+                        "range noise std dev at 0.5 m, albedo 0.5, in MODE_9_5FPS_2000"),
+             param_real("flying_pixels", noise.flying_pixel_probability, "", 0.0, 1.0, "probability an edge pixel mixes depths")}};
+  }
+
+  void configure(const crease::ParamValues& p) override {
+    using namespace crease;
+    replay_ = p.text("replay");
+    if (!replay_.empty()) {
+      collect_replay_files();
+      return;
+    }
+    spec_.kind = sim::scene_kind_from_name(p.text("scene"));
+    spec_.stiffness = p.text("stiffness");
+    spec_.cloths.clear();
+    std::stringstream ss(p.text("cloth"));
+    for (std::string c; std::getline(ss, c, ',');) {
+      sim::cloth_kind(c, spec_.stiffness);  // throws with the known kinds
+      spec_.cloths.push_back(c);
+    }
+    seed_ = static_cast<std::uint64_t>(p.integer("seed"));
+    frames_ = p.integer("frames");
+    const auto k = p.real_list("intrinsics");
+    const auto d = p.real_list("distortion");
+    if (k.size() != 4) throw Error("picoflexx: intrinsics needs 4 numbers (fx fy cx cy), got " + std::to_string(k.size()));
+    if (d.size() != 5) throw Error("picoflexx: distortion needs 5 numbers (k1 k2 p1 p2 k3), got " + std::to_string(d.size()));
+    picoflexx::Intrinsics lens;
+    lens.fx = k[0], lens.fy = k[1], lens.cx = k[2], lens.cy = k[3];
+    lens.k1 = d[0], lens.k2 = d[1], lens.p1 = d[2], lens.p2 = d[3], lens.k3 = d[4];
+    picoflexx::NoiseModel noise;
+    noise.sigma_at_half_metre_m = p.real("noise_at_half_metre");
+    noise.flying_pixel_probability = p.real("flying_pixels");
+    sensor_ = std::make_unique<picoflexx::Sensor>(lens, noise, picoflexx::use_case(p.text("mode")));
+  }
+
+  bool next(crease::Cloud& cloud) override {
+    using namespace crease;
+    if (!replay_.empty()) {
+      if (index_ >= static_cast<long long>(files_.size())) return false;
+      const fs::path file = files_[static_cast<std::size_t>(index_++)];
+      cloud = io::read_cloud(file.string());
+      name_ = file.filename() == "cloud.pcd" ? file.parent_path().filename().string() : file.stem().string();
+      if (fs::exists(file.parent_path() / "truth.json")) {
+        // A saved simulated scene: make its truth findable by the judge.
+        auto truth = std::make_shared<const sim::Truth>(sim::load_truth(file.parent_path().string()));
+        cloud.origin = truth->spec.id();
+        sim::remember_scene(truth);
+      }
+      return true;
+    }
+    if (index_ >= frames_) return false;
+    auto spec = spec_;
+    spec.seed = seed_ + static_cast<std::uint64_t>(index_++);
+    const auto truth = sim::cached_scene(spec);
+    cloud = picoflexx::render_truth(*sensor_, *truth, spec.seed);
+    name_ = std::string(sim::scene_kind_name(spec.kind)) + "_" + std::to_string(spec.seed);
+    return true;
+  }
+  std::string frame_name() const override { return name_; }
+
+ private:
+  void collect_replay_files() {
+    std::error_code ec;
+    if (!fs::exists(replay_, ec)) throw crease::InputError("picoflexx replay: '" + replay_ + "' does not exist");
+    if (!fs::is_directory(replay_, ec)) {
+      files_.push_back(replay_);
+      return;
+    }
+    for (const auto& e : fs::directory_iterator(replay_)) {
+      const auto ext = e.path().extension().string();
+      if (e.is_regular_file() && (ext == ".pcd" || ext == ".ply")) files_.push_back(e.path().string());
+      if (e.is_directory() && fs::exists(e.path() / "cloud.pcd")) files_.push_back((e.path() / "cloud.pcd").string());
+    }
+    std::sort(files_.begin(), files_.end());
+    if (files_.empty())
+      throw crease::InputError("picoflexx replay: '" + replay_ + "' holds no .pcd/.ply file and no scene folder with cloud.pcd");
+  }
+
+  std::string replay_, name_;
+  std::vector<std::string> files_;
+  crease::sim::SceneSpec spec_;
+  std::uint64_t seed_ = 7;
+  long long frames_ = 1, index_ = 0;
+  std::unique_ptr<crease::picoflexx::Sensor> sensor_;
+};
+
+CREASE_PLUGIN(PicoFlexxSource)

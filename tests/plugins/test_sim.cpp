@@ -1,0 +1,234 @@
+// The simulated world: scene ids, generation (cloth stays in the bin / hangs over the lip),
+// layers do not pass through each other, determinism, dataset round trip, and the grasp judge's
+// validation (ridge grasps succeed, flat-cloth grasps fail, empty grasps always fail).
+#include <crease/error.hpp>
+#include <crease/picoflexx/simulated.hpp>
+#include <crease/sim/judge.hpp>
+#include <crease/sim/scene.hpp>
+#include <gtest/gtest.h>
+#include <Eigen/Eigenvalues>
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <optional>
+
+using namespace crease;
+using namespace crease::sim;
+
+namespace {
+SceneSpec bin_spec(std::uint64_t seed, const std::string& cloth = "small_towel") {
+  SceneSpec s;
+  s.kind = SceneKind::bin;
+  s.cloths = {cloth};
+  s.seed = seed;
+  return s;
+}
+
+double height(const Truth& t, const Eigen::Vector3d& p) { return t.reference_plane.signed_distance(p); }
+
+// A grasp straight down at `p`, fingers closing across `sliding`.
+GraspPose down_at(const Eigen::Vector3d& p, const Eigen::Vector3d& sliding) {
+  return GraspPose::from_axes(p, -Eigen::Vector3d::UnitZ(), sliding);
+}
+
+// The most prominent ridge of the cloth: its highest node, the crest direction from the
+// principal axis of the nodes within 1.5 cm of that height nearby.
+GraspPose ridge_grasp(const Truth& t) {
+  const auto& n = t.cloth_nodes[0];
+  std::size_t top = 0;
+  for (std::size_t i = 0; i < n.size(); ++i)
+    if (n[i].z() > n[top].z()) top = i;
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  std::vector<Eigen::Vector2d> crest;
+  for (const auto& p : n)
+    if (n[top].z() - p.z() < 0.015 && (p - n[top]).head<2>().norm() < 0.06) crest.push_back(p.head<2>());
+  for (const auto& c : crest) mean += c;
+  mean /= static_cast<double>(crest.size());
+  for (const auto& c : crest) cov += (c - mean) * (c - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+  const Eigen::Vector2d dir = es.eigenvectors().col(1);
+  return down_at(n[top], Eigen::Vector3d(dir.x(), dir.y(), 0));
+}
+
+// A node of single-layer cloth lying on the floor: low, with no node above it nearby.
+std::optional<GraspPose> flat_grasp(const Truth& t, int which) {
+  int found = 0;
+  for (const auto& p : t.cloth_nodes[0]) {
+    if (height(t, p) > 0.007) continue;
+    bool flat = true;
+    for (const auto& q : t.cloth_nodes[0])
+      if ((q - p).head<2>().norm() < 0.03 && height(t, q) > 0.010) { flat = false; break; }
+    if (flat && found++ == which * 7) return down_at(p, Eigen::Vector3d(std::cos(which), std::sin(which), 0));
+  }
+  return std::nullopt;
+}
+
+int trials() {
+  const char* e = std::getenv("CREASE_JUDGE_TRIALS");
+  return e ? std::max(1, std::atoi(e)) : 4;
+}
+}  // namespace
+
+TEST(SimScene, IdsRoundTripAndBadIdsAreRefused) {
+  SceneSpec s = bin_spec(42, "towel");
+  s.cloths.push_back("jeans");
+  s.stiffness = "stiff";
+  const SceneSpec r = SceneSpec::parse(s.id());
+  EXPECT_EQ(r.id(), s.id());
+  EXPECT_EQ(r.cloths.size(), 2u);
+  EXPECT_THROW(SceneSpec::parse("bin:towel:7"), Error);
+  EXPECT_THROW(SceneSpec::parse("sim:bin:sock:default:7"), Error);
+  EXPECT_THROW(SceneSpec::parse("sim:bin:towel:default:seven"), Error);
+  try {
+    cloth_kind("sock");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("small_towel"), std::string::npos);
+  }
+}
+
+TEST(SimScene, ClothSettlesInsideTheBinInLayersThatDoNotInterpenetrate) {
+  auto world = World::generate(bin_spec(3, "towel"));
+  const Truth& t = world->truth();
+  ASSERT_TRUE(t.bin);
+  ASSERT_EQ(t.cloth_nodes.size(), 1u);
+  EXPECT_EQ(t.cloth_nodes[0].size(), 51u * 31u) << "10 mm nodes";
+  const Eigen::Isometry3d X_BW = t.bin->X_WB.inverse();
+  int outside = 0;
+  double top = 0;
+  for (const auto& p : t.cloth_nodes[0]) {
+    const Eigen::Vector3d q = X_BW * p;
+    outside += std::abs(q.x()) > t.bin->inner_length_m / 2 + 0.005 || std::abs(q.y()) > t.bin->inner_width_m / 2 + 0.005;
+    top = std::max(top, height(t, p));
+  }
+  EXPECT_LE(outside, static_cast<int>(t.cloth_nodes[0].size() / 100));
+  EXPECT_GT(top, 0.02) << "a crumpled pile, not a flat sheet";
+  // Thickness constraint: no two non-neighbouring nodes closer than half the contact distance.
+  const auto& n = t.cloth_nodes[0];
+  int close = 0;
+  for (std::size_t i = 0; i < n.size(); ++i)
+    for (std::size_t j = i + 1; j < n.size(); ++j) {
+      const int ri = static_cast<int>(i) / 51, ci = static_cast<int>(i) % 51, rj = static_cast<int>(j) / 51, cj = static_cast<int>(j) % 51;
+      if (std::abs(ri - rj) <= 1 && std::abs(ci - cj) <= 1) continue;
+      close += (n[i] - n[j]).norm() < 0.004;
+    }
+  EXPECT_LE(close, 5) << "cloth layers pass through each other";
+}
+
+TEST(SimScene, SameSeedGivesABitIdenticalCloud) {
+  const picoflexx::Sensor sensor({}, {}, picoflexx::use_case("MODE_9_5FPS_2000"));
+  auto render = [&](std::uint64_t seed) {
+    auto w = World::generate(bin_spec(seed));
+    return picoflexx::render_world(sensor, w->meshes(), w->truth().X_WC, w->truth().spec.id(), seed);
+  };
+  const Cloud a = render(5), b = render(5), c = render(6);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.points.data(), b.points.data(), a.size() * sizeof(Eigen::Vector3f)), 0);
+  EXPECT_EQ(std::memcmp(a.noise.data(), b.noise.data(), a.size() * sizeof(float)), 0);
+  EXPECT_NE(std::memcmp(a.points.data(), c.points.data(), a.size() * sizeof(Eigen::Vector3f)), 0);
+  EXPECT_EQ(a.origin, "sim:bin:small_towel:default:5");
+}
+
+TEST(SimScene, DatasetRoundTripRestoresTheSameCloud) {
+  auto w = World::generate(bin_spec(8));
+  const auto dir = std::filesystem::temp_directory_path() / "crease_test_sim_dataset";
+  std::filesystem::remove_all(dir);
+  std::vector<Mesh> statics;
+  for (const auto& m : w->meshes())
+    if (m.name.rfind("cloth_", 0) != 0) statics.push_back(m);
+  save_truth(dir.string(), w->truth(), statics);
+  const Truth t = load_truth(dir.string());
+  EXPECT_EQ(t.spec.id(), w->truth().spec.id());
+  ASSERT_EQ(t.cloth_nodes[0].size(), w->truth().cloth_nodes[0].size());
+  for (std::size_t i = 0; i < t.cloth_nodes[0].size(); ++i)
+    ASSERT_EQ(static_cast<float>(t.cloth_nodes[0][i].z()), static_cast<float>(w->truth().cloth_nodes[0][i].z()));
+  const picoflexx::Sensor sensor({}, {}, picoflexx::use_case("MODE_9_5FPS_2000"));
+  const Cloud a = picoflexx::render_truth(sensor, w->truth(), 1), b = picoflexx::render_truth(sensor, t, 1);
+  EXPECT_EQ(std::memcmp(a.points.data(), b.points.data(), a.size() * sizeof(Eigen::Vector3f)), 0);
+  EXPECT_THROW(load_truth((dir / "missing").string()), InputError);
+}
+
+TEST(SimScene, DrumClothHangsOverTheLipAndTheEmptyMachineHasNone) {
+  SceneSpec s;
+  s.kind = SceneKind::drum;
+  s.cloths = {"small_towel"};
+  s.seed = 2;
+  auto w = World::generate(s);
+  const Truth& t = w->truth();
+  ASSERT_TRUE(t.machine);
+  const double inside = fraction_inside_drum(*t.machine, t.cloth_nodes[0]);
+  const double outside = fraction_outside_machine(*t.machine, t.cloth_nodes[0]);
+  std::printf("drum scene: %.0f%% inside, %.0f%% outside, %.1f s\n", 100 * inside, 100 * outside, t.generation_wall_s);
+  EXPECT_GE(inside, 0.15);
+  EXPECT_GE(outside, 0.10);
+  s.kind = SceneKind::drum_empty;
+  auto empty = World::generate(s);
+  EXPECT_TRUE(empty->truth().cloth_nodes.empty());
+  // The camera sees the machine front: most pixels valid, the opening in view.
+  const picoflexx::Sensor sensor({}, {}, picoflexx::use_case("MODE_9_5FPS_2000"));
+  const Cloud c = picoflexx::render_truth(sensor, t, 1);
+  EXPECT_GT(c.count_valid(), c.size() * 8 / 10);
+  const Eigen::Vector3d o = t.X_WC.inverse() * t.machine->opening_centre_W;
+  const Eigen::Vector2d px = sensor.project(o);
+  EXPECT_TRUE(px.x() > 0 && px.x() < 224 && px.y() > 0 && px.y() < 171) << px.transpose();
+}
+
+TEST(GraspJudge, RidgeGraspsSucceedFlatAndEmptyGraspsFail) {
+  int ridge_ok = 0, ridge_n = 0, flat_ok = 0, flat_n = 0, empty_n = 0;
+  double judge_wall = 0;
+  for (int k = 0; k < trials(); ++k) {
+    const auto world = World::generate(bin_spec(100 + static_cast<std::uint64_t>(k), "towel"));
+    const Truth& t = world->truth();
+    const JudgeParams params;
+    const auto ridge = judge_grasp(t, ridge_grasp(t), params);
+    ridge_ok += ridge.success;
+    ++ridge_n;
+    judge_wall += ridge.wall_s;
+    std::printf("scene %s ridge: %s (%d nodes held)\n", t.spec.id().c_str(), ridge.reason.c_str(), ridge.anchored_nodes);
+    for (int which = 0; which < 2; ++which)
+      if (auto flat = flat_grasp(t, which)) {
+        const auto o = judge_grasp(t, *flat, params);
+        flat_ok += o.success;
+        ++flat_n;
+        std::printf("scene %s flat: %s (%d nodes held)\n", t.spec.id().c_str(), o.reason.c_str(), o.anchored_nodes);
+      }
+    // Empty: the middle of the bin floor's widest free region, far from every cloth node.
+    Eigen::Vector3d best = Eigen::Vector3d::Zero();
+    double best_clear = 0;
+    for (double u = -0.2; u <= 0.2; u += 0.02)
+      for (double v = -0.14; v <= 0.14; v += 0.02) {
+        const Eigen::Vector3d p = t.bin->X_WB * Eigen::Vector3d(u, v, 0) + Eigen::Vector3d(0, 0, t.bin->floor_top_z + 0.01);
+        double clear = 1e9;
+        for (const auto& q : t.cloth_nodes[0]) clear = std::min(clear, (q - p).head<2>().norm());
+        if (clear > best_clear) { best_clear = clear; best = p; }
+      }
+    if (best_clear > 0.04) {
+      const auto o = judge_grasp(t, down_at(best, t.bin->X_WB.linear().col(0)), params);
+      EXPECT_FALSE(o.success) << "an empty grasp never succeeds";
+      EXPECT_EQ(o.anchored_nodes, 0);
+      ++empty_n;
+    }
+  }
+  std::printf("judge validation: ridge %d/%d succeed, flat %d/%d succeed; %.1f s per ridge grasp\n", ridge_ok, ridge_n, flat_ok,
+              flat_n, judge_wall / ridge_n);
+  EXPECT_GT(ridge_ok * 2, ridge_n) << "most ridge grasps succeed";
+  ASSERT_GT(flat_n, 0) << "no flat cloth found to test on";
+  ASSERT_GT(empty_n, 0) << "no free floor found for an empty grasp";
+  EXPECT_LT(flat_ok * 2, flat_n) << "most flat-cloth grasps fail";
+}
+
+TEST(GraspJudge, FingersHittingTheWallAreReportedAndFail) {
+  const auto world = World::generate(bin_spec(4));
+  const Truth& t = world->truth();
+  // Straight down onto the top of a wall, both fingers over it (closing along the wall).
+  const Eigen::Vector3d wall_top = t.bin->X_WB * Eigen::Vector3d(t.bin->inner_length_m / 2 + t.bin->wall_m / 2, 0, t.bin->rim_z);
+  const auto o = judge_grasp(t, down_at(wall_top, t.bin->X_WB.linear().col(0)), JudgeParams{});
+  EXPECT_TRUE(o.collision_before_close);
+  EXPECT_FALSE(o.success);
+  EXPECT_NE(o.collision_with.find("bin_wall"), std::string::npos) << o.collision_with;
+  GraspPose bad;
+  bad.rotation = Eigen::Matrix3d::Zero();
+  EXPECT_THROW(judge_grasp(t, bad, JudgeParams{}), InputError);
+}
