@@ -52,3 +52,9 @@ gtest_discover_tests(crease_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 30
 add_executable(crease_sim_tests plugins/test_sim.cpp robots/test_picoflexx.cpp)
 target_link_libraries(crease_sim_tests PRIVATE crease::core crease_sim crease_picoflexx GTest::gtest_main)
 gtest_discover_tests(crease_sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+
+# Robot kinematics and the task-priority controller (mirror robots/ and plugins/planners/).
+add_executable(crease_robot_tests robots/test_baxter.cpp plugins/test_task_priority.cpp)
+target_link_libraries(crease_robot_tests PRIVATE crease::core crease_robot crease_control GTest::gtest_main)
+target_compile_definitions(crease_robot_tests PRIVATE CREASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(crease_robot_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
