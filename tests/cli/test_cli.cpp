@@ -120,3 +120,46 @@ TEST(Cli, MainJobWritesResultAndPictures) {
                           "paths_splines.png", "poses_frames.png", "poses_frames.ply", "select_grasp.png"})
     EXPECT_TRUE(fs::exists(dir / png)) << png;
 }
+
+// `crease sim` writes a scene in the recordings' format; the bin-picking descriptor runs on it
+// unchanged.
+TEST(Cli, SimulatedSceneLooksLikeARecordingAndRunsUnchanged) {
+  auto dir = temp_dir("sim");
+  auto r = run("sim --scene bin --cloth small_towel --seed 7 --output " + (dir / "scene").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* f : {"cloud.pcd", "truth.json", "cloth_0.ply", "static.ply", "depth.png"})
+    EXPECT_TRUE(fs::exists(dir / "scene" / f)) << f;
+  std::ifstream pcd(dir / "scene" / "cloud.pcd");
+  std::string line, header;
+  for (int i = 0; i < 11 && std::getline(pcd, line); ++i) header += line + "\n";
+  for (const char* expected : {"FIELDS x y z noise intensity gray", "SIZE 4 4 4 4 2 1", "TYPE F F F F U U", "WIDTH 224",
+                               "HEIGHT 171", "POINTS 38304", "DATA ascii"})
+    EXPECT_NE(header.find(expected), std::string::npos) << expected << " in\n" << header;
+  auto truth = nlohmann::json::parse(std::ifstream(dir / "scene" / "truth.json"));
+  EXPECT_EQ(truth["scene_id"], "sim:bin:small_towel:default:7");
+  EXPECT_TRUE(truth.contains("camera_optical_frame_in_world"));
+  EXPECT_TRUE(truth.contains("bin"));
+  auto out = dir / "run";
+  r = run("run " + pipeline("bin_picking.yaml") + " --input " + (dir / "scene" / "cloud.pcd").string() + " --output " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  auto j = nlohmann::json::parse(std::ifstream(out / "result.json"));
+  EXPECT_EQ(j["status"], "ok") << j.dump();
+  EXPECT_TRUE(j["grasp"].is_object());
+  EXPECT_EQ(run("sim --scene pool --output " + dir.string()).code, 1);
+}
+
+// Simulated scene -> perception -> Baxter execution -> judge, in one descriptor.
+TEST(Cli, SimulatedGraspIsPlannedAndJudged) {
+  auto dir = temp_dir("simexec");
+  auto r = run("run " + pipeline("sim/bin_picking_execute.yaml") + " --output " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  auto j = nlohmann::json::parse(std::ifstream(dir / "result.json"));
+  ASSERT_TRUE(j["reports"].contains("judge.outcome")) << j.dump();
+  ASSERT_TRUE(j["reports"].contains("execute.execution")) << j.dump();
+  EXPECT_TRUE(j["reports"]["judge.outcome"]["success"].is_number());
+  EXPECT_EQ(j["reports"]["judge.outcome"]["scene"], "sim:bin:towel:default:1");
+  EXPECT_TRUE(j["reports"]["execute.execution"]["reachable"].is_number());
+  EXPECT_FALSE(j["reports"]["execute.execution"]["reason"].get<std::string>().empty());
+  EXPECT_TRUE(fs::exists(dir / "execute_trajectory.csv"));
+  EXPECT_TRUE(fs::exists(dir / "execute_joints.png"));
+}

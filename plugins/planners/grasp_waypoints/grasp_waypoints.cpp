@@ -1,0 +1,198 @@
+// Planner `grasp_waypoints`: the paper's execution (section V). From the selected grasp it makes
+// the end-effector way-points (pre-grasp above the target along the approach axis, grasp, close,
+// then lift for the bin task or push toward the drum for the recovery task, release) and tracks
+// them with the task-priority controller on a simulated arm, giving the joint trajectory.
+#include <crease/control/task_priority.hpp>
+#include <crease/error.hpp>
+#include <crease/plugin.hpp>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cstdio>
+#include <fstream>
+
+namespace {
+using crease::robot::Vector;
+
+Eigen::Isometry3d xyz_rpy(const std::vector<double>& v) {
+  return crease::robot::origin_xyz_rpy({v[0], v[1], v[2]}, {v[3], v[4], v[5]});
+}
+
+void write_csv(const std::string& path, const crease::JointTrajectory& t) {
+  std::ofstream out(path);
+  out << "time_s";
+  for (const auto& n : t.joint_names) out << "," << n;
+  out << "\n";
+  for (std::size_t k = 0; k < t.times_s.size(); ++k) {
+    out << t.times_s[k];
+    for (double q : t.positions[k]) out << "," << q;
+    out << "\n";
+  }
+  if (!out) throw crease::Error("cannot write " + path);
+}
+
+// One row per joint: its range (grey band, limits at the edges), the trajectory (blue), the
+// joint-limit task's activation band (light red).
+void write_plot(const std::string& path, const crease::JointTrajectory& t, const crease::robot::ArmModel& m, double band) {
+  const int W = 900, row = 80, H = row * m.dof() + 30;
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  const double T = t.times_s.empty() ? 1.0 : std::max(1e-6, t.times_s.back());
+  for (int j = 0; j < m.dof(); ++j) {
+    const auto& J = m.joints[static_cast<std::size_t>(j)];
+    const int top = 20 + j * row, bottom = top + row - 20;
+    auto y = [&](double q) { return static_cast<int>(bottom - (q - J.lower) / (J.upper - J.lower) * (bottom - top)); };
+    cv::rectangle(img, {60, top}, {W - 10, bottom}, cv::Scalar(235, 235, 235), cv::FILLED);
+    cv::rectangle(img, {60, y(J.lower + band)}, {W - 10, bottom}, cv::Scalar(210, 210, 255), cv::FILLED);
+    cv::rectangle(img, {60, top}, {W - 10, y(J.upper - band)}, cv::Scalar(210, 210, 255), cv::FILLED);
+    cv::putText(img, J.name, {2, (top + bottom) / 2}, cv::FONT_HERSHEY_SIMPLEX, 0.35, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    for (std::size_t k = 1; k < t.times_s.size(); ++k) {
+      const cv::Point a(60 + static_cast<int>(t.times_s[k - 1] / T * (W - 70)), y(t.positions[k - 1][static_cast<std::size_t>(j)]));
+      const cv::Point b(60 + static_cast<int>(t.times_s[k] / T * (W - 70)), y(t.positions[k][static_cast<std::size_t>(j)]));
+      cv::line(img, a, b, cv::Scalar(180, 60, 0), 2, cv::LINE_AA);
+    }
+  }
+  cv::putText(img, "joint positions within their limits (edges), joint-limit task band shaded; " + std::to_string(T).substr(0, 5) + " s",
+              {60, 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  if (!cv::imwrite(path, img)) throw crease::Error("cannot write " + path);
+}
+}  // namespace
+
+class GraspWaypoints final : public crease::Stage {
+ public:
+  static crease::PluginInfo info() {
+    using namespace crease;
+    return {"grasp_waypoints",
+            PluginKind::planner,
+            "Way-points of the grasp (pre-grasp, grasp, lift 1 m / push, release) tracked by the task-priority controller",
+            {port<GraspPose>("grasp", "the selected grasp, camera optical frame")},
+            {port<JointTrajectory>("trajectory", "joint positions of the arm over time (100 Hz)"),
+             port<Report>("execution", "reachable, per-segment times, final errors, limit margins")},
+            {param_text("robot", std::string("baxter"), {}, "robot description: a name under share/crease/robots or a path"),
+             param_text("arm", std::string("right"), {"right", "left"}, "which arm"),
+             param_text("controller", std::string(""), {}, "task hierarchy YAML; empty = the built-in default (task_priority.yaml)"),
+             param_real_list("observe_joints", {0.151, -0.929, 0.769, 1.447, -0.457, 1.236, -1.387}, "rad", -3.2, 3.2,
+                             "arm configuration when the frame was taken (default: right hand at (0.70, -0.35, 0.25) m, looking down); the controller starts here"),
+             param_real_list("hand_eye", {0.06, 0.0, 0.0, 0.0, 0.0, -1.5708}, "m, rad", -3.2, 3.2,
+                             "camera optical frame in the gripper endpoint frame: x y z roll pitch yaw (calibration)"),
+             param_text("task", std::string("bin"), {"bin", "recovery"}, "bin: lift; recovery: push toward the drum"),
+             param_real("pregrasp_distance", 0.10, "m", 0.0, 0.5, "pre-grasp stand-off along the approach axis"),
+             param_real("finger_length", 0.1127, "m", 0.0, 0.3, "endpoint to jaw tips along the approach axis"),
+             param_real("depth_below_target", 0.015, "m", -0.05, 0.1, "jaw tips go this far past the target (as the judge)"),
+             param_real("lift_height", 0.4, "m", 0.0, 2.0,
+                        "bin task: lift after closing. The paper's 1 m is beyond Baxter's reach with the hand pointing down "
+                        "from bin height (about 0.75 m of vertical travel); the judge still lifts 1 m"),
+             param_real_list("push", {0.0, 0.0, 0.25}, "m", -1.0, 1.0,
+                             "recovery task: displacement after closing, in the grasp frame (closing, sliding, approach)"),
+             param_real("joint_limit_band", 0.15, "rad", 0.0, 1.0, "shaded in the plot (match the controller file)")}};
+  }
+
+  void configure(const crease::ParamValues& p) override {
+    model_ = crease::robot::load_arm(p.text("robot"), p.text("arm"));
+    const std::string file = p.text("controller");
+    controller_ = std::make_unique<crease::control::TaskPriorityController>(
+        file.empty() ? crease::control::default_controller() : crease::control::load_controller(file));
+    const auto q = p.real_list("observe_joints");
+    if (static_cast<int>(q.size()) != model_.dof())
+      throw crease::Error("grasp_waypoints: observe_joints needs " + std::to_string(model_.dof()) + " values");
+    q_observe_ = Eigen::Map<const Vector>(q.data(), static_cast<Eigen::Index>(q.size()));
+    for (int i = 0; i < model_.dof(); ++i)
+      if (q_observe_[i] < model_.joints[static_cast<std::size_t>(i)].lower || q_observe_[i] > model_.joints[static_cast<std::size_t>(i)].upper)
+        throw crease::Error("grasp_waypoints: observe_joints[" + std::to_string(i) + "] is outside " + model_.joints[static_cast<std::size_t>(i)].name + "'s limits");
+    const auto he = p.real_list("hand_eye");
+    if (he.size() != 6) throw crease::Error("grasp_waypoints: hand_eye needs 6 values (x y z roll pitch yaw)");
+    X_EC_ = xyz_rpy(he);
+    recovery_ = p.text("task") == "recovery";
+    pregrasp_ = p.real("pregrasp_distance");
+    tip_ = p.real("finger_length") - p.real("depth_below_target");
+    lift_ = p.real("lift_height");
+    push_ = p.real_list("push");
+    if (push_.size() != 3) throw crease::Error("grasp_waypoints: push needs 3 values");
+    band_ = p.real("joint_limit_band");
+  }
+
+  void process(crease::StageContext& ctx) override {
+    using namespace crease;
+    const GraspPose& g = ctx.input<GraspPose>("grasp");
+    const Eigen::Isometry3d X_BC = model_.forward(q_observe_) * X_EC_;
+    const Eigen::Vector3d p = X_BC * g.position;
+    const Eigen::Matrix3d R = X_BC.linear() * g.rotation;  // columns closing, sliding, approach
+    // Gripper endpoint frame: z = approach, y = closing (the fingers' axis), x = y cross z.
+    Eigen::Matrix3d R_ee;
+    R_ee << -R.col(1), R.col(0), R.col(2);
+    // The jaws are symmetric: of the two frames half a turn apart about the approach axis, take
+    // the one closer to the hand's current orientation.
+    Eigen::Matrix3d R_flip = R_ee;
+    R_flip.col(0) = -R_ee.col(0);
+    R_flip.col(1) = -R_ee.col(1);
+    const Eigen::Matrix3d R0 = model_.forward(q_observe_).linear();
+    if (Eigen::AngleAxisd(R_flip * R0.transpose()).angle() < Eigen::AngleAxisd(R_ee * R0.transpose()).angle()) R_ee = R_flip;
+    auto pose = [&](const Eigen::Vector3d& at) {
+      Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+      X.linear() = R_ee;
+      X.translation() = at;
+      return X;
+    };
+    const Eigen::Vector3d a = R.col(2);
+    // The controller tracks the endpoint; the jaw tips are `finger_length` beyond it.
+    const Eigen::Vector3d p_tip = p;
+    const Eigen::Vector3d p_ee = p_tip - a * tip_;
+    const Eigen::Vector3d after = recovery_ ? Eigen::Vector3d(p_ee + R * Eigen::Vector3d(push_[0], push_[1], push_[2]))
+                                            : Eigen::Vector3d(p_ee + Eigen::Vector3d(0, 0, lift_));
+    const std::vector<std::pair<std::string, Eigen::Isometry3d>> waypoints = {
+        {"pregrasp", pose(p_ee - a * pregrasp_)}, {"grasp", pose(p_ee)}, {recovery_ ? "push" : "lift", pose(after)}};
+
+    robot::SimulatedArm arm(model_, q_observe_, 100.0);
+    JointTrajectory traj;
+    for (const auto& j : model_.joints) traj.joint_names.push_back(j.name);
+    traj.times_s.push_back(0);
+    traj.positions.emplace_back(q_observe_.data(), q_observe_.data() + q_observe_.size());
+    Report report;
+    report.set_text("task", recovery_ ? "recovery" : "bin");
+    traj.reachable = true;
+    double t = 0, worst_margin = 1e9;
+    for (const auto& [name, X] : waypoints) {
+      const auto r = control::reach(arm, X, controller_.get(), control::Method::task_priority);
+      for (const auto& q : r.trajectory) {
+        t += arm.period_s();
+        traj.times_s.push_back(t);
+        traj.positions.emplace_back(q.data(), q.data() + q.size());
+        for (int i = 0; i < model_.dof(); ++i)
+          worst_margin = std::min({worst_margin, q[i] - model_.joints[static_cast<std::size_t>(i)].lower,
+                                   model_.joints[static_cast<std::size_t>(i)].upper - q[i]});
+      }
+      report.set(name + "_time_s", r.time_s);
+      report.set(name + "_position_error_m", r.position_error_m);
+      report.set(name + "_orientation_error_rad", r.orientation_error_rad);
+      if (name == "grasp") arm.set_gripper(true);
+      if (!r.reached) {
+        traj.reachable = false;
+        traj.reason = name + ": " + r.reason;
+        break;
+      }
+    }
+    arm.set_gripper(false);  // release
+    if (traj.reachable) traj.reason = "all way-points reached";
+    report.set("reachable", traj.reachable ? 1 : 0);
+    report.set("duration_s", t);
+    report.set("min_joint_limit_margin_rad", worst_margin);
+    report.set_text("reason", traj.reason);
+    if (ctx.debug()) {
+      write_csv(ctx.debug_path("trajectory.csv"), traj);
+      write_plot(ctx.debug_path("joints.png"), traj, model_, band_);
+    }
+    ctx.output("trajectory", std::move(traj));
+    ctx.output("execution", std::move(report));
+  }
+
+ private:
+  crease::robot::ArmModel model_;
+  std::unique_ptr<crease::control::TaskPriorityController> controller_;
+  Vector q_observe_;
+  Eigen::Isometry3d X_EC_ = Eigen::Isometry3d::Identity();
+  bool recovery_ = false;
+  double pregrasp_ = 0.1, lift_ = 1.0, band_ = 0.15, tip_ = 0.1;
+  std::vector<double> push_;
+};
+
+CREASE_PLUGIN(GraspWaypoints)
