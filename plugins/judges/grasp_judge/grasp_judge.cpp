@@ -5,6 +5,7 @@
 #include <crease/sim/judge.hpp>
 
 #include <cstring>
+#include <filesystem>
 #include <map>
 
 class GraspJudge final : public crease::Stage {
@@ -56,17 +57,26 @@ class GraspJudge final : public crease::Stage {
     using namespace crease;
     const Cloud& cloud = ctx.input<Cloud>("cloud");
     const GraspPose& grasp = ctx.input<GraspPose>("grasp");
-    if (!sim::SceneSpec::is_id(cloud.origin))
-      throw StageError("grasp_judge needs a simulated scene, but the cloud came from '" + cloud.origin +
-                       "': use the picoflexx source without `replay`, or replay a `crease sim` dataset");
-    auto truth = sim::find_scene(cloud.origin);
-    if (!truth) truth = sim::cached_scene(sim::SceneSpec::parse(cloud.origin));  // regenerate: deterministic
+    std::shared_ptr<const sim::Truth> truth;
+    if (sim::SceneSpec::is_id(cloud.origin)) {
+      truth = sim::find_scene(cloud.origin);
+      if (!truth) truth = sim::cached_scene(sim::SceneSpec::parse(cloud.origin));  // regenerate: deterministic
+    } else {
+      // A cloud read from a saved `crease sim` scene folder: its truth is next to it.
+      const auto dir = std::filesystem::path(cloud.origin).parent_path();
+      if (cloud.origin.empty() || !std::filesystem::exists(dir / "truth.json"))
+        throw StageError("grasp_judge needs a simulated scene, but the cloud came from '" + cloud.origin +
+                         "' (no truth.json next to it): use the picoflexx source, or a `crease sim` dataset");
+      truth = std::make_shared<const sim::Truth>(sim::load_truth(dir.string()));
+      sim::remember_scene(truth);
+    }
+    const std::string scene_id = truth->spec.id();
     GraspPose pose_W = grasp;
     pose_W.position = truth->X_WC * grasp.position;
     pose_W.rotation = truth->X_WC.rotation() * grasp.rotation;
     // The judge is deterministic, so a repeated (scene, pose) (benchmark repeats) is answered
     // from memory; the first run's cost is in the report's wall_s.
-    std::string key = cloud.origin;
+    std::string key = scene_id;
     key.append(reinterpret_cast<const char*>(pose_W.position.data()), sizeof(double) * 3);
     key.append(reinterpret_cast<const char*>(pose_W.rotation.data()), sizeof(double) * 9);
     auto it = memo_.find(key);
@@ -90,7 +100,7 @@ class GraspJudge final : public crease::Stage {
     r.set("wall_s", o.wall_s);
     r.set_text("task", o.task);
     r.set_text("reason", o.reason);
-    r.set_text("scene", cloud.origin);
+    r.set_text("scene", scene_id);
     if (!o.collision_with.empty()) r.set_text("collision_with", o.collision_with);
     ctx.output("outcome", std::move(r));
   }

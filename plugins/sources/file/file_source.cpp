@@ -14,7 +14,7 @@ class FileSource final : public crease::Source {
             "Reads organised point clouds from a .pcd/.ply file or a directory of them (PicoFlexx fields kept)",
             {},
             {crease::port<crease::Cloud>("cloud", "the organised cloud, sensor optical frame, NaN = invalid")},
-            {crease::param_text("path", std::nullopt, {}, "a .pcd or .ply file, or a directory of them (read in name order)"),
+            {crease::param_text("path", std::nullopt, {}, "a .pcd or .ply file, or a directory of them or of `crease sim` scene folders (read in name order)"),
              crease::param_bool("loop", false, "start again at the first file after the last (for long-running demos)"),
              crease::param_text("frame_id", std::string(""), {}, "overrides the cloud's frame id when not empty")}};
   }
@@ -29,6 +29,8 @@ class FileSource final : public crease::Source {
         auto ext = e.path().extension().string();
         if (e.is_regular_file() && (ext == ".pcd" || ext == ".ply" || ext == ".PCD" || ext == ".PLY"))
           files_.push_back(e.path().string());
+        // A `crease sim` dataset: one folder per scene with its cloud.pcd.
+        if (e.is_directory() && fs::exists(e.path() / "cloud.pcd")) files_.push_back((e.path() / "cloud.pcd").string());
       }
       std::sort(files_.begin(), files_.end());
       if (files_.empty()) throw crease::InputError("input directory '" + path_ + "' holds no .pcd or .ply file");
@@ -41,7 +43,8 @@ class FileSource final : public crease::Source {
       if (!loop_) return false;
       index_ = 0;
     }
-    name_ = fs::path(files_[index_]).stem().string();
+    const fs::path file = files_[index_];
+    name_ = file.filename() == "cloud.pcd" ? file.parent_path().filename().string() : file.stem().string();
     cloud = crease::io::read_cloud(files_[index_++]);
     if (!frame_id_.empty()) cloud.frame_id = frame_id_;
     return true;
