@@ -513,6 +513,27 @@ std::vector<Eigen::Vector3d> nodes_of(const btSoftBody* b) {
 
 int steps_for(double seconds) { return static_cast<int>(std::lround(seconds / World::kStep)); }
 
+// A new cloth hanging vertically from node `held`, pinned at `hold` (local x down, local y along
+// `across`), left to hang `seconds` with generation damping. Returns the body (node still held)
+// and the node's mass, to give back on release.
+btSoftBody* hang_cloth(World::Impl& w, const ClothKind& kind, int held, const Eigen::Vector3d& across, const Eigen::Vector3d& hold,
+                       double seconds, btScalar* held_mass) {
+  const int rx = static_cast<int>(std::lround(kind.length_m / 0.01)) + 1;
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear().col(0) = -Eigen::Vector3d::UnitZ();
+  X.linear().col(1) = across.normalized();
+  X.linear().col(2) = X.linear().col(0).cross(X.linear().col(1));
+  const Eigen::Vector2d rest_h(-kind.length_m / 2 + (held % rx) * 0.01, -kind.width_m / 2 + (held / rx) * 0.01);
+  X.translation() = hold - X.linear() * Eigen::Vector3d(rest_h.x(), rest_h.y(), 0);
+  btSoftBody* b = w.add_cloth(kind, X).body;
+  *held_mass = b->getMass(held);
+  w.set_damping(0.08);
+  hold_node(b, held);
+  pin(b, held, hold);
+  for (int s = 0; s < steps_for(seconds); ++s) w.step();
+  return b;
+}
+
 // Drop one cloth into the bin: hold it by a random node, lower it with a sideways wiggle,
 // release, settle. Returns false when more than 1% of its nodes end outside the bin.
 bool drop_into_bin(World::Impl& w, const ClothKind& kind, const BinGeometry& bin, Rng& rng) {
@@ -521,22 +542,10 @@ bool drop_into_bin(World::Impl& w, const ClothKind& kind, const BinGeometry& bin
   const double psi = rng.uniform(-M_PI, M_PI);
   const Eigen::Vector3d hold_xy = bin.X_WB * Eigen::Vector3d(rng.uniform(-1, 1) * (bin.inner_length_m / 2 - 0.12),
                                                               rng.uniform(-1, 1) * (bin.inner_width_m / 2 - 0.10), 0);
-  // Patch hangs vertically below the held node: local x down, local y horizontal at psi.
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear().col(0) = -Eigen::Vector3d::UnitZ();
-  X.linear().col(1) = Eigen::Vector3d(std::cos(psi), std::sin(psi), 0);
-  X.linear().col(2) = X.linear().col(0).cross(X.linear().col(1));
   const double start_z = bin.floor_top_z + 0.08 + kind.length_m;
-  const Eigen::Vector2d rest_h(-kind.length_m / 2 + (held % rx) * 0.01, -kind.width_m / 2 + (held / rx) * 0.01);
   const Eigen::Vector3d hold0(hold_xy.x(), hold_xy.y(), start_z);
-  X.translation() = hold0 - X.linear() * Eigen::Vector3d(rest_h.x(), rest_h.y(), 0);
-  auto& c = w.add_cloth(kind, X);
-  btSoftBody* b = c.body;
-  const btScalar node_mass = b->getMass(held);
-  w.set_damping(0.08);
-  hold_node(b, held);
-  pin(b, held, hold0);
-  for (int s = 0; s < steps_for(0.4); ++s) w.step();
+  btScalar node_mass = 0;
+  btSoftBody* b = hang_cloth(w, kind, held, Eigen::Vector3d(std::cos(psi), std::sin(psi), 0), hold0, 0.4, &node_mass);
   const double wiggle = rng.uniform(0.03, 0.08), freq = rng.uniform(0.8, 1.6), dir = rng.uniform(-M_PI, M_PI);
   const double end_z = bin.floor_top_z + rng.uniform(0.03, 0.08);
   const int lower = steps_for(1.0);
@@ -560,20 +569,10 @@ bool load_into_drum(World::Impl& w, const ClothKind& kind, const MachineGeometry
   const int rx = static_cast<int>(std::lround(kind.length_m / 0.01)) + 1, ry = static_cast<int>(std::lround(kind.width_m / 0.01)) + 1;
   const int held = (ry / 2) * rx;  // ix = 0: a short edge, middle
   const Eigen::Vector3d O = m.opening_centre_W;
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear().col(0) = -Eigen::Vector3d::UnitZ();
-  X.linear().col(1) = Eigen::Vector3d::UnitX();
-  X.linear().col(2) = X.linear().col(0).cross(X.linear().col(1));
   const Eigen::Vector3d hold0 = O + Eigen::Vector3d(rng.uniform(-0.03, 0.03), 0.15, 0) +
                                 Eigen::Vector3d(0, 0, std::max(0.12, kind.length_m + 0.03 - O.z()));
-  X.translation() = hold0 - X.linear() * Eigen::Vector3d(-kind.length_m / 2, 0, 0);
-  auto& c = w.add_cloth(kind, X);
-  btSoftBody* b = c.body;
-  const btScalar node_mass = b->getMass(held);
-  w.set_damping(0.08);
-  hold_node(b, held);
-  pin(b, held, hold0);
-  for (int s = 0; s < steps_for(0.3); ++s) w.step();
+  btScalar node_mass = 0;
+  btSoftBody* b = hang_cloth(w, kind, held, Eigen::Vector3d::UnitX(), hold0, 0.3, &node_mass);
   // Deeper insertion on later attempts, so a cloth that slid out is pushed further in.
   const double depth = std::min(0.36, rng.uniform(0.10, 0.26) + 0.04 * attempt);
   const Eigen::Vector3d p1 = O + Eigen::Vector3d(rng.uniform(-0.04, 0.04), 0.10, rng.uniform(-0.02, 0.04));
