@@ -232,3 +232,39 @@ TEST(GraspJudge, FingersHittingTheWallAreReportedAndFail) {
   bad.rotation = Eigen::Matrix3d::Zero();
   EXPECT_THROW(judge_grasp(t, bad, JudgeParams{}), InputError);
 }
+
+// Recovery: grasp the end of the cloth hanging in front of the machine from below (jaws
+// closing parallel to the panel), carry it to the opening and push it into the drum.
+TEST(GraspJudge, RecoveryPushesTheHangingEndIntoTheDrum) {
+  SceneSpec s;
+  s.kind = SceneKind::drum;
+  s.cloths = {"small_towel"};
+  s.seed = 2;
+  const Truth t = *cached_scene(s);
+  const auto& m = *t.machine;
+  const auto& n = t.cloth_nodes[0];
+  // A hanging node a few cm below the lip, so the hand fits under it above the ground.
+  std::size_t low = n.size();
+  const double want_z = m.opening_centre_W.z() - m.opening_radius_m - 0.05;
+  for (std::size_t i = 0; i < n.size(); ++i)
+    if ((n[i] - m.opening_centre_W).dot(m.front_normal_W) > 0.003 &&
+        (low == n.size() || std::abs(n[i].z() - want_z) + std::abs(n[i].x()) < std::abs(n[low].z() - want_z) + std::abs(n[low].x())))
+      low = i;
+  ASSERT_LT(low, n.size()) << "nothing hangs out";
+  Eigen::Vector3d at = n[low];
+  at.y() = std::max(at.y(), 0.0) + 0.012;  // pads clear of the panel
+  JudgeParams params;
+  params.approach_distance_m = 0.08;
+  const auto o = judge_grasp(t, GraspPose::from_axes(at, Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY()), params);
+  std::printf("recovery: %s; inside %.0f%% -> %.0f%%, outside after %.0f%%, %d nodes held, %.1f s\n", o.reason.c_str(),
+              100 * o.inside_before, 100 * o.inside_after, 100 * o.outside_after, o.anchored_nodes, o.wall_s);
+  EXPECT_EQ(o.task, "recovery");
+  EXPECT_GT(o.anchored_nodes, 0);
+  EXPECT_TRUE(o.success) << o.reason;
+  EXPECT_GT(o.inside_after, o.inside_before);
+  // Empty: in front of the machine, away from the cloth.
+  const Eigen::Vector3d air = m.opening_centre_W + Eigen::Vector3d(0.22, 0.15, 0.25);
+  const auto e = judge_grasp(t, GraspPose::from_axes(air, -Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ()), JudgeParams{});
+  EXPECT_FALSE(e.success);
+  EXPECT_EQ(e.anchored_nodes, 0);
+}

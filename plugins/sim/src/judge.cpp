@@ -58,21 +58,24 @@ JudgeOutcome judge_grasp(const Truth& scene, const GraspPose& pose, const JudgeP
   o.tip_stop_depth_m = travel - P.approach_distance_m + P.depth_below_target_m;
   const int approach_steps = std::max(1, static_cast<int>(std::ceil(travel / P.approach_speed_mps / World::kStep)));
   Eigen::Vector3d tip = start;
+  // The approach stops at the first contact with the bin or machine, as a force-limited arm
+  // would: the fingers stay at their last free position and close there.
   for (int i = 1; i <= approach_steps; ++i) {
-    tip = start + a * (travel * i / approach_steps);
-    place(tip, g.open_gap_m);
-    step(tip);
-    for (auto* f : fingers) {
-      std::string with;
-      if (w.touches_static(f, &with)) {
-        o.collision_before_close = true;
-        o.collision_with = with;
-        o.reason = "finger collision with " + with + " before closing";
-        o.simulated_s = step_count * World::kStep;
-        o.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        return o;
-      }
+    const Eigen::Vector3d next = start + a * (travel * i / approach_steps);
+    place(next, g.open_gap_m);
+    std::string with;
+    bool hit = false;
+    for (auto* f : fingers)
+      if (w.touches_static(f, &with)) { hit = true; break; }
+    if (hit) {
+      o.collision_before_close = true;
+      o.collision_with = with;
+      o.tip_stop_depth_m = (tip - start).norm() - P.approach_distance_m + P.depth_below_target_m;
+      place(tip, g.open_gap_m);
+      break;
     }
+    tip = next;
+    step(tip);
   }
 
   // Close; attach the nodes between the pads when the gap passes anchor_gap.
@@ -123,7 +126,8 @@ JudgeOutcome judge_grasp(const Truth& scene, const GraspPose& pose, const JudgeP
   };
 
   if (o.anchored_nodes == 0) {
-    o.reason = "empty grasp: no cloth between the jaws";
+    o.reason = o.collision_before_close ? "finger collision with " + o.collision_with + " before closing, then an empty grasp"
+                                        : "empty grasp: no cloth between the jaws";
   } else if (!P.tip_path_after_close.empty()) {
     for (const auto& p : P.tip_path_after_close) {
       tip = p;

@@ -53,7 +53,7 @@ struct JudgeOutcome {
   std::string reason;            // why it failed, or what happened
   int anchored_nodes = 0;
   int grasped_cloth = -1;
-  bool collision_before_close = false;
+  bool collision_before_close = false;  // the approach stopped at a contact with the bin / machine
   std::string collision_with;
   int collisions_after_close = 0;  // control steps with a finger inside static geometry
   double fraction_above_rim = 0;   // bin
