@@ -17,7 +17,9 @@ class GraspJudge final : public crease::Stage {
             PluginKind::judge,
             "Simulates the grasp (approach, close, lift 1 m / push into the drum) in the cloud's simulated scene and reports success",
             {port<Cloud>("cloud", "the rendered cloud; its origin names the simulated scene"),
-             port<GraspPose>("grasp", "the selected grasp, camera optical frame")},
+             port<GraspPose>("grasp", "the selected grasp, camera optical frame"),
+             port<PoseList>("tip_path", "optional: a planner's jaw-tip path after closing (camera frame, 10 ms apart); "
+                            "followed instead of the built-in lift / push", true)},
             {port<Report>("outcome", "success, full_success, reason, anchored nodes, collisions, fractions, costs")},
             {param_real("finger_length", d.gripper.finger_length_m, "m", 0.02, 0.3, "finger length (Rethink narrow extended 0.1127)"),
              param_real("pad_width", d.gripper.pad_width_m, "m", 0.005, 0.1, "finger pad width along the sliding axis"),
@@ -76,11 +78,17 @@ class GraspJudge final : public crease::Stage {
     pose_W.rotation = truth->X_WC.rotation() * grasp.rotation;
     // The judge is deterministic, so a repeated (scene, pose) (benchmark repeats) is answered
     // from memory; the first run's cost is in the report's wall_s.
+    sim::JudgeParams params = params_;
+    if (const auto* path = ctx.optional_input<PoseList>("tip_path"); path && !path->poses.empty()) {
+      for (const auto& p : path->poses) params.tip_path_after_close.push_back(truth->X_WC * p.position);
+      params.path_dt_s = 0.01;
+    }
     std::string key = scene_id;
+    for (const auto& p : params.tip_path_after_close) key.append(reinterpret_cast<const char*>(p.data()), sizeof(double) * 3);
     key.append(reinterpret_cast<const char*>(pose_W.position.data()), sizeof(double) * 3);
     key.append(reinterpret_cast<const char*>(pose_W.rotation.data()), sizeof(double) * 9);
     auto it = memo_.find(key);
-    if (it == memo_.end()) it = memo_.emplace(key, sim::judge_grasp(*truth, pose_W, params_)).first;
+    if (it == memo_.end()) it = memo_.emplace(key, sim::judge_grasp(*truth, pose_W, params)).first;
     const auto& o = it->second;
     Report r;
     r.set("success", o.success ? 1 : 0);
@@ -99,6 +107,7 @@ class GraspJudge final : public crease::Stage {
     r.set("simulated_s", o.simulated_s);
     r.set("wall_s", o.wall_s);
     r.set_text("task", o.task);
+    r.set_text("motion", params.tip_path_after_close.empty() ? "built-in" : "planner tip path");
     r.set_text("reason", o.reason);
     r.set_text("scene", scene_id);
     if (!o.collision_with.empty()) r.set_text("collision_with", o.collision_with);

@@ -67,6 +67,7 @@ class GraspWaypoints final : public crease::Stage {
             "Way-points of the grasp (pre-grasp, grasp, lift 1 m / push, release) tracked by the task-priority controller",
             {port<GraspPose>("grasp", "the selected grasp, camera optical frame")},
             {port<JointTrajectory>("trajectory", "joint positions of the arm over time (100 Hz)"),
+             port<PoseList>("tip_path", "jaw-tip poses after the jaws close, every 10 ms, camera optical frame (for the judge)"),
              port<Report>("execution", "reachable, per-segment times, final errors, limit margins")},
             {param_text("robot", std::string("baxter"), {}, "robot description: a name under share/crease/robots or a path"),
              param_text("arm", std::string("right"), {"right", "left"}, "which arm"),
@@ -79,9 +80,9 @@ class GraspWaypoints final : public crease::Stage {
              param_real("pregrasp_distance", 0.10, "m", 0.0, 0.5, "pre-grasp stand-off along the approach axis"),
              param_real("finger_length", 0.1127, "m", 0.0, 0.3, "endpoint to jaw tips along the approach axis"),
              param_real("depth_below_target", 0.015, "m", -0.05, 0.1, "jaw tips go this far past the target (as the judge)"),
-             param_real("lift_height", 0.4, "m", 0.0, 2.0,
+             param_real("lift_height", 0.6, "m", 0.0, 2.0,
                         "bin task: lift after closing. The paper's 1 m is beyond Baxter's reach with the hand pointing down "
-                        "from bin height (about 0.75 m of vertical travel); the judge still lifts 1 m"),
+                        "from bin height: from the default observation pose 30/30 sampled bin grasps can lift 0.6 m, 9/30 0.8 m"),
              param_real_list("push", {0.0, 0.0, 0.25}, "m", -1.0, 1.0,
                              "recovery task: displacement after closing, in the grasp frame (closing, sliding, approach)"),
              param_real("joint_limit_band", 0.15, "rad", 0.0, 1.0, "shaded in the plot (match the controller file)")}};
@@ -151,9 +152,18 @@ class GraspWaypoints final : public crease::Stage {
     report.set_text("task", recovery_ ? "recovery" : "bin");
     traj.reachable = true;
     double t = 0, worst_margin = 1e9;
+    PoseList tip_path;
+    const Eigen::Isometry3d X_CB = X_BC.inverse();
     for (const auto& [name, X] : waypoints) {
       const auto r = control::reach(arm, X, controller_.get(), control::Method::task_priority);
       for (const auto& q : r.trajectory) {
+        if (arm.gripper_closed()) {
+          const Eigen::Isometry3d X_BE = model_.forward(q);
+          GraspPose tip;
+          tip.position = X_CB * (X_BE.translation() + X_BE.linear().col(2) * tip_);
+          tip.rotation = X_CB.linear() * X_BE.linear();
+          tip_path.poses.push_back(tip);
+        }
         t += arm.period_s();
         traj.times_s.push_back(t);
         traj.positions.emplace_back(q.data(), q.data() + q.size());
@@ -181,7 +191,12 @@ class GraspWaypoints final : public crease::Stage {
       write_csv(ctx.debug_path("trajectory.csv"), traj);
       write_plot(ctx.debug_path("joints.png"), traj, model_, band_);
     }
+    const bool reachable = traj.reachable;
+    const std::string why = traj.reason;
     ctx.output("trajectory", std::move(traj));
+    ctx.output("tip_path", std::move(tip_path));
+    // A grasp the arm cannot execute ends the frame: nothing downstream (a judge) pretends it ran.
+    if (!reachable) ctx.end_frame("unreachable", why);
     ctx.output("execution", std::move(report));
   }
 

@@ -128,13 +128,23 @@ JudgeOutcome judge_grasp(const Truth& scene, const GraspPose& pose, const JudgeP
   if (o.anchored_nodes == 0) {
     o.reason = o.collision_before_close ? "finger collision with " + o.collision_with + " before closing, then an empty grasp"
                                         : "empty grasp: no cloth between the jaws";
-  } else if (!P.tip_path_after_close.empty()) {
-    for (const auto& p : P.tip_path_after_close) {
-      tip = p;
+  } else if (P.tip_path_after_close.size() >= 2) {
+    // Follow the planned path, shifted so it starts where the tips are (the approach may have
+    // stopped short of the planned grasp), interpolated at the simulation's own step.
+    const Eigen::Vector3d shift = tip - P.tip_path_after_close.front();
+    const auto& path = P.tip_path_after_close;
+    const double duration = P.path_dt_s * static_cast<double>(path.size() - 1);
+    for (double t = World::kStep; t <= duration + 1e-9; t += World::kStep) {
+      const double u = t / P.path_dt_s;
+      const std::size_t k = std::min(path.size() - 2, static_cast<std::size_t>(u));
+      const double f = std::min(1.0, u - static_cast<double>(k));
+      tip = shift + path[k] + f * (path[k + 1] - path[k]);
       place(tip, g.closed_gap_m);
-      const int n = std::max(1, static_cast<int>(std::lround(P.path_dt_s / World::kStep)));
-      for (int i = 0; i < n; ++i) step(tip);
+      step(tip);
+      for (auto* fg : fingers)
+        if (w.touches_static(fg, nullptr)) { ++o.collisions_after_close; break; }
     }
+    hold(P.hold_s);
   } else if (o.task == "bin") {
     move(tip + Eigen::Vector3d(0, 0, P.lift_height_m), P.lift_speed_mps);
     hold(P.hold_s);
