@@ -29,7 +29,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(Boost 1.70 REQUIRED COMPONENTS filesystem)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
-find_package(PCL 1.12 REQUIRED COMPONENTS common io search kdtree features segmentation sample_consensus octree filters)
+find_package(PCL 1.12 REQUIRED COMPONENTS common io search kdtree features segmentation sample_consensus octree filters registration)
 
 list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
 include(CreasePlugin)

@@ -36,6 +36,7 @@ commands:
   docs              write the generated plugin reference (docs/reference/plugins.md)
   bench             time pipelines per stage on recordings (medians, ratios to a baseline)
   sim               generate simulated scenes (Bullet cloth, PicoFlexx model) as datasets
+  model             fuse captures of an empty washing machine into the recovery task's model
 
 'crease <command> --help' tells more. Plugins are searched in $CREASE_PLUGIN_PATH, then next to
 the executable (../lib/crease/plugins), then the install prefix.
@@ -234,17 +235,17 @@ int main(int argc, char** argv) {
     return argc < 2 ? kUsage : kOk;
   }
   std::string cmd = argv[1];
-  if (cmd == "sim") {
-    // git-style: `crease sim ...` runs the `crease-sim` next to this executable, so the core
-    // CLI does not link the physics engine.
-    const auto exe = std::filesystem::read_symlink("/proc/self/exe").parent_path() / "crease-sim";
+  if (cmd == "sim" || cmd == "model") {
+    // git-style: `crease sim ...` runs the `crease-sim` next to this executable (and `crease
+    // model` runs `crease-model`), so the core CLI links neither the physics engine nor PCL.
+    const auto exe = std::filesystem::read_symlink("/proc/self/exe").parent_path() / ("crease-" + cmd);
     std::vector<char*> args;
     std::string path = exe.string();
     args.push_back(path.data());
     for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
     args.push_back(nullptr);
     execv(path.c_str(), args.data());
-    std::cerr << "crease sim: cannot run " << path << ": " << std::strerror(errno) << "\n";
+    std::cerr << "crease " << cmd << ": cannot run " << path << ": " << std::strerror(errno) << "\n";
     return kRuntime;
   }
   try {

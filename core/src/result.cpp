@@ -20,6 +20,11 @@ nlohmann::json grasp_to_json(const GraspPose& g) {
           {"depth_below_top_m", g.depth_below_top_m}};
 }
 
+nlohmann::json transform_to_json(const Transform& t) {
+  auto q = quaternion_xyzw(t.X.linear());
+  return {{"parent", t.parent}, {"child", t.child}, {"position", vec(t.X.translation())}, {"orientation_xyzw", {q[0], q[1], q[2], q[3]}}};
+}
+
 nlohmann::json frame_result_json(const Frame& frame, const PipelineSpec& spec) {
   nlohmann::json j;
   j["pipeline"] = spec.name;
@@ -47,6 +52,25 @@ nlohmann::json frame_result_json(const Frame& frame, const PipelineSpec& spec) {
     reports[key] = jr;
   }
   j["reports"] = reports;
+  // Transforms (registration results, the drum frame), all in the camera frame like the grasp;
+  // the recovery task's registration and drum centre are lifted to the top level.
+  nlohmann::json transforms = nlohmann::json::object();
+  for (const auto& key : frame.keys()) {
+    if (frame.type_of(key) != PortType::transform) continue;
+    const auto& t = frame.get<Transform>(key);
+    transforms[key] = transform_to_json(t);
+    const std::string stage = key.substr(0, key.find('.'));
+    if (t.child == "drum") {
+      j["drum_centre"] = vec(t.origin());
+      j["drum_axis"] = vec(t.z_axis());
+    }
+    if (t.child == "machine" && frame.has(stage + ".registration") && frame.type_of(stage + ".registration") == PortType::report) {
+      nlohmann::json reg = reports[stage + ".registration"];
+      reg["X_CM"] = transform_to_json(t);
+      j["registration"] = reg;
+    }
+  }
+  j["transforms"] = transforms;
   nlohmann::json t = nlohmann::json::object();
   double total = 0;
   for (const auto& s : frame.timings) {

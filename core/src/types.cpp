@@ -100,12 +100,13 @@ const char* port_type_name(PortType t) {
     case PortType::scalar: return "scalar";
     case PortType::joint_trajectory: return "joint_trajectory";
     case PortType::report: return "report";
+    case PortType::transform: return "transform";
   }
   return "?";
 }
 
 PortType port_type_from_name(const std::string& name) {
-  for (int i = 0; i <= static_cast<int>(PortType::report); ++i)
+  for (int i = 0; i <= static_cast<int>(PortType::transform); ++i)
     if (name == port_type_name(static_cast<PortType>(i))) return static_cast<PortType>(i);
   throw Error("unknown port type '" + name + "'");
 }

@@ -22,6 +22,7 @@ enum class PortType {
   scalar,
   joint_trajectory,
   report,
+  transform,
 };
 
 const char* port_type_name(PortType t);
@@ -49,6 +50,7 @@ CREASE_PORT_TYPE(GraspPose, grasp)
 CREASE_PORT_TYPE(Scalar, scalar)
 CREASE_PORT_TYPE(JointTrajectory, joint_trajectory)
 CREASE_PORT_TYPE(Report, report)
+CREASE_PORT_TYPE(Transform, transform)
 #undef CREASE_PORT_TYPE
 
 /// A declared input or output of a plugin.

@@ -5,5 +5,6 @@
 
 namespace crease {
 nlohmann::json grasp_to_json(const GraspPose& g);
+nlohmann::json transform_to_json(const Transform& t);
 nlohmann::json frame_result_json(const Frame& frame, const PipelineSpec& spec);
 }  // namespace crease

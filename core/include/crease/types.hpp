@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -25,6 +26,10 @@ struct Cloud {
   std::string frame_id = "sensor";
   double stamp_s = 0.0;
   std::string origin;  // where it came from (file path, simulator scene), for messages
+  /// X_WS: the sensor frame in the robot's world (base) frame, when the robot knows it (forward
+  /// kinematics at capture time + the hand-eye calibration; a simulator's camera pose). Empty
+  /// for plain recordings. Lets registration start from the known pose instead of searching.
+  std::optional<Eigen::Isometry3d> X_WS;
 
   std::size_t size() const { return points.size(); }
   bool empty() const { return points.empty(); }
@@ -133,6 +138,17 @@ struct GraspPose {
 
 struct PoseList {
   std::vector<GraspPose> poses;
+};
+
+/// A rigid transform X_PC: the pose of frame `child` in frame `parent` (Drake monogram style),
+/// e.g. X_CM, the machine model M in the camera frame C, or X_CD, the drum frame D (origin at
+/// the drum centre, z along the drum axis pointing into the drum) in the camera frame.
+struct Transform {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  std::string parent = "sensor";
+  std::string child;
+  Eigen::Vector3d origin() const { return X.translation(); }
+  Eigen::Vector3d z_axis() const { return X.linear().col(2); }
 };
 
 /// A single number with a unit.

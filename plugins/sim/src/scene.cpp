@@ -677,7 +677,18 @@ std::unique_ptr<World::Impl> build_static(const SceneSpec& spec, Rng& rng) {
     const Eigen::Vector3d eye = m.opening_centre_W + Eigen::Vector3d(rng.uniform(-0.03, 0.03), rng.uniform(0.60, 0.70), rng.uniform(0.10, 0.18));
     const Eigen::Vector3d target = m.opening_centre_W + Eigen::Vector3d(0, 0, -m.opening_radius_m * 0.8);
     // x hint -X: the camera faces -y, so image down is world down.
-    w->truth.X_WC = look_at(eye, target, -Eigen::Vector3d::UnitX());
+    const Eigen::Isometry3d X_WO = look_at(eye, target, -Eigen::Vector3d::UnitX());
+    // The arm does not reach the observation pose exactly, and a user may move it: the camera is
+    // varied up to +-10 cm per axis and +-15 deg about each of its axes around that pose. Drawn
+    // from a stream of its own, so the cloth generation (the main stream) is unchanged.
+    Rng camera_rng(spec.seed * 0xD6E8FEB86659FD93ull + 0x5EED);
+    Eigen::Isometry3d E = Eigen::Isometry3d::Identity();
+    const double deg = M_PI / 180.0;
+    E.linear() = (Eigen::AngleAxisd(camera_rng.uniform(-15, 15) * deg, Eigen::Vector3d::UnitX()) *
+                  Eigen::AngleAxisd(camera_rng.uniform(-15, 15) * deg, Eigen::Vector3d::UnitY()) *
+                  Eigen::AngleAxisd(camera_rng.uniform(-15, 15) * deg, Eigen::Vector3d::UnitZ())).toRotationMatrix();
+    E.translation() = Eigen::Vector3d(camera_rng.uniform(-0.1, 0.1), camera_rng.uniform(-0.1, 0.1), camera_rng.uniform(-0.1, 0.1));
+    w->truth.X_WC = X_WO * E;
   }
   return w;
 }

@@ -3,6 +3,8 @@
 
 #include <crease/plugin.hpp>
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 
 namespace fs = std::filesystem;
 
@@ -16,12 +18,15 @@ class FileSource final : public crease::Source {
             {crease::port<crease::Cloud>("cloud", "the organised cloud, sensor optical frame, NaN = invalid")},
             {crease::param_text("path", std::nullopt, {}, "a .pcd or .ply file, or a directory of them or of `crease sim` scene folders (read in name order)"),
              crease::param_bool("loop", false, "start again at the first file after the last (for long-running demos)"),
-             crease::param_text("frame_id", std::string(""), {}, "overrides the cloud's frame id when not empty")}};
+             crease::param_text("frame_id", std::string(""), {}, "overrides the cloud's frame id when not empty"),
+             crease::param_bool("camera_pose", true, "attach the camera pose stored with a `crease sim` scene (truth.json) as the cloud's X_WS, "
+                                "as a robot's forward kinematics + hand-eye would give it")}};
   }
   void configure(const crease::ParamValues& p) override {
     path_ = p.text("path");
     loop_ = p.boolean("loop");
     frame_id_ = p.text("frame_id");
+    camera_pose_ = p.boolean("camera_pose");
     std::error_code ec;
     if (!fs::exists(path_, ec)) throw crease::InputError("input '" + path_ + "' does not exist");
     if (fs::is_directory(path_, ec)) {
@@ -47,11 +52,30 @@ class FileSource final : public crease::Source {
     name_ = file.filename() == "cloud.pcd" ? file.parent_path().filename().string() : file.stem().string();
     cloud = crease::io::read_cloud(files_[index_++]);
     if (!frame_id_.empty()) cloud.frame_id = frame_id_;
+    if (camera_pose_ && file.filename() == "cloud.pcd" && fs::exists(file.parent_path() / "truth.json"))
+      cloud.X_WS = camera_pose(file.parent_path() / "truth.json");
     return true;
   }
   std::string frame_name() const override { return name_; }
 
  private:
+  static Eigen::Isometry3d camera_pose(const fs::path& truth) {
+    std::ifstream in(truth);
+    try {
+      const auto j = nlohmann::json::parse(in);
+      const auto& c = j.at("camera_optical_frame_in_world");
+      const auto& p = c.at("position");
+      const auto& q = c.at("quaternion_xyzw");
+      Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+      X.linear() = Eigen::Quaterniond(q.at(3).get<double>(), q.at(0).get<double>(), q.at(1).get<double>(), q.at(2).get<double>())
+                       .normalized().toRotationMatrix();
+      X.translation() = Eigen::Vector3d(p.at(0).get<double>(), p.at(1).get<double>(), p.at(2).get<double>());
+      return X;
+    } catch (const std::exception& e) {
+      throw crease::InputError("cannot read the camera pose in '" + truth.string() + "': " + e.what());
+    }
+  }
+  bool camera_pose_ = true;
   std::string path_, frame_id_, name_;
   bool loop_ = false;
   std::vector<std::string> files_;

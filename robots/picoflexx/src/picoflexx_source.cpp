@@ -8,6 +8,7 @@
 #include <crease/sim/scene.hpp>
 
 #include <filesystem>
+#include <random>
 #include <sstream>
 
 namespace fs = std::filesystem;
@@ -37,12 +38,18 @@ class PicoFlexxSource final : public crease::Source {
              param_real_list("distortion", {lens.k1, lens.k2, lens.p1, lens.p2, lens.k3}, "", -100.0, 100.0, "k1 k2 p1 p2 k3 (Brown-Conrady)"),
              param_real("noise_at_half_metre", noise.sigma_at_half_metre_m, "m", 0.0, 0.05,
                         "range noise std dev at 0.5 m, albedo 0.5, in MODE_9_5FPS_2000"),
-             param_real("flying_pixels", noise.flying_pixel_probability, "", 0.0, 1.0, "probability an edge pixel mixes depths")}};
+             param_real("flying_pixels", noise.flying_pixel_probability, "", 0.0, 1.0, "probability an edge pixel mixes depths"),
+             param_bool("camera_pose", true, "attach the camera pose (X_WS) to each frame, as the robot's forward kinematics + hand-eye would"),
+             param_real_list("camera_pose_error", {0.0, 0.0}, "m, deg", 0.0, 90.0,
+                             "error of that pose: translation and rotation magnitudes (a hand-eye calibration error), random direction per frame")}};
   }
 
   void configure(const crease::ParamValues& p) override {
     using namespace crease;
     replay_ = p.text("replay");
+    camera_pose_ = p.boolean("camera_pose");
+    pose_error_ = p.real_list("camera_pose_error");
+    if (pose_error_.size() != 2) throw Error("picoflexx: camera_pose_error needs 2 numbers (m, deg)");
     if (!replay_.empty()) {
       collect_replay_files();
       return;
@@ -81,6 +88,7 @@ class PicoFlexxSource final : public crease::Source {
         // A saved simulated scene: make its truth findable by the judge.
         auto truth = std::make_shared<const sim::Truth>(sim::load_truth(file.parent_path().string()));
         cloud.origin = truth->spec.id();
+        if (camera_pose_) cloud.X_WS = perturbed(truth->X_WC, truth->spec.seed);
         sim::remember_scene(truth);
       }
       return true;
@@ -90,6 +98,7 @@ class PicoFlexxSource final : public crease::Source {
     spec.seed = seed_ + static_cast<std::uint64_t>(index_++);
     const auto truth = sim::cached_scene(spec);
     cloud = picoflexx::render_truth(*sensor_, *truth, spec.seed);
+    if (camera_pose_) cloud.X_WS = perturbed(truth->X_WC, spec.seed);
     name_ = std::string(sim::scene_kind_name(spec.kind)) + "_" + std::to_string(spec.seed);
     return true;
   }
@@ -113,6 +122,21 @@ class PicoFlexxSource final : public crease::Source {
       throw crease::InputError("picoflexx replay: '" + replay_ + "' holds no .pcd/.ply file and no scene folder with cloud.pcd");
   }
 
+  // The pose a robot would report: the true one, off by the configured error in a direction
+  // drawn from the frame's seed (deterministic).
+  Eigen::Isometry3d perturbed(const Eigen::Isometry3d& X, std::uint64_t seed) const {
+    if (pose_error_[0] <= 0 && pose_error_[1] <= 0) return X;
+    std::mt19937_64 rng(seed * 0x2545F4914F6CDD1Dull + 11);
+    std::normal_distribution<double> g(0, 1);
+    const Eigen::Vector3d dt = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized() * pose_error_[0];
+    const Eigen::Vector3d ax = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+    Eigen::Isometry3d E = Eigen::Isometry3d::Identity();
+    E.linear() = Eigen::AngleAxisd(pose_error_[1] * M_PI / 180.0, ax).toRotationMatrix();
+    E.translation() = dt;
+    return X * E;
+  }
+  bool camera_pose_ = true;
+  std::vector<double> pose_error_{0.0, 0.0};
   std::string replay_, name_;
   std::vector<std::string> files_;
   crease::sim::SceneSpec spec_;

@@ -1,0 +1,227 @@
+// Segmenter `drum_registration` (the paper, section IV): registers the stored machine model P_O
+// in the scene and keeps the points that differ from it, the misplaced cloth.
+//
+// 1. Start: `known_pose` when the cloud carries the camera pose (robot FK + hand-eye) and the
+//    model its pose in the world; `warm` from the previous frame's result (a static machine);
+//    else `cold`: FPFH + SampleConsensusPrerejective. Warm and known-pose starts run ICP only and
+//    fall back to the global step when the fitness drops.
+// 2. Point-to-plane ICP, coarse to fine. Not accepted (fitness, inlier RMSE) = the frame ends
+//    `registration_failed` with the reason, and never yields a grasp.
+// 3. Difference map on the aligned model's front plane; no differing points = the frame ends
+//    `nothing_to_recover`.
+#include <crease/machine/registration.hpp>
+#include <crease/perception/debug_image.hpp>
+#include <crease/plugin.hpp>
+
+#include <opencv2/imgproc.hpp>
+
+using namespace crease;
+
+namespace {
+Transform make_transform(const Eigen::Isometry3d& X, const std::string& child) {
+  Transform t;
+  t.X = X;
+  t.child = child;
+  return t;
+}
+
+// Drum frame in the camera: origin at the drum centre, z along the axis into the drum.
+Transform drum_frame(const machine::MachineModel& m, const Eigen::Isometry3d& X_CM) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d z = (X_CM.linear() * m.drum_axis).normalized();
+  Eigen::Vector3d x = z.unitOrthogonal();
+  X.linear().col(0) = x;
+  X.linear().col(1) = z.cross(x);
+  X.linear().col(2) = z;
+  X.translation() = X_CM * m.drum_centre;
+  return make_transform(X, "drum");
+}
+
+// Model points projected into the image (pinhole fitted to the cloud) over the depth image.
+void draw_model(cv::Mat& img, const Pinhole& K, const machine::MachineModel& m, const Eigen::Isometry3d& X_CM, const cv::Scalar& colour) {
+  for (std::size_t i = 0; i < m.points.size(); i += 3) {
+    const Eigen::Vector3d q = X_CM * m.points[i].cast<double>();
+    if (q.z() <= 0.05) continue;
+    const cv::Point px = vis::to_pixel(K, q);
+    if (px.x >= 0 && px.y >= 0 && px.x < img.cols && px.y < img.rows) img.at<cv::Vec3b>(px) = cv::Vec3b(colour[0], colour[1], colour[2]);
+  }
+}
+}  // namespace
+
+class DrumRegistration final : public Stage {
+ public:
+  static PluginInfo info() {
+    const machine::RegistrationParams r;
+    const machine::DifferenceParams d;
+    return {"drum_registration",
+            PluginKind::segmenter,
+            "Registers the machine model (FPFH + SampleConsensusPrerejective, point-to-plane ICP; known-pose and warm starts) "
+            "and keeps the points that differ from it: the cloth left hanging out of the drum",
+            {port<Cloud>("cloud", "organised scene cloud (its X_WS, when set, is the camera pose from the robot)")},
+            {port<PointMask>("inside", "the misplaced points: in front of the aligned model by more than threshold"),
+             port<Plane>("plane", "reference plane: the machine front of the aligned model, normal toward the camera"),
+             port<ScalarField>("height", "height of every misplaced point above the machine front (m); NaN elsewhere"),
+             port<PointMask>("cloth", "the misplaced points (for region selectors)"),
+             port<ScalarField>("difference", "difference map: scene minus model height on the front plane (m); NaN where not compared"),
+             port<Transform>("X_CM", "the machine model M in the camera frame"),
+             port<Transform>("drum", "drum frame in the camera: origin = drum centre, z = drum axis into the drum"),
+             port<Report>("registration", "mode (cold, warm, known_pose), fitness, rmse_m, fell_back, times of features, global step, ICP, difference map")},
+            {param_text("model", std::nullopt, {}, "machine model P_O: a .pcd/.ply path (geometry in <model>.yaml beside it; `crease model` writes both), or a name under share/crease/models (sim_machine: the simulated machine, built with crease)"),
+             param_text("start", std::string("auto"), {"auto", "cold", "warm", "known_pose"},
+                        "auto: known_pose when the cloud has a camera pose and the model an X_WM, else warm after an accepted frame, else cold"),
+             param_real("feature_voxel", r.feature_voxel_m, "m", 0.003, 0.1, "global step: voxel size of the feature points"),
+             param_real("normal_radius", r.normal_radius_m, "m", 0.005, 0.2, "global step: normal neighbourhood radius"),
+             param_real("feature_radius", r.feature_radius_m, "m", 0.01, 0.5, "FPFH support radius (the paper's 2.5 cm fails on a planar front: method.md)"),
+             param_int("global_iterations", r.global_iterations, 100, 1000000, "SampleConsensusPrerejective iterations"),
+             param_int("correspondence_randomness", r.correspondence_randomness, 1, 20, "SCP: choose among this many most similar features"),
+             param_real("similarity_threshold", r.similarity_threshold, "", 0.0, 0.99, "SCP prerejection: polygon edge-length similarity"),
+             param_real("global_inlier_distance", r.global_inlier_distance_m, "m", 0.001, 0.2, "SCP inlier distance"),
+             param_real("global_inlier_fraction", r.global_inlier_fraction, "", 0.01, 1.0, "SCP: accept a hypothesis with this inlier fraction"),
+             param_real("icp_voxel", r.icp_voxel_m, "m", 0.002, 0.05, "ICP: voxel size of the scene points"),
+             param_int("icp_iterations", r.icp_iterations, 1, 200, "ICP iterations"),
+             param_real("icp_start_distance", r.icp_start_distance_m, "m", 0.002, 0.5, "ICP correspondence gate at the first iteration"),
+             param_real("icp_end_distance", r.icp_end_distance_m, "m", 0.001, 0.5, "ICP correspondence gate at the last iteration"),
+             param_real("inlier_distance", r.inlier_distance_m, "m", 0.001, 0.1, "fitness: scene points this close to the model are inliers"),
+             param_real("min_fitness", r.min_fitness, "", 0.0, 1.0, "registration accepted from this inlier fraction"),
+             param_real("max_rmse", r.max_rmse_m, "m", 0.0005, 0.1, "registration accepted up to this inlier RMSE"),
+             param_real("resolution", d.resolution_m, "m", 0.001, 0.05, "difference map: cell size on the front plane"),
+             param_int("tolerance_cells", d.tolerance_cells, 0, 10, "difference map: model height = max over this many cells around"),
+             param_real("threshold", d.threshold_m, "m", 0.001, 0.5, "difference map: a point this far in front of the model differs (the paper's user threshold)"),
+             param_real("inside_margin", d.inside_margin_m, "m", 0.0, 0.5, "points deeper than this behind the front are inside the drum: not misplaced"),
+             param_int("min_component_points", d.min_component_points, 1, 100000, "smaller blobs of differing pixels are noise"),
+             param_real("max_distance", d.max_distance_m, "m", 0.01, 5.0, "difference map: points farther than this from every model point are unmodelled, not compared"),
+             param_int("icp_max_points", r.icp_max_points, 100, 1000000, "ICP: at most this many scene points (evenly strided after the voxel grid)"),
+             param_int("min_points", 80, 1, 1000000, "fewer misplaced points than this = nothing to recover")}};
+  }
+
+  void configure(const ParamValues& p) override {
+    machine::RegistrationParams r;
+    r.feature_voxel_m = p.real("feature_voxel");
+    r.normal_radius_m = p.real("normal_radius");
+    r.feature_radius_m = p.real("feature_radius");
+    r.global_iterations = static_cast<int>(p.integer("global_iterations"));
+    r.correspondence_randomness = static_cast<int>(p.integer("correspondence_randomness"));
+    r.similarity_threshold = p.real("similarity_threshold");
+    r.global_inlier_distance_m = p.real("global_inlier_distance");
+    r.global_inlier_fraction = p.real("global_inlier_fraction");
+    r.icp_voxel_m = p.real("icp_voxel");
+    r.icp_iterations = static_cast<int>(p.integer("icp_iterations"));
+    r.icp_max_points = static_cast<int>(p.integer("icp_max_points"));
+    r.icp_start_distance_m = p.real("icp_start_distance");
+    r.icp_end_distance_m = p.real("icp_end_distance");
+    r.inlier_distance_m = p.real("inlier_distance");
+    r.min_fitness = p.real("min_fitness");
+    r.max_rmse_m = p.real("max_rmse");
+    if (r.icp_end_distance_m > r.icp_start_distance_m) throw Error("icp_end_distance must not exceed icp_start_distance");
+    if (r.feature_radius_m <= r.normal_radius_m) throw Error("feature_radius must exceed normal_radius (FPFH needs a wider support than the normals)");
+    diff_.resolution_m = p.real("resolution");
+    diff_.tolerance_cells = static_cast<int>(p.integer("tolerance_cells"));
+    diff_.threshold_m = p.real("threshold");
+    diff_.inside_margin_m = p.real("inside_margin");
+    diff_.min_component_points = static_cast<int>(p.integer("min_component_points"));
+    diff_.max_distance_m = p.real("max_distance");
+    min_points_ = static_cast<std::size_t>(p.integer("min_points"));
+    start_ = p.text("start");
+    registrar_ = std::make_unique<machine::Registrar>(machine::load_model(machine::find_model(p.text("model"))), r);
+    if (start_ == "known_pose" && !registrar_->model().X_WM)
+      throw Error("start: known_pose needs the model's pose in the world (X_WM in " + machine::sidecar_path(p.text("model")) + ")");
+  }
+
+  void process(StageContext& ctx) override {
+    const Cloud& c = ctx.input<Cloud>("cloud");
+    if (!c.organized()) throw InputError("drum_registration needs an organised cloud (got " + std::to_string(c.width) + " x " + std::to_string(c.height) + ")");
+    const auto& model = registrar_->model();
+    const auto scene = machine::scene_points(c);
+    if (scene.points.size() < 500)
+      throw InputError("cloud '" + c.origin + "' has " + std::to_string(scene.points.size()) + " valid points: too few to register the machine");
+    const bool can_known = c.X_WS && model.X_WM;
+    std::optional<Eigen::Isometry3d> start_pose;
+    std::string mode = "cold";
+    if ((start_ == "auto" || start_ == "known_pose") && can_known) {
+      start_pose = c.X_WS->inverse() * *model.X_WM;
+      mode = "known_pose";
+    } else if (start_ == "known_pose") {
+      throw InputError("start: known_pose, but cloud '" + c.origin + "' carries no camera pose (X_WS)");
+    } else if ((start_ == "auto" || start_ == "warm") && last_) {
+      start_pose = *last_;
+      mode = "warm";
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    machine::RegistrationResult reg = start_pose ? registrar_->refine_or_cold(scene, *start_pose, mode) : registrar_->cold(scene);
+    const double reg_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    Report rep;
+    rep.set_text("mode", reg.mode);
+    rep.set("fitness", reg.fitness);
+    rep.set("rmse_m", reg.rmse_m);
+    rep.set("accepted", reg.ok ? 1 : 0);
+    rep.set("fell_back", reg.fell_back ? 1 : 0);
+    rep.set("scene_points", reg.scene_points);
+    rep.set("features_ms", reg.features_ms);
+    rep.set("global_ms", reg.global_ms);
+    rep.set("icp_ms", reg.icp_ms);
+    rep.set("registration_ms", reg_ms);
+    if (!reg.reason.empty()) rep.set_text("note", reg.reason);
+    auto K = estimate_pinhole(c);
+    if (ctx.debug() && K) {
+      cv::Mat before = vis::depth_image(c), after = vis::depth_image(c);
+      if (start_pose) draw_model(before, *K, model, *start_pose, {0, 140, 255});
+      draw_model(after, *K, model, reg.X_CM, reg.ok ? cv::Scalar(60, 220, 60) : cv::Scalar(40, 40, 230));
+      cv::Mat both;
+      cv::hconcat(before, after, both);
+      cv::putText(both, "start (" + mode + ")", {6, 16}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {255, 255, 255}, 1, cv::LINE_AA);
+      cv::putText(both, "after ICP (" + reg.mode + "), fitness " + std::to_string(reg.fitness).substr(0, 4), {before.cols + 6, 16},
+                  cv::FONT_HERSHEY_SIMPLEX, 0.5, {255, 255, 255}, 1, cv::LINE_AA);
+      vis::save_png(ctx.debug_path("registration.png"), both);
+    }
+    if (!reg.ok) {
+      last_.reset();
+      ctx.output("registration", std::move(rep));
+      return ctx.end_frame("registration_failed", "the machine model was not registered: " + reg.reason);
+    }
+    last_ = reg.X_CM;
+    const auto t1 = std::chrono::steady_clock::now();
+    machine::Difference d = registrar_->difference(c, reg.X_CM, diff_);
+    rep.set("difference_ms", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count());
+    rep.set("misplaced_points", static_cast<double>(d.misplaced_count));
+    ScalarField height, difference;
+    height.unit = difference.unit = "m";
+    height.values.assign(c.size(), std::numeric_limits<float>::quiet_NaN());
+    for (std::size_t i = 0; i < c.size(); ++i)
+      if (d.misplaced[i]) height.values[i] = static_cast<float>(d.front_C.signed_distance(c.points[i].cast<double>()));
+    difference.values = d.difference;
+    PointMask mask;
+    mask.values = d.misplaced;
+    const Transform drum = drum_frame(model, reg.X_CM);
+    if (ctx.debug() && K) {
+      vis::save_png(ctx.debug_path("difference.png"), vis::field_image(c, d.difference, -0.05f, 0.15f));
+      cv::Mat img = vis::mask_image(c, d.misplaced, {0, 140, 255});
+      draw_model(img, *K, model, reg.X_CM, {60, 220, 60});
+      const Eigen::Vector3d dc = drum.origin(), oc = reg.X_CM * model.opening_centre;
+      if (dc.z() > 0.05 && oc.z() > 0.05) {
+        cv::circle(img, vis::to_pixel(*K, dc), 6, {255, 0, 255}, 2);
+        cv::line(img, vis::to_pixel(*K, oc), vis::to_pixel(*K, dc), {255, 0, 255}, 2);
+      }
+      vis::save_png(ctx.debug_path("misplaced.png"), img);
+    }
+    ctx.output("inside", mask);
+    ctx.output("cloth", std::move(mask));
+    ctx.output("plane", d.front_C);
+    ctx.output("height", std::move(height));
+    ctx.output("difference", std::move(difference));
+    ctx.output("X_CM", make_transform(reg.X_CM, "machine"));
+    ctx.output("drum", drum);
+    ctx.output("registration", std::move(rep));
+    if (d.misplaced_count < min_points_)
+      ctx.end_frame("nothing_to_recover", "no cloth out of place: " + std::to_string(d.misplaced_count) + " points lie more than " +
+                                              std::to_string(static_cast<int>(diff_.threshold_m * 1000)) + " mm in front of the machine model");
+  }
+
+ private:
+  std::unique_ptr<machine::Registrar> registrar_;
+  machine::DifferenceParams diff_;
+  std::size_t min_points_ = 80;
+  std::string start_;
+  std::optional<Eigen::Isometry3d> last_;
+};
+
+CREASE_PLUGIN(DrumRegistration)

@@ -1,0 +1,115 @@
+#pragma once
+// Registering the machine model in a scene (the paper, section IV), and the difference map.
+//
+// Global step (cold): FPFH features (Rusu et al. 2009) + SampleConsensusPrerejective (Buch et
+// al. 2013), both from PCL. The model is static, so its downsampled points, normals, features
+// and search trees are built once; per frame only the scene side is computed. The scene is the
+// SCP source and the model its target (X_MC), so SCP's target-feature tree is built once too.
+// Refinement: point-to-plane ICP against the model's normals, coarse to fine.
+// Known pose / warm start: ICP only, from X_CM = X_WC^-1 X_WM or the previous frame's result,
+// falling back to the global step when the fitness drops.
+#include <crease/machine/model.hpp>
+
+#include <memory>
+#include <string>
+
+namespace crease::machine {
+
+struct RegistrationParams {
+  // Global step.
+  double feature_voxel_m = 0.015;   // scene and model downsampled to this for features
+  double normal_radius_m = 0.035;   // normals for the features (model side; the scene uses its own)
+  double feature_radius_m = 0.08;   // FPFH support (method.md: 7.5 cm works, 2.5 cm fails on a planar front)
+  int global_iterations = 4000;     // SCP RANSAC iterations
+  int correspondence_randomness = 3;  // SCP: pick among this many most similar features
+  double similarity_threshold = 0.85; // SCP prerejection: edge-length ratio
+  double global_inlier_distance_m = 0.02;
+  double global_inlier_fraction = 0.25;
+  // Refinement.
+  double icp_voxel_m = 0.008;       // scene downsampled to this for ICP
+  int icp_max_points = 3000;        // then at most this many (evenly strided) take part
+  int icp_iterations = 30;
+  double icp_start_distance_m = 0.05;  // correspondence gate, shrinking to icp_end_distance_m
+  double icp_end_distance_m = 0.012;
+  // Acceptance.
+  double inlier_distance_m = 0.01;  // fitness = fraction of scene points this close to the model
+  double min_fitness = 0.5;
+  double max_rmse_m = 0.006;
+};
+
+struct RegistrationResult {
+  bool ok = false;
+  std::string mode;                 // cold, warm, known_pose
+  std::string reason;               // why it failed, or which fallback happened
+  Eigen::Isometry3d X_CM = Eigen::Isometry3d::Identity();
+  double fitness = 0;               // fraction of the scene's ICP points within inlier_distance of the model
+  double rmse_m = 0;                // point-to-plane RMS over those inliers
+  int scene_points = 0;
+  double features_ms = 0, global_ms = 0, icp_ms = 0;
+  bool fell_back = false;           // a warm / known-pose start failed and the global step ran
+};
+
+/// The scene as the registration sees it: valid points with normals (camera frame).
+struct ScenePoints {
+  std::vector<Eigen::Vector3f> points, normals;
+};
+/// Valid points of an organised cloud with integral-image normals (NaN-normal points dropped).
+ScenePoints scene_points(const Cloud& cloud);
+
+struct Difference;
+struct DifferenceParams;
+
+class Registrar {
+ public:
+  Registrar(const MachineModel& model, const RegistrationParams& params);
+  ~Registrar();
+  Registrar(const Registrar&) = delete;
+  Registrar& operator=(const Registrar&) = delete;
+
+  /// Global step then ICP.
+  RegistrationResult cold(const ScenePoints& scene);
+  /// ICP from an initial X_CM; `mode` names the start (warm, known_pose).
+  RegistrationResult refine(const ScenePoints& scene, const Eigen::Isometry3d& X_CM_initial, const std::string& mode);
+  /// refine(), then cold() when it is not accepted.
+  RegistrationResult refine_or_cold(const ScenePoints& scene, const Eigen::Isometry3d& X_CM_initial, const std::string& mode);
+  const MachineModel& model() const;
+  const RegistrationParams& params() const;
+  /// The difference map of `cloud` against the model aligned at X_CM (see difference_map).
+  Difference difference(const Cloud& cloud, const Eigen::Isometry3d& X_CM, const DifferenceParams& params) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+struct DifferenceParams {
+  double resolution_m = 0.005;   // cell of the model's height map on the front plane
+  int tolerance_cells = 1;       // the model's height is the max over this many cells around (registration slack)
+  double threshold_m = 0.015;    // a scene point this far in front of the model differs
+  double inside_margin_m = 0.01; // points deeper than this behind the front plane are inside the drum: not misplaced
+  int min_component_points = 30; // smaller image blobs of differing points are noise
+  double max_distance_m = 0.3;   // a point farther than this from every model point is not compared (unmodelled)
+};
+
+struct Difference {
+  std::vector<float> difference;        // per cloud point: scene height - model height on the front plane (m); NaN = not compared
+  std::vector<std::uint8_t> misplaced;  // per cloud point
+  std::size_t misplaced_count = 0;
+  Plane front_C;                        // the aligned model's front plane, camera frame, normal toward the camera
+};
+
+/// The paper's difference map, in two steps:
+/// 1. scene and aligned model projected on the model's front plane; a scene point whose height
+///    above the plane exceeds the frontmost model point of its cell by `threshold` is a candidate
+///    (the paper's difference of point-to-plane distances);
+/// 2. a candidate differs when it also lies `threshold` in front of the model surface nearest to
+///    it (signed distance along that model point's normal). Step 2 is needed because surfaces
+///    that are not parallel to the front (the floor in front of the machine, the drum wall)
+///    collapse onto a line in the projection, and a floor seen farther out than the model's
+///    captures would otherwise count as cloth.
+/// Candidates deeper than inside_margin behind the front are inside the drum, where cloth belongs.
+/// Pose error between two X_CM estimates: translation of the model's opening centre (m) and
+/// rotation angle (rad).
+std::pair<double, double> pose_error(const MachineModel& model, const Eigen::Isometry3d& a, const Eigen::Isometry3d& b);
+
+}  // namespace crease::machine

@@ -1,0 +1,268 @@
+#include <cloud_io.hpp>
+#include <crease/error.hpp>
+#include <crease/geometry.hpp>
+#include <crease/machine/model.hpp>
+
+#include <Eigen/Eigenvalues>
+#include <nanoflann.hpp>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/point_types.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <set>
+#include <sstream>
+
+namespace crease::machine {
+namespace fs = std::filesystem;
+
+namespace {
+struct PointsAdaptor {
+  const std::vector<Eigen::Vector3f>& pts;
+  std::size_t kdtree_get_point_count() const { return pts.size(); }
+  float kdtree_get_pt(std::size_t i, std::size_t d) const { return pts[i][static_cast<Eigen::Index>(d)]; }
+  template <class B>
+  bool kdtree_get_bbox(B&) const { return false; }
+};
+using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointsAdaptor>, PointsAdaptor, 3>;
+
+// Strict sidecar reading: every problem collected, each with file:line:col and key.
+struct SidecarReader {
+  std::string file;
+  std::vector<Diagnostic> diags;
+  void add(const YAML::Node& n, const std::string& key, const std::string& msg) {
+    Diagnostic d;
+    d.file = file;
+    d.line = n.Mark().line + 1;
+    d.column = n.Mark().column + 1;
+    d.key = key;
+    d.message = msg;
+    diags.push_back(d);
+  }
+  std::optional<std::vector<double>> list(const YAML::Node& root, const std::string& key, std::size_t n) {
+    const YAML::Node v = root[key];
+    if (!v) {
+      add(root, key, "missing");
+      return std::nullopt;
+    }
+    if (!v.IsSequence() || v.size() != n) {
+      add(v, key, "expected a list of " + std::to_string(n) + " numbers");
+      return std::nullopt;
+    }
+    std::vector<double> out;
+    for (const auto& e : v) {
+      double x = 0;
+      if (!e.IsScalar() || !YAML::convert<double>::decode(e, x) || !std::isfinite(x)) {
+        add(e, key, "'" + (e.IsScalar() ? e.Scalar() : std::string("<not a scalar>")) + "' is not a finite number");
+        return std::nullopt;
+      }
+      out.push_back(x);
+    }
+    return out;
+  }
+};
+
+std::string fmt(const Eigen::Vector3d& v) {
+  std::ostringstream s;
+  s << std::setprecision(9) << "[" << v.x() << ", " << v.y() << ", " << v.z() << "]";
+  return s.str();
+}
+}  // namespace
+
+std::string find_model(const std::string& name) {
+  const fs::path p(name);
+  const auto ext = p.extension().string();
+  if (name.find('/') != std::string::npos || ext == ".pcd" || ext == ".ply") {
+    if (!fs::exists(p)) throw InputError("machine model '" + name + "' does not exist");
+    return name;
+  }
+  std::vector<fs::path> dirs;
+  if (const char* env = std::getenv("CREASE_MODEL_PATH")) dirs.emplace_back(env);
+  std::error_code ec;
+  const auto exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) dirs.push_back(exe.parent_path() / ".." / "share" / "crease" / "models");
+  std::string tried;
+  for (const auto& d : dirs)
+    for (const char* e : {".pcd", ".ply"}) {
+      const auto f = d / name / (name + e);
+      if (fs::exists(f)) return f.lexically_normal().string();
+      tried += "\n  " + f.lexically_normal().string();
+    }
+  throw InputError("no machine model named '" + name + "'; looked in:" + tried +
+                   "\n(build one with `crease model`, or give a path to a .pcd/.ply)");
+}
+
+std::string sidecar_path(const std::string& model_path) { return (fs::path(model_path).replace_extension(".yaml")).string(); }
+bool has_sidecar(const std::string& model_path) { return fs::exists(sidecar_path(model_path)); }
+
+std::vector<Eigen::Vector3f> voxel_downsample(const std::vector<Eigen::Vector3f>& points, double voxel_m) {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr in(new pcl::PointCloud<pcl::PointXYZ>), out(new pcl::PointCloud<pcl::PointXYZ>);
+  in->reserve(points.size());
+  for (const auto& p : points) in->push_back({p.x(), p.y(), p.z()});
+  pcl::VoxelGrid<pcl::PointXYZ> vg;
+  vg.setInputCloud(in);
+  const float v = static_cast<float>(voxel_m);
+  vg.setLeafSize(v, v, v);
+  vg.filter(*out);
+  std::vector<Eigen::Vector3f> r;
+  r.reserve(out->size());
+  for (const auto& p : *out) r.emplace_back(p.x, p.y, p.z);
+  return r;
+}
+
+// PCA normals with nanoflann radius queries: the model is built once (configure, `crease model`),
+// and PCL's NormalEstimation over FLANN costs an OpenMP region per query on this machine.
+std::vector<Eigen::Vector3f> estimate_normals(const std::vector<Eigen::Vector3f>& points, double radius_m,
+                                              const Eigen::Vector3f& viewpoint) {
+  PointsAdaptor ad{points};
+  Tree tree(3, ad, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+  tree.buildIndex();
+  std::vector<Eigen::Vector3f> normals(points.size(), Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));
+  std::vector<std::pair<std::uint32_t, float>> hits;
+  nanoflann::SearchParams sp;
+  sp.sorted = false;
+  const float r2 = static_cast<float>(radius_m * radius_m);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    hits.clear();
+    tree.radiusSearch(points[i].data(), r2, hits, sp);
+    if (hits.size() < 5) continue;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const auto& h : hits) mean += points[h.first].cast<double>();
+    mean /= static_cast<double>(hits.size());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const auto& h : hits) {
+      const Eigen::Vector3d d = points[h.first].cast<double>() - mean;
+      cov += d * d.transpose();
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+    Eigen::Vector3f n = es.eigenvectors().col(0).cast<float>();
+    if (n.dot(viewpoint - points[i]) < 0) n = -n;
+    normals[i] = n;
+  }
+  return normals;
+}
+
+MachineModel load_model(const std::string& path, bool geometry_required) {
+  MachineModel m;
+  m.path = path;
+  if (path.empty()) throw InputError("machine model: no path given");
+  const Cloud c = io::read_cloud(path);  // throws InputError naming the path
+  for (std::size_t i = 0; i < c.size(); ++i)
+    if (c.valid(i) && c.points[i].allFinite()) m.points.push_back(c.points[i]);
+  if (m.points.size() < 500)
+    throw InputError("machine model '" + path + "' has " + std::to_string(m.points.size()) +
+                     " valid points; a model of the machine front needs at least 500");
+  const std::string side = sidecar_path(path);
+  if (!fs::exists(side)) {
+    if (geometry_required)
+      throw InputError("machine model '" + path + "': no geometry file '" + side +
+                       "' beside it (front_plane, opening_centre, opening_radius, drum_centre, drum_axis); "
+                       "write one, or build the model with `crease model`");
+    return m;
+  }
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(side);
+  } catch (const YAML::Exception& e) {
+    Diagnostic d;
+    d.file = side;
+    d.line = e.mark.line + 1;
+    d.column = e.mark.column + 1;
+    d.message = e.msg;
+    throw ConfigError({d});
+  }
+  SidecarReader r{side, {}};
+  if (!root.IsMap()) {
+    r.add(root, "", "expected a map of the machine geometry");
+    throw ConfigError(r.diags);
+  }
+  const std::set<std::string> known = {"crease_machine_model", "front_plane", "opening_centre", "opening_radius",
+                                       "drum_centre", "drum_axis", "X_WM"};
+  for (const auto& kv : root) {
+    const std::string k = kv.first.Scalar();
+    if (!known.count(k)) r.add(kv.first, k, "unknown key; known: crease_machine_model, front_plane, opening_centre, opening_radius, drum_centre, drum_axis, X_WM");
+  }
+  if (!root["crease_machine_model"]) r.add(root, "crease_machine_model", "missing (format version, 1)");
+  else if (root["crease_machine_model"].Scalar() != "1") r.add(root["crease_machine_model"], "crease_machine_model", "unsupported version '" + root["crease_machine_model"].Scalar() + "' (this crease reads 1)");
+  auto plane = r.list(root, "front_plane", 4);
+  auto oc = r.list(root, "opening_centre", 3);
+  auto dc = r.list(root, "drum_centre", 3);
+  auto da = r.list(root, "drum_axis", 3);
+  if (!root["opening_radius"]) r.add(root, "opening_radius", "missing");
+  else {
+    double x = 0;
+    if (!YAML::convert<double>::decode(root["opening_radius"], x) || !(x > 0.02 && x < 1.0))
+      r.add(root["opening_radius"], "opening_radius", "'" + root["opening_radius"].Scalar() + "' is not a radius in (0.02, 1) m");
+    else m.opening_radius_m = x;
+  }
+  if (const auto xw = root["X_WM"]) {
+    if (!xw.IsMap()) r.add(xw, "X_WM", "expected {position: [x, y, z], orientation_xyzw: [x, y, z, w]}");
+    else {
+      for (const auto& kv : xw)
+        if (kv.first.Scalar() != "position" && kv.first.Scalar() != "orientation_xyzw")
+          r.add(kv.first, "X_WM." + kv.first.Scalar(), "unknown key; known: position, orientation_xyzw");
+      auto p = r.list(xw, "position", 3);
+      auto q = r.list(xw, "orientation_xyzw", 4);
+      if (p && q) {
+        Eigen::Quaterniond qq((*q)[3], (*q)[0], (*q)[1], (*q)[2]);
+        if (std::abs(qq.norm() - 1.0) > 1e-3) r.add(xw["orientation_xyzw"], "X_WM.orientation_xyzw", "not a unit quaternion");
+        else {
+          Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+          X.linear() = qq.normalized().toRotationMatrix();
+          X.translation() = Eigen::Vector3d((*p)[0], (*p)[1], (*p)[2]);
+          m.X_WM = X;
+        }
+      }
+    }
+  }
+  if (plane) {
+    Eigen::Vector3d n((*plane)[0], (*plane)[1], (*plane)[2]);
+    if (n.norm() < 1e-6) r.add(root["front_plane"], "front_plane", "the normal is zero");
+    else {
+      m.front.offset = (*plane)[3] / n.norm();
+      m.front.normal = n.normalized();
+    }
+  }
+  if (oc) m.opening_centre = Eigen::Vector3d((*oc)[0], (*oc)[1], (*oc)[2]);
+  if (dc) m.drum_centre = Eigen::Vector3d((*dc)[0], (*dc)[1], (*dc)[2]);
+  if (da) {
+    Eigen::Vector3d a((*da)[0], (*da)[1], (*da)[2]);
+    if (a.norm() < 1e-6) r.add(root["drum_axis"], "drum_axis", "the axis is zero");
+    else m.drum_axis = a.normalized();
+  }
+  if (!r.diags.empty()) throw ConfigError(r.diags);
+  if (m.front.normal.dot(m.drum_axis) > -0.5)
+    throw ConfigError({Diagnostic{side, 0, 0, "", "", "drum_axis", "the drum axis must point into the machine, against the front normal"}});
+  return m;
+}
+
+void save_model(const std::string& path, const MachineModel& model) {
+  Cloud c;
+  c.points = model.points;
+  c.width = static_cast<std::uint32_t>(c.points.size());
+  c.height = 1;
+  c.frame_id = "machine";
+  fs::create_directories(fs::absolute(path).parent_path());
+  io::write_pcd(path, c, true);
+  std::ofstream f(sidecar_path(path));
+  f << std::setprecision(9);
+  f << "# crease machine model geometry, frame M of " << fs::path(path).filename().string() << " (metres)\n";
+  f << "crease_machine_model: 1\n";
+  f << "front_plane: [" << model.front.normal.x() << ", " << model.front.normal.y() << ", " << model.front.normal.z() << ", "
+    << model.front.offset << "]\n";
+  f << "opening_centre: " << fmt(model.opening_centre) << "\n";
+  f << "opening_radius: " << model.opening_radius_m << "\n";
+  f << "drum_centre: " << fmt(model.drum_centre) << "\n";
+  f << "drum_axis: " << fmt(model.drum_axis) << "\n";
+  if (model.X_WM) {
+    const auto q = quaternion_xyzw(model.X_WM->linear());
+    f << "X_WM: {position: " << fmt(model.X_WM->translation()) << ", orientation_xyzw: [" << q[0] << ", " << q[1] << ", " << q[2]
+      << ", " << q[3] << "]}\n";
+  }
+  if (!f) throw Error("cannot write " + sidecar_path(path));
+}
+
+}  // namespace crease::machine

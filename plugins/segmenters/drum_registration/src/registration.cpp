@@ -1,0 +1,363 @@
+#include <crease/error.hpp>
+#include <crease/machine/registration.hpp>
+
+#include <Eigen/Cholesky>
+#include <nanoflann.hpp>
+#include <opencv2/imgproc.hpp>
+#include <pcl/features/fpfh.h>
+#include <pcl/point_types.h>
+#include <pcl/registration/sample_consensus_prerejective.h>
+#include <pcl/search/kdtree.h>
+
+#include <chrono>
+#include <cstdlib>
+
+namespace crease::machine {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+struct PointsAdaptor {
+  const std::vector<Eigen::Vector3f>* pts = nullptr;
+  std::size_t kdtree_get_point_count() const { return pts->size(); }
+  float kdtree_get_pt(std::size_t i, std::size_t d) const { return (*pts)[i][static_cast<Eigen::Index>(d)]; }
+  template <class B>
+  bool kdtree_get_bbox(B&) const { return false; }
+};
+using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointsAdaptor>, PointsAdaptor, 3>;
+
+using PN = pcl::PointNormal;
+using Feature = pcl::FPFHSignature33;
+
+pcl::PointCloud<PN>::Ptr to_pcl(const std::vector<Eigen::Vector3f>& p, const std::vector<Eigen::Vector3f>& n) {
+  pcl::PointCloud<PN>::Ptr c(new pcl::PointCloud<PN>);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!n[i].allFinite()) continue;
+    PN q;
+    q.x = p[i].x(), q.y = p[i].y(), q.z = p[i].z();
+    q.normal_x = n[i].x(), q.normal_y = n[i].y(), q.normal_z = n[i].z();
+    c->push_back(q);
+  }
+  return c;
+}
+
+pcl::PointCloud<Feature>::Ptr fpfh(const pcl::PointCloud<PN>::Ptr& c, double radius) {
+  pcl::FPFHEstimation<PN, PN, Feature> est;
+  est.setInputCloud(c);
+  est.setInputNormals(c);
+  est.setSearchMethod(pcl::search::KdTree<PN>::Ptr(new pcl::search::KdTree<PN>));
+  est.setRadiusSearch(radius);
+  pcl::PointCloud<Feature>::Ptr f(new pcl::PointCloud<Feature>);
+  est.compute(*f);
+  return f;
+}
+
+// Drops points whose feature came out NaN (too few neighbours), keeping clouds and features aligned.
+void drop_nan_features(pcl::PointCloud<PN>::Ptr& c, pcl::PointCloud<Feature>::Ptr& f) {
+  pcl::PointCloud<PN>::Ptr c2(new pcl::PointCloud<PN>);
+  pcl::PointCloud<Feature>::Ptr f2(new pcl::PointCloud<Feature>);
+  for (std::size_t i = 0; i < f->size(); ++i)
+    if (std::isfinite((*f)[i].histogram[0])) c2->push_back((*c)[i]), f2->push_back((*f)[i]);
+  c = c2;
+  f = f2;
+}
+
+Eigen::Isometry3d exp_se3(const Eigen::Matrix<double, 6, 1>& d) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d w = d.head<3>();
+  const double a = w.norm();
+  if (a > 1e-12) X.linear() = Eigen::AngleAxisd(a, w / a).toRotationMatrix();
+  X.translation() = d.tail<3>();
+  return X;
+}
+}  // namespace
+
+ScenePoints scene_points(const Cloud& cloud) {
+  ScenePoints s;
+  s.points.reserve(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    if (cloud.valid(i) && cloud.points[i].allFinite()) s.points.push_back(cloud.points[i]);
+  return s;
+}
+
+struct Registrar::Impl {
+  MachineModel model;
+  RegistrationParams p;
+  // ICP target: the model at full resolution with normals, in a nanoflann tree (built once).
+  std::vector<Eigen::Vector3f> icp_points, icp_normals;
+  PointsAdaptor icp_adaptor;
+  std::unique_ptr<Tree> icp_tree;
+  // Global-step target: downsampled model with normals and FPFH (built once).
+  pcl::PointCloud<PN>::Ptr feature_cloud;
+  pcl::PointCloud<Feature>::Ptr features;
+  pcl::SampleConsensusPrerejective<PN, PN, Feature> scp;
+  bool scp_target_set = false;
+
+  // Point-to-plane ICP of scene points (camera frame) to the model; returns X_MC.
+  // Hand-written rather than pcl::IterativeClosestPointWithNormals: PCL's correspondence search
+  // goes through FLANN, which opens an OpenMP region per query (~1.5 us each here, build notes),
+  // and a warm frame needs ~10^5 queries; nanoflann answers them without that overhead.
+  Eigen::Isometry3d icp(const std::vector<Eigen::Vector3f>& src, Eigen::Isometry3d X_MC, double& fitness, double& rmse) const {
+    const int n_it = std::max(1, p.icp_iterations);
+    for (int it = 0; it < n_it; ++it) {
+      const double s = n_it == 1 ? 1.0 : static_cast<double>(it) / (n_it - 1);
+      const double gate = p.icp_start_distance_m * std::pow(p.icp_end_distance_m / p.icp_start_distance_m, s);
+      const float gate2 = static_cast<float>(gate * gate);
+      Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
+      Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
+      int used = 0;
+      const Eigen::Matrix3f R = X_MC.linear().cast<float>();
+      const Eigen::Vector3f t = X_MC.translation().cast<float>();
+      for (const auto& ps : src) {
+        const Eigen::Vector3f q = R * ps + t;
+        std::uint32_t idx = 0;
+        float d2 = 0;
+        nanoflann::KNNResultSet<float, std::uint32_t> rs(1);
+        rs.init(&idx, &d2);
+        icp_tree->findNeighbors(rs, q.data(), nanoflann::SearchParams());
+        if (d2 > gate2) continue;
+        const Eigen::Vector3d n = icp_normals[idx].cast<double>();
+        const Eigen::Vector3d qd = q.cast<double>();
+        const double r = (qd - icp_points[idx].cast<double>()).dot(n);
+        Eigen::Matrix<double, 6, 1> J;
+        J.head<3>() = qd.cross(n);
+        J.tail<3>() = n;
+        A += J * J.transpose();
+        b += J * r;
+        ++used;
+      }
+      if (used < 30) break;
+      const Eigen::Matrix<double, 6, 1> d = A.ldlt().solve(-b);
+      if (!d.allFinite()) break;
+      X_MC = exp_se3(d) * X_MC;
+      if (d.head<3>().norm() < 1e-6 && d.tail<3>().norm() < 1e-6 && s > 0.5) break;
+    }
+    // Acceptance measures.
+    const float in2 = static_cast<float>(p.inlier_distance_m * p.inlier_distance_m);
+    int inliers = 0;
+    double sum2 = 0;
+    const Eigen::Matrix3f R = X_MC.linear().cast<float>();
+    const Eigen::Vector3f t = X_MC.translation().cast<float>();
+    for (const auto& ps : src) {
+      const Eigen::Vector3f q = R * ps + t;
+      std::uint32_t idx = 0;
+      float d2 = 0;
+      nanoflann::KNNResultSet<float, std::uint32_t> rs(1);
+      rs.init(&idx, &d2);
+      icp_tree->findNeighbors(rs, q.data(), nanoflann::SearchParams());
+      if (d2 > in2) continue;
+      const double r = (q - icp_points[idx]).dot(icp_normals[idx]);
+      sum2 += r * r;
+      ++inliers;
+    }
+    fitness = src.empty() ? 0.0 : static_cast<double>(inliers) / static_cast<double>(src.size());
+    rmse = inliers ? std::sqrt(sum2 / inliers) : 0.0;
+    return X_MC;
+  }
+
+  void accept(RegistrationResult& r) const {
+    r.ok = r.fitness >= p.min_fitness && r.rmse_m <= p.max_rmse_m;
+    if (!r.ok)
+      r.reason = "fitness " + std::to_string(r.fitness).substr(0, 5) + " (min " + std::to_string(p.min_fitness).substr(0, 4) +
+                 "), inlier RMSE " + std::to_string(r.rmse_m * 1000).substr(0, 5) + " mm (max " +
+                 std::to_string(p.max_rmse_m * 1000).substr(0, 4) + " mm)";
+  }
+};
+
+Registrar::Registrar(const MachineModel& model, const RegistrationParams& params) : impl_(std::make_unique<Impl>()) {
+  auto& I = *impl_;
+  I.model = model;
+  I.p = params;
+  const Eigen::Vector3f viewpoint = (model.opening_centre + model.front.normal * 1.0).cast<float>();
+  // ICP target at a fine resolution; normals from a 2 cm neighbourhood.
+  I.icp_points = voxel_downsample(model.points, std::max(0.003, params.icp_voxel_m * 0.5));
+  I.icp_normals = estimate_normals(I.icp_points, 0.02, viewpoint);
+  {
+    std::vector<Eigen::Vector3f> p, n;
+    for (std::size_t i = 0; i < I.icp_points.size(); ++i)
+      if (I.icp_normals[i].allFinite()) p.push_back(I.icp_points[i]), n.push_back(I.icp_normals[i]);
+    I.icp_points.swap(p);
+    I.icp_normals.swap(n);
+  }
+  if (I.icp_points.size() < 200) throw InputError("machine model '" + model.path + "': too few points with a surface normal for registration");
+  I.icp_adaptor.pts = &I.icp_points;
+  I.icp_tree = std::make_unique<Tree>(3, I.icp_adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+  I.icp_tree->buildIndex();
+  // Feature target.
+  const auto fp = voxel_downsample(model.points, params.feature_voxel_m);
+  I.feature_cloud = to_pcl(fp, estimate_normals(fp, params.normal_radius_m, viewpoint));
+  I.features = fpfh(I.feature_cloud, params.feature_radius_m);
+  drop_nan_features(I.feature_cloud, I.features);
+}
+
+Registrar::~Registrar() = default;
+const MachineModel& Registrar::model() const { return impl_->model; }
+const RegistrationParams& Registrar::params() const { return impl_->p; }
+
+RegistrationResult Registrar::refine(const ScenePoints& scene, const Eigen::Isometry3d& X_CM_initial, const std::string& mode) {
+  auto& I = *impl_;
+  RegistrationResult r;
+  r.mode = mode;
+  const auto t0 = Clock::now();
+  auto src = voxel_downsample(scene.points, I.p.icp_voxel_m);
+  if (static_cast<int>(src.size()) > I.p.icp_max_points) {
+    std::vector<Eigen::Vector3f> sub;
+    const double stride = static_cast<double>(src.size()) / I.p.icp_max_points;
+    for (int k = 0; k < I.p.icp_max_points; ++k) sub.push_back(src[static_cast<std::size_t>(k * stride)]);
+    src.swap(sub);
+  }
+  r.scene_points = static_cast<int>(src.size());
+  const Eigen::Isometry3d X_MC = I.icp(src, X_CM_initial.inverse(), r.fitness, r.rmse_m);
+  r.X_CM = X_MC.inverse();
+  r.icp_ms = ms_since(t0);
+  I.accept(r);
+  return r;
+}
+
+RegistrationResult Registrar::cold(const ScenePoints& scene) {
+  auto& I = *impl_;
+  RegistrationResult r;
+  r.mode = "cold";
+  auto t0 = Clock::now();
+  const auto sp = voxel_downsample(scene.points, I.p.feature_voxel_m);
+  auto src = to_pcl(sp, estimate_normals(sp, I.p.normal_radius_m, Eigen::Vector3f::Zero()));
+  auto src_f = fpfh(src, I.p.feature_radius_m);
+  drop_nan_features(src, src_f);
+  r.features_ms = ms_since(t0);
+  if (src->size() < 30) {
+    r.reason = "only " + std::to_string(src->size()) + " scene points carry features";
+    return r;
+  }
+  t0 = Clock::now();
+  auto& scp = I.scp;
+  if (!I.scp_target_set) {
+    scp.setInputTarget(I.feature_cloud);
+    scp.setTargetFeatures(I.features);
+    I.scp_target_set = true;
+  }
+  scp.setInputSource(src);
+  scp.setSourceFeatures(src_f);
+  scp.setMaximumIterations(I.p.global_iterations);
+  scp.setNumberOfSamples(3);
+  scp.setCorrespondenceRandomness(I.p.correspondence_randomness);
+  scp.setSimilarityThreshold(static_cast<float>(I.p.similarity_threshold));
+  scp.setMaxCorrespondenceDistance(I.p.global_inlier_distance_m);
+  scp.setInlierFraction(static_cast<float>(I.p.global_inlier_fraction));
+  std::srand(12345);  // SCP samples with rand(): the same frame gives the same result
+  pcl::PointCloud<PN> aligned;
+  scp.align(aligned);
+  r.global_ms = ms_since(t0);
+  if (!scp.hasConverged()) {
+    r.reason = "the global step (FPFH + SampleConsensusPrerejective) found no alignment with " +
+               std::to_string(static_cast<int>(I.p.global_inlier_fraction * 100)) + "% inliers";
+    return r;
+  }
+  Eigen::Isometry3d X_MC(scp.getFinalTransformation().cast<double>());
+  RegistrationResult fine = refine(scene, X_MC.inverse(), "cold");
+  fine.features_ms = r.features_ms;
+  fine.global_ms = r.global_ms;
+  return fine;
+}
+
+RegistrationResult Registrar::refine_or_cold(const ScenePoints& scene, const Eigen::Isometry3d& X_CM_initial, const std::string& mode) {
+  RegistrationResult r = refine(scene, X_CM_initial, mode);
+  if (r.ok) return r;
+  RegistrationResult c = cold(scene);
+  c.fell_back = true;
+  c.icp_ms += r.icp_ms;
+  c.reason = (c.ok ? "" : c.reason + "; ") + "the " + mode + " start was not accepted (" + r.reason + "), the global step ran";
+  return c;
+}
+
+Difference Registrar::difference(const Cloud& cloud, const Eigen::Isometry3d& X_CM, const DifferenceParams& p) const {
+  const auto& I = *impl_;
+  const MachineModel& model = I.model;
+  const Eigen::Isometry3d X_MC = X_CM.inverse();
+  const Eigen::Matrix3f R_MC = X_MC.linear().cast<float>();
+  const Eigen::Vector3f t_MC = X_MC.translation().cast<float>();
+  const float max2 = static_cast<float>(p.max_distance_m * p.max_distance_m);
+  // Step 2: signed distance in front of the nearest model surface (model frame), NaN when unmodelled.
+  auto in_front = [&](const Eigen::Vector3f& pc) {
+    const Eigen::Vector3f q = R_MC * pc + t_MC;
+    std::uint32_t idx = 0;
+    float d2 = 0;
+    nanoflann::KNNResultSet<float, std::uint32_t> rs(1);
+    rs.init(&idx, &d2);
+    I.icp_tree->findNeighbors(rs, q.data(), nanoflann::SearchParams());
+    if (d2 > max2) return std::numeric_limits<float>::quiet_NaN();
+    return (q - I.icp_points[idx]).dot(I.icp_normals[idx]);
+  };
+  Difference d;
+  const std::size_t n = cloud.size();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  d.difference.assign(n, nan);
+  d.misplaced.assign(n, 0);
+  // Front plane in the camera frame.
+  const Eigen::Vector3d nC = X_CM.linear() * model.front.normal;
+  const Eigen::Vector3d pC = X_CM * (-model.front.offset * model.front.normal);
+  d.front_C.normal = nC;
+  d.front_C.offset = -nC.dot(pC);
+  Eigen::Vector3d u, v;
+  d.front_C.basis(u, v);
+  // The model's height map on the plane: the frontmost model point per cell.
+  std::vector<Eigen::Vector3d> mc;
+  mc.reserve(model.points.size());
+  double umin = 1e9, umax = -1e9, vmin = 1e9, vmax = -1e9;
+  for (const auto& m : model.points) {
+    const Eigen::Vector3d q = X_CM * m.cast<double>();
+    mc.push_back(q);
+    umin = std::min(umin, q.dot(u)), umax = std::max(umax, q.dot(u));
+    vmin = std::min(vmin, q.dot(v)), vmax = std::max(vmax, q.dot(v));
+  }
+  const double res = p.resolution_m;
+  const int cols = static_cast<int>((umax - umin) / res) + 1, rows = static_cast<int>((vmax - vmin) / res) + 1;
+  if (cols <= 0 || rows <= 0 || static_cast<long long>(cols) * rows > 50'000'000LL)
+    throw InputError("machine model '" + model.path + "' spans " + std::to_string((umax - umin)) + " x " + std::to_string(vmax - vmin) +
+                     " m on its front plane: not a machine front");
+  cv::Mat height(rows, cols, CV_32F, cv::Scalar(-1e9f));
+  for (const auto& q : mc) {
+    const int c = static_cast<int>((q.dot(u) - umin) / res), r = static_cast<int>((q.dot(v) - vmin) / res);
+    float& h = height.at<float>(r, c);
+    h = std::max(h, static_cast<float>(d.front_C.signed_distance(q)));
+  }
+  if (p.tolerance_cells > 0) {
+    const int k = 2 * p.tolerance_cells + 1;
+    cv::dilate(height, height, cv::getStructuringElement(cv::MORPH_RECT, {k, k}));
+  }
+  // Scene points against it.
+  cv::Mat mask(static_cast<int>(std::max<std::uint32_t>(1, cloud.height)), static_cast<int>(cloud.width), CV_8U, cv::Scalar(0));
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!cloud.valid(i)) continue;
+    const Eigen::Vector3d q = cloud.points[i].cast<double>();
+    const int c = static_cast<int>(std::floor((q.dot(u) - umin) / res)), r = static_cast<int>(std::floor((q.dot(v) - vmin) / res));
+    const bool covered = c >= 0 && r >= 0 && c < cols && r < rows;
+    const float hm = covered ? height.at<float>(r, c) : -1e9f;
+    const double hs = d.front_C.signed_distance(q);
+    if (hm > -1e8f) d.difference[i] = static_cast<float>(hs - hm);
+    if (hs <= -p.inside_margin_m || (hm > -1e8f && hs - hm <= p.threshold_m)) continue;
+    const float local = in_front(cloud.points[i]);  // step 2 (also for cells the projection does not cover)
+    if (!(local > p.threshold_m)) continue;
+    if (hm <= -1e8f) d.difference[i] = local;
+    mask.at<uchar>(static_cast<int>(i / cloud.width), static_cast<int>(i % cloud.width)) = 1;
+  }
+  // Small blobs are noise and flying pixels, not cloth.
+  cv::Mat labels, stats, centroids;
+  const int nl = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int l = labels.at<int>(static_cast<int>(i / cloud.width), static_cast<int>(i % cloud.width));
+    if (l > 0 && l < nl && stats.at<int>(l, cv::CC_STAT_AREA) >= p.min_component_points) {
+      d.misplaced[i] = 1;
+      ++d.misplaced_count;
+    }
+  }
+  return d;
+}
+
+std::pair<double, double> pose_error(const MachineModel& model, const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  const double dt = (a * model.opening_centre - b * model.opening_centre).norm();
+  const double dr = Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
+  return {dt, dr};
+}
+
+}  // namespace crease::machine

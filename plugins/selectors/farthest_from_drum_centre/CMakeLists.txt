@@ -1,0 +1,2 @@
+crease_add_plugin(NAME farthest_from_drum_centre KIND selector SOURCES farthest_from_drum_centre.cpp LIBRARIES crease::perception)
+target_include_directories(crease_selector_farthest_from_drum_centre PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
