@@ -58,3 +58,10 @@ add_executable(crease_robot_tests robots/test_baxter.cpp plugins/test_task_prior
 target_link_libraries(crease_robot_tests PRIVATE crease::core crease_robot crease_control GTest::gtest_main)
 target_compile_definitions(crease_robot_tests PRIVATE CREASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(crease_robot_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+
+# The recovery task's registration and difference map (mirror plugins/segmenters/drum_registration).
+add_executable(crease_recovery_tests plugins/test_drum_registration.cpp)
+target_link_libraries(crease_recovery_tests PRIVATE crease::core crease_machine crease_sim crease_picoflexx GTest::gtest_main)
+target_compile_definitions(crease_recovery_tests PRIVATE CREASE_BUILD_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(crease_recovery_tests crease_sim_machine_model)
+gtest_discover_tests(crease_recovery_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)

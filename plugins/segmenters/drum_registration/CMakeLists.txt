@@ -6,7 +6,7 @@ add_library(crease::machine ALIAS crease_machine)
 target_include_directories(crease_machine PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${PCL_INCLUDE_DIRS} ${NANOFLANN_INCLUDE_DIR} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(crease_machine PUBLIC crease::core PRIVATE crease_cloud_io yaml-cpp opencv_core opencv_imgproc
-  pcl_common pcl_filters pcl_features pcl_registration pcl_search pcl_kdtree)
+  pcl_common pcl_filters pcl_features pcl_registration pcl_search pcl_kdtree pcl_segmentation pcl_sample_consensus)
 set_target_properties(crease_machine PROPERTIES EXPORT_NAME machine)
 install(TARGETS crease_machine LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 

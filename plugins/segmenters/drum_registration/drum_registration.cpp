@@ -69,6 +69,9 @@ class DrumRegistration final : public Stage {
             {param_text("model", std::nullopt, {}, "machine model P_O: a .pcd/.ply path (geometry in <model>.yaml beside it; `crease model` writes both), or a name under share/crease/models (sim_machine: the simulated machine, built with crease)"),
              param_text("start", std::string("auto"), {"auto", "cold", "warm", "known_pose"},
                         "auto: known_pose when the cloud has a camera pose and the model an X_WM, else warm after an accepted frame, else cold"),
+             param_text("global_method", r.global_method, {"plane_opening", "fpfh_scp"},
+                        "cold start: plane_opening (front plane + door opening, then the roll by coarse ICP) or fpfh_scp (the paper's FPFH + SampleConsensusPrerejective)"),
+             param_int("roll_steps", r.roll_steps, 4, 720, "plane_opening: roll hypotheses about the opening axis"),
              param_real("feature_voxel", r.feature_voxel_m, "m", 0.003, 0.1, "global step: voxel size of the feature points"),
              param_real("normal_radius", r.normal_radius_m, "m", 0.005, 0.2, "global step: normal neighbourhood radius"),
              param_real("feature_radius", r.feature_radius_m, "m", 0.01, 0.5, "FPFH support radius (the paper's 2.5 cm fails on a planar front: method.md)"),
@@ -96,6 +99,8 @@ class DrumRegistration final : public Stage {
 
   void configure(const ParamValues& p) override {
     machine::RegistrationParams r;
+    r.global_method = p.text("global_method");
+    r.roll_steps = static_cast<int>(p.integer("roll_steps"));
     r.feature_voxel_m = p.real("feature_voxel");
     r.normal_radius_m = p.real("normal_radius");
     r.feature_radius_m = p.real("feature_radius");
@@ -131,9 +136,8 @@ class DrumRegistration final : public Stage {
     const Cloud& c = ctx.input<Cloud>("cloud");
     if (!c.organized()) throw InputError("drum_registration needs an organised cloud (got " + std::to_string(c.width) + " x " + std::to_string(c.height) + ")");
     const auto& model = registrar_->model();
-    const auto scene = machine::scene_points(c);
-    if (scene.points.size() < 500)
-      throw InputError("cloud '" + c.origin + "' has " + std::to_string(scene.points.size()) + " valid points: too few to register the machine");
+    if (c.count_valid() < 500)
+      throw InputError("cloud '" + c.origin + "' has " + std::to_string(c.count_valid()) + " valid points: too few to register the machine");
     const bool can_known = c.X_WS && model.X_WM;
     std::optional<Eigen::Isometry3d> start_pose;
     std::string mode = "cold";
@@ -147,7 +151,7 @@ class DrumRegistration final : public Stage {
       mode = "warm";
     }
     const auto t0 = std::chrono::steady_clock::now();
-    machine::RegistrationResult reg = start_pose ? registrar_->refine_or_cold(scene, *start_pose, mode) : registrar_->cold(scene);
+    machine::RegistrationResult reg = start_pose ? registrar_->refine_or_cold(c, *start_pose, mode) : registrar_->cold(c);
     const double reg_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     Report rep;
     rep.set_text("mode", reg.mode);

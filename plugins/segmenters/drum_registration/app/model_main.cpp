@@ -141,7 +141,7 @@ int run(int argc, char** argv) {
       machine::Registrar reg(ref, machine::RegistrationParams{});
       for (std::size_t k = 1; k < captures.size(); ++k) {
         const Cloud c = io::read_cloud(captures[k].string());
-        auto r = reg.cold(machine::scene_points(c));
+        auto r = reg.cold(c);
         if (!r.ok) throw InputError("crease model: '" + captures[k].string() + "' does not register onto the first capture: " + r.reason);
         for (std::size_t i = 0; i < c.size(); ++i)
           if (c.valid(i)) fused.push_back((r.X_CM.inverse() * c.points[i].cast<double>()).cast<float>());

@@ -7,7 +7,11 @@
 #include <pcl/features/fpfh.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/sample_consensus_prerejective.h>
+#include <pcl/ModelCoefficients.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
 #include <pcl/search/kdtree.h>
+#include <pcl/segmentation/sac_segmentation.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -99,6 +103,10 @@ struct Registrar::Impl {
   // goes through FLANN, which opens an OpenMP region per query (~1.5 us each here, build notes),
   // and a warm frame needs ~10^5 queries; nanoflann answers them without that overhead.
   Eigen::Isometry3d icp(const std::vector<Eigen::Vector3f>& src, Eigen::Isometry3d X_MC, double& fitness, double& rmse) const {
+    return icp_with(p, src, X_MC, fitness, rmse);
+  }
+  Eigen::Isometry3d icp_with(const RegistrationParams& p, const std::vector<Eigen::Vector3f>& src, Eigen::Isometry3d X_MC, double& fitness,
+                             double& rmse) const {
     const int n_it = std::max(1, p.icp_iterations);
     for (int it = 0; it < n_it; ++it) {
       const double s = n_it == 1 ? 1.0 : static_cast<double>(it) / (n_it - 1);
@@ -156,6 +164,103 @@ struct Registrar::Impl {
     return X_MC;
   }
 
+  // The plane_opening global step. Returns candidate X_MC starts, best first (empty: not found).
+  std::vector<Eigen::Isometry3d> plane_opening(const Cloud& cloud, const std::vector<Eigen::Vector3f>& coarse, std::string& why) const {
+    const int W = static_cast<int>(cloud.width), H = static_cast<int>(cloud.height);
+    pcl::PointCloud<pcl::PointXYZ>::Ptr pts(new pcl::PointCloud<pcl::PointXYZ>);
+    std::vector<std::size_t> idx;
+    for (int r = 0; r < H; r += 2)
+      for (int c = 0; c < W; c += 2) {
+        const std::size_t i = static_cast<std::size_t>(r) * W + c;
+        if (cloud.valid(i)) pts->push_back({cloud.points[i].x(), cloud.points[i].y(), cloud.points[i].z()}), idx.push_back(i);
+      }
+    if (pts->size() < 200) { why = "too few valid points for the front plane"; return {}; }
+    std::vector<std::uint8_t> used(pts->size(), 0);
+    const double r_open = model.opening_radius_m;
+    for (int attempt = 0; attempt < 3; ++attempt) {
+      pcl::PointCloud<pcl::PointXYZ>::Ptr rest(new pcl::PointCloud<pcl::PointXYZ>);
+      std::vector<std::size_t> rest_idx;
+      for (std::size_t k = 0; k < pts->size(); ++k)
+        if (!used[k]) rest->push_back((*pts)[k]), rest_idx.push_back(k);
+      if (rest->size() < 200) break;
+      pcl::SACSegmentation<pcl::PointXYZ> seg;
+      seg.setModelType(pcl::SACMODEL_PLANE);
+      seg.setMethodType(pcl::SAC_RANSAC);
+      seg.setDistanceThreshold(0.008);
+      seg.setMaxIterations(300);
+      seg.setInputCloud(rest);
+      pcl::PointIndices inl;
+      pcl::ModelCoefficients coef;
+      std::srand(4242);
+      seg.segment(inl, coef);
+      if (coef.values.size() != 4 || inl.indices.size() < 200) break;
+      for (int k : inl.indices) used[rest_idx[static_cast<std::size_t>(k)]] = 1;
+      Plane pl;
+      pl.normal = Eigen::Vector3d(coef.values[0], coef.values[1], coef.values[2]);
+      const double nn = pl.normal.norm();
+      pl.normal /= nn;
+      pl.offset = coef.values[3] / nn;
+      if (pl.offset < 0) pl.normal = -pl.normal, pl.offset = -pl.offset;  // toward the camera
+      // Rim candidates: plane pixels next to a pixel that lies well behind the plane (the drum)
+      // or is invalid; projected on the plane.
+      std::vector<std::uint8_t> on(cloud.size(), 0);
+      for (std::size_t i = 0; i < cloud.size(); ++i)
+        if (cloud.valid(i) && std::abs(pl.signed_distance(cloud.points[i].cast<double>())) < 0.008) on[i] = 1;
+      Eigen::Vector3d u, v;
+      pl.basis(u, v);
+      pcl::PointCloud<pcl::PointXYZ>::Ptr rim(new pcl::PointCloud<pcl::PointXYZ>);
+      for (int r = 1; r + 1 < H; ++r)
+        for (int c = 1; c + 1 < W; ++c) {
+          const std::size_t i = static_cast<std::size_t>(r) * W + c;
+          if (!on[i]) continue;
+          bool edge = false;
+          for (std::size_t j : {i - 1, i + 1, i - W, i + W})
+            edge |= cloud.valid(j) ? pl.signed_distance(cloud.points[j].cast<double>()) < -0.03 : false;
+          if (!edge) continue;
+          const Eigen::Vector3d q = pl.project(cloud.points[i].cast<double>());
+          rim->push_back({static_cast<float>(q.dot(u)), static_cast<float>(q.dot(v)), 0.f});
+        }
+      if (rim->size() < 20) continue;
+      pcl::SACSegmentation<pcl::PointXYZ> cs;
+      cs.setModelType(pcl::SACMODEL_CIRCLE2D);
+      cs.setMethodType(pcl::SAC_RANSAC);
+      cs.setDistanceThreshold(0.006);
+      cs.setRadiusLimits(0.9 * r_open, 1.1 * r_open);
+      cs.setMaxIterations(500);
+      cs.setInputCloud(rim);
+      pcl::PointIndices cin;
+      pcl::ModelCoefficients cc;
+      std::srand(4243);
+      cs.segment(cin, cc);
+      if (cc.values.size() != 3 || cin.indices.size() < 15) continue;
+      const Eigen::Vector3d centre_C = pl.project(Eigen::Vector3d::Zero()) + cc.values[0] * u + cc.values[1] * v;
+      // Rotation: the model's front normal onto the plane's, then every roll about it.
+      const Eigen::Matrix3d R0 = Eigen::Quaterniond::FromTwoVectors(model.front.normal, pl.normal).toRotationMatrix();
+      struct Hyp { double fitness; Eigen::Isometry3d X_MC; };
+      std::vector<Hyp> hyps;
+      RegistrationParams coarse_p = p;
+      coarse_p.icp_iterations = 8;
+      coarse_p.icp_start_distance_m = 0.06;
+      coarse_p.icp_end_distance_m = 0.025;
+      coarse_p.inlier_distance_m = 0.015;
+      for (int k = 0; k < p.roll_steps; ++k) {
+        const double a = 2 * M_PI * k / p.roll_steps;
+        Eigen::Isometry3d X_CM = Eigen::Isometry3d::Identity();
+        X_CM.linear() = Eigen::AngleAxisd(a, pl.normal).toRotationMatrix() * R0;
+        X_CM.translation() = centre_C - X_CM.linear() * model.opening_centre;
+        double f = 0, e = 0;
+        const Eigen::Isometry3d X_MC = icp_with(coarse_p, coarse, X_CM.inverse(), f, e);
+        hyps.push_back({f, X_MC});
+      }
+      std::sort(hyps.begin(), hyps.end(), [](const Hyp& a, const Hyp& b) { return a.fitness > b.fitness; });
+      std::vector<Eigen::Isometry3d> out;
+      for (std::size_t k = 0; k < std::min<std::size_t>(3, hyps.size()); ++k) out.push_back(hyps[k].X_MC);
+      return out;
+    }
+    why = "no plane in the scene carries a door opening of radius " + std::to_string(r_open).substr(0, 5) + " m";
+    return {};
+  }
+
   void accept(RegistrationResult& r) const {
     r.ok = r.fitness >= p.min_fitness && r.rmse_m <= p.max_rmse_m;
     if (!r.ok)
@@ -195,18 +300,26 @@ Registrar::~Registrar() = default;
 const MachineModel& Registrar::model() const { return impl_->model; }
 const RegistrationParams& Registrar::params() const { return impl_->p; }
 
-RegistrationResult Registrar::refine(const ScenePoints& scene, const Eigen::Isometry3d& X_CM_initial, const std::string& mode) {
+namespace {
+// The scene's ICP points: voxel grid, then at most max_points evenly strided.
+std::vector<Eigen::Vector3f> icp_points_of(const Cloud& cloud, double voxel, int max_points) {
+  auto src = voxel_downsample(scene_points(cloud).points, voxel);
+  if (static_cast<int>(src.size()) > max_points) {
+    std::vector<Eigen::Vector3f> sub;
+    const double stride = static_cast<double>(src.size()) / max_points;
+    for (int k = 0; k < max_points; ++k) sub.push_back(src[static_cast<std::size_t>(k * stride)]);
+    src.swap(sub);
+  }
+  return src;
+}
+}  // namespace
+
+RegistrationResult Registrar::refine(const Cloud& cloud, const Eigen::Isometry3d& X_CM_initial, const std::string& mode) {
   auto& I = *impl_;
   RegistrationResult r;
   r.mode = mode;
   const auto t0 = Clock::now();
-  auto src = voxel_downsample(scene.points, I.p.icp_voxel_m);
-  if (static_cast<int>(src.size()) > I.p.icp_max_points) {
-    std::vector<Eigen::Vector3f> sub;
-    const double stride = static_cast<double>(src.size()) / I.p.icp_max_points;
-    for (int k = 0; k < I.p.icp_max_points; ++k) sub.push_back(src[static_cast<std::size_t>(k * stride)]);
-    src.swap(sub);
-  }
+  const auto src = icp_points_of(cloud, I.p.icp_voxel_m, I.p.icp_max_points);
   r.scene_points = static_cast<int>(src.size());
   const Eigen::Isometry3d X_MC = I.icp(src, X_CM_initial.inverse(), r.fitness, r.rmse_m);
   r.X_CM = X_MC.inverse();
@@ -215,55 +328,68 @@ RegistrationResult Registrar::refine(const ScenePoints& scene, const Eigen::Isom
   return r;
 }
 
-RegistrationResult Registrar::cold(const ScenePoints& scene) {
+RegistrationResult Registrar::cold(const Cloud& cloud) {
   auto& I = *impl_;
   RegistrationResult r;
   r.mode = "cold";
   auto t0 = Clock::now();
-  const auto sp = voxel_downsample(scene.points, I.p.feature_voxel_m);
-  auto src = to_pcl(sp, estimate_normals(sp, I.p.normal_radius_m, Eigen::Vector3f::Zero()));
-  auto src_f = fpfh(src, I.p.feature_radius_m);
-  drop_nan_features(src, src_f);
-  r.features_ms = ms_since(t0);
-  if (src->size() < 30) {
-    r.reason = "only " + std::to_string(src->size()) + " scene points carry features";
-    return r;
+  std::vector<Eigen::Isometry3d> starts;  // X_MC
+  if (I.p.global_method == "plane_opening") {
+    const auto coarse = icp_points_of(cloud, 0.02, 500);
+    r.features_ms = ms_since(t0);
+    t0 = Clock::now();
+    starts = I.plane_opening(cloud, coarse, r.reason);
+    r.global_ms = ms_since(t0);
+  } else {
+    const auto sp = voxel_downsample(scene_points(cloud).points, I.p.feature_voxel_m);
+    auto src = to_pcl(sp, estimate_normals(sp, I.p.normal_radius_m, Eigen::Vector3f::Zero()));
+    auto src_f = fpfh(src, I.p.feature_radius_m);
+    drop_nan_features(src, src_f);
+    r.features_ms = ms_since(t0);
+    if (src->size() < 30) {
+      r.reason = "only " + std::to_string(src->size()) + " scene points carry features";
+      return r;
+    }
+    t0 = Clock::now();
+    auto& scp = I.scp;
+    if (!I.scp_target_set) {
+      scp.setInputTarget(I.feature_cloud);
+      scp.setTargetFeatures(I.features);
+      I.scp_target_set = true;
+    }
+    scp.setInputSource(src);
+    scp.setSourceFeatures(src_f);
+    scp.setMaximumIterations(I.p.global_iterations);
+    scp.setNumberOfSamples(3);
+    scp.setCorrespondenceRandomness(I.p.correspondence_randomness);
+    scp.setSimilarityThreshold(static_cast<float>(I.p.similarity_threshold));
+    scp.setMaxCorrespondenceDistance(I.p.global_inlier_distance_m);
+    scp.setInlierFraction(static_cast<float>(I.p.global_inlier_fraction));
+    std::srand(12345);  // SCP samples with rand(): the same frame gives the same result
+    pcl::PointCloud<PN> aligned;
+    scp.align(aligned);
+    r.global_ms = ms_since(t0);
+    if (scp.hasConverged()) starts.emplace_back(scp.getFinalTransformation().cast<double>());
+    else
+      r.reason = "the global step (FPFH + SampleConsensusPrerejective) found no alignment with " +
+                 std::to_string(static_cast<int>(I.p.global_inlier_fraction * 100)) + "% inliers";
   }
-  t0 = Clock::now();
-  auto& scp = I.scp;
-  if (!I.scp_target_set) {
-    scp.setInputTarget(I.feature_cloud);
-    scp.setTargetFeatures(I.features);
-    I.scp_target_set = true;
+  if (starts.empty()) return r;
+  RegistrationResult best;
+  for (const auto& X_MC : starts) {
+    RegistrationResult fine = refine(cloud, X_MC.inverse(), "cold");
+    if (best.mode.empty() || (fine.ok && !best.ok) || (fine.ok == best.ok && fine.fitness > best.fitness)) best = fine;
+    if (fine.ok) break;  // best first: the first accepted one
   }
-  scp.setInputSource(src);
-  scp.setSourceFeatures(src_f);
-  scp.setMaximumIterations(I.p.global_iterations);
-  scp.setNumberOfSamples(3);
-  scp.setCorrespondenceRandomness(I.p.correspondence_randomness);
-  scp.setSimilarityThreshold(static_cast<float>(I.p.similarity_threshold));
-  scp.setMaxCorrespondenceDistance(I.p.global_inlier_distance_m);
-  scp.setInlierFraction(static_cast<float>(I.p.global_inlier_fraction));
-  std::srand(12345);  // SCP samples with rand(): the same frame gives the same result
-  pcl::PointCloud<PN> aligned;
-  scp.align(aligned);
-  r.global_ms = ms_since(t0);
-  if (!scp.hasConverged()) {
-    r.reason = "the global step (FPFH + SampleConsensusPrerejective) found no alignment with " +
-               std::to_string(static_cast<int>(I.p.global_inlier_fraction * 100)) + "% inliers";
-    return r;
-  }
-  Eigen::Isometry3d X_MC(scp.getFinalTransformation().cast<double>());
-  RegistrationResult fine = refine(scene, X_MC.inverse(), "cold");
-  fine.features_ms = r.features_ms;
-  fine.global_ms = r.global_ms;
-  return fine;
+  best.features_ms = r.features_ms;
+  best.global_ms = r.global_ms;
+  return best;
 }
 
-RegistrationResult Registrar::refine_or_cold(const ScenePoints& scene, const Eigen::Isometry3d& X_CM_initial, const std::string& mode) {
-  RegistrationResult r = refine(scene, X_CM_initial, mode);
+RegistrationResult Registrar::refine_or_cold(const Cloud& cloud, const Eigen::Isometry3d& X_CM_initial, const std::string& mode) {
+  RegistrationResult r = refine(cloud, X_CM_initial, mode);
   if (r.ok) return r;
-  RegistrationResult c = cold(scene);
+  RegistrationResult c = cold(cloud);
   c.fell_back = true;
   c.icp_ms += r.icp_ms;
   c.reason = (c.ok ? "" : c.reason + "; ") + "the " + mode + " start was not accepted (" + r.reason + "), the global step ran";

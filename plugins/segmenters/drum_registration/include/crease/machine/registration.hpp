@@ -16,7 +16,13 @@
 namespace crease::machine {
 
 struct RegistrationParams {
-  // Global step.
+  /// The global step: "plane_opening" (default) finds the front plane (RANSAC) and the door
+  /// opening on it (a circle of the model's radius through the rim's depth edges), which fixes 5
+  /// of the 6 degrees of freedom, then searches the roll about the opening axis by coarse ICP;
+  /// "fpfh_scp" is the paper's FPFH + SampleConsensusPrerejective.
+  std::string global_method = "plane_opening";
+  int roll_steps = 36;              // plane_opening: roll hypotheses (every 10 deg)
+  // Global step (fpfh_scp).
   double feature_voxel_m = 0.015;   // scene and model downsampled to this for features
   double normal_radius_m = 0.035;   // normals for the features (model side; the scene uses its own)
   double feature_radius_m = 0.08;   // FPFH support (method.md: 7.5 cm works, 2.5 cm fails on a planar front)
@@ -67,11 +73,11 @@ class Registrar {
   Registrar& operator=(const Registrar&) = delete;
 
   /// Global step then ICP.
-  RegistrationResult cold(const ScenePoints& scene);
+  RegistrationResult cold(const Cloud& cloud);
   /// ICP from an initial X_CM; `mode` names the start (warm, known_pose).
-  RegistrationResult refine(const ScenePoints& scene, const Eigen::Isometry3d& X_CM_initial, const std::string& mode);
+  RegistrationResult refine(const Cloud& cloud, const Eigen::Isometry3d& X_CM_initial, const std::string& mode);
   /// refine(), then cold() when it is not accepted.
-  RegistrationResult refine_or_cold(const ScenePoints& scene, const Eigen::Isometry3d& X_CM_initial, const std::string& mode);
+  RegistrationResult refine_or_cold(const Cloud& cloud, const Eigen::Isometry3d& X_CM_initial, const std::string& mode);
   const MachineModel& model() const;
   const RegistrationParams& params() const;
   /// The difference map of `cloud` against the model aligned at X_CM (see difference_map).

@@ -1,0 +1,192 @@
+// The recovery task's segmentation (plugins/segmenters/drum_registration): model IO, the
+// registration (cold, warm, known pose) and the difference map, on simulated machine scenes
+// whose truth is known. Scene counts: CREASE_RECOVERY_EMPTY (empty machines, default 8) and
+// CREASE_RECOVERY_HANGING (with a hanging cloth, default 2; each costs 10-70 s to generate).
+#include <crease/error.hpp>
+#include <crease/machine/registration.hpp>
+#include <crease/picoflexx/simulated.hpp>
+#include <crease/sim/scene.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+using namespace crease;
+namespace fs = std::filesystem;
+
+namespace {
+int env_count(const char* name, int def) {
+  const char* v = std::getenv(name);
+  return v ? std::max(1, std::atoi(v)) : def;
+}
+
+const std::string kModel = std::string(CREASE_BUILD_DIR) + "/share/crease/models/sim_machine/sim_machine.pcd";
+
+machine::MachineModel sim_model() { return machine::load_model(kModel); }
+
+// Truth X_CM of a simulated scene: the machine frame M in the camera.
+Eigen::Isometry3d truth_X_CM(const sim::Truth& t) { return t.X_WC.inverse() * t.machine->X_WM; }
+
+Cloud render(const sim::Truth& t, std::uint64_t seed) {
+  const picoflexx::Sensor sensor(picoflexx::Intrinsics{}, picoflexx::NoiseModel{}, picoflexx::use_case("MODE_9_5FPS_2000"));
+  return picoflexx::render_truth(sensor, t, seed);
+}
+
+Eigen::Isometry3d perturb(const Eigen::Isometry3d& X, double metres, double degrees, int k) {
+  Eigen::Isometry3d E = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d axis = Eigen::Vector3d(std::sin(k * 1.3), std::cos(k * 0.7), std::sin(k * 2.1) + 0.3).normalized();
+  E.linear() = Eigen::AngleAxisd(degrees * M_PI / 180, axis).toRotationMatrix();
+  E.translation() = Eigen::Vector3d(std::cos(k * 0.9), std::sin(k * 1.7), std::cos(k * 2.3)).normalized() * metres;
+  return X * E;
+}
+
+struct Tally {
+  int n = 0, within = 0;
+  double worst_t = 0, worst_r = 0, ms = 0, sum_t = 0, sum_r = 0;
+  void add(const machine::MachineModel& m, const machine::RegistrationResult& r, const Eigen::Isometry3d& truth, double total_ms) {
+    ++n;
+    const auto [dt, dr] = machine::pose_error(m, r.X_CM, truth);
+    within += r.ok && dt < 0.005 && dr < M_PI / 180;
+    worst_t = std::max(worst_t, dt), worst_r = std::max(worst_r, dr);
+    sum_t += dt, sum_r += dr;
+    ms += total_ms;
+  }
+  std::string str() const {
+    return std::to_string(within) + "/" + std::to_string(n) + " within 5 mm and 1 deg; worst " + std::to_string(worst_t * 1000).substr(0, 5) +
+           " mm, " + std::to_string(worst_r * 180 / M_PI).substr(0, 5) + " deg; mean error " + std::to_string(sum_t / std::max(1, n) * 1000).substr(0, 5) + " mm, " +
+           std::to_string(sum_r / std::max(1, n) * 180 / M_PI).substr(0, 5) + " deg; mean " + std::to_string(ms / std::max(1, n)).substr(0, 6) + " ms";
+  }
+};
+}  // namespace
+
+TEST(MachineModel, SidecarRoundTripAndStrictErrors) {
+  if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
+  const auto m = sim_model();
+  EXPECT_GT(m.points.size(), 10000u);
+  ASSERT_TRUE(m.X_WM.has_value());
+  EXPECT_NEAR(m.front.normal.dot(m.drum_axis), -1.0, 1e-9);
+  const fs::path dir = fs::temp_directory_path() / "crease_model_test";
+  fs::create_directories(dir);
+  machine::save_model((dir / "m.pcd").string(), m);
+  const auto back = machine::load_model((dir / "m.pcd").string());
+  EXPECT_EQ(back.points.size(), m.points.size());
+  EXPECT_LT((back.drum_centre - m.drum_centre).norm(), 1e-6);
+  EXPECT_LT((back.X_WM->translation() - m.X_WM->translation()).norm(), 1e-6);
+  // A sidecar with an unknown key and a bad list: both reported, with file and key.
+  {
+    std::ofstream f(dir / "m.yaml");
+    f << "crease_machine_model: 1\nfront_plane: [0, 1, 0]\nopening_centre: [0, 0, 0]\nopening_radius: 0.15\n"
+         "drum_centre: [0, -0.2, 0]\ndrum_axis: [0, -1, 0]\ncolour: red\n";
+  }
+  try {
+    machine::load_model((dir / "m.pcd").string());
+    FAIL() << "a broken sidecar was accepted";
+  } catch (const ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("m.yaml:2"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("front_plane"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("colour"), std::string::npos) << msg;
+  }
+  fs::remove(dir / "m.yaml");
+  EXPECT_THROW(machine::load_model((dir / "m.pcd").string()), InputError);  // geometry required, none beside it
+  EXPECT_NO_THROW(machine::load_model((dir / "m.pcd").string(), false));
+  EXPECT_THROW(machine::find_model("no_such_machine"), InputError);
+  fs::remove_all(dir);
+}
+
+// Empty machines from the varied observation pose (+-10 cm, +-15 deg): the registration from a
+// cold start, from a warm start (the previous frame 2 cm / 3 deg away) and from the robot's pose
+// with a 5 mm / 1 deg hand-eye error, and the difference map, which must find nothing.
+TEST(DrumRegistration, EmptyMachinesRegisterAndNothingDiffers) {
+  if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
+  const auto model = sim_model();
+  machine::Registrar reg(model, machine::RegistrationParams{});
+  const int n = env_count("CREASE_RECOVERY_EMPTY", 8);
+  Tally cold, warm, known;
+  int nothing = 0;
+  for (int k = 0; k < n; ++k) {
+    sim::SceneSpec spec;
+    spec.kind = sim::SceneKind::drum_empty;
+    spec.seed = 2000 + static_cast<std::uint64_t>(k);  // the model was built from seeds 1000-1007
+    const auto t = sim::cached_scene(spec);
+    const Cloud c = render(*t, spec.seed);
+    const Eigen::Isometry3d truth = truth_X_CM(*t);
+    auto t0 = std::chrono::steady_clock::now();
+    const auto rc = reg.cold(c);
+    cold.add(model, rc, truth, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    t0 = std::chrono::steady_clock::now();
+    const auto rw = reg.refine_or_cold(c, perturb(truth, 0.02, 3.0, k), "warm");
+    warm.add(model, rw, truth, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    t0 = std::chrono::steady_clock::now();
+    const auto rk = reg.refine_or_cold(c, perturb(truth, 0.005, 1.0, k + 100), "known_pose");
+    known.add(model, rk, truth, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    if (rk.ok) nothing += reg.difference(c, rk.X_CM, machine::DifferenceParams{}).misplaced_count < 80;
+  }
+  std::cout << "cold:       " << cold.str() << "\nwarm:       " << warm.str() << "\nknown pose: " << known.str()
+            << "\nnothing to recover: " << nothing << "/" << n << "\n";
+  EXPECT_GE(cold.within, static_cast<int>(std::ceil(0.95 * n - 1e-9)) - (n < 20 ? 1 : 0)) << cold.str();
+  EXPECT_GE(warm.within, static_cast<int>(std::ceil(0.95 * n - 1e-9))) << warm.str();
+  EXPECT_GE(known.within, static_cast<int>(std::ceil(0.95 * n - 1e-9))) << known.str();
+  EXPECT_GE(nothing, static_cast<int>(std::ceil(0.95 * n - 1e-9)));
+}
+
+// A registration from a far-off start must not be accepted as if it were right: it either
+// ends accepted near the truth (the global step rescued it) or is refused.
+TEST(DrumRegistration, WrongStartIsRescuedOrRefused) {
+  if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
+  const auto model = sim_model();
+  machine::Registrar reg(model, machine::RegistrationParams{});
+  sim::SceneSpec spec;
+  spec.kind = sim::SceneKind::drum_empty;
+  spec.seed = 2100;
+  const auto t = sim::cached_scene(spec);
+  const Cloud c = render(*t, spec.seed);
+  const Eigen::Isometry3d truth = truth_X_CM(*t);
+  const auto r = reg.refine(c, perturb(truth, 0.25, 40.0, 3), "warm");
+  const auto [dt, dr] = machine::pose_error(model, r.X_CM, truth);
+  EXPECT_TRUE(!r.ok || (dt < 0.01 && dr < 2 * M_PI / 180)) << "accepted a wrong pose: " << dt * 1000 << " mm, " << dr * 180 / M_PI << " deg";
+  const auto rf = reg.refine_or_cold(c, perturb(truth, 0.25, 40.0, 3), "warm");
+  const auto [dt2, dr2] = machine::pose_error(model, rf.X_CM, truth);
+  EXPECT_TRUE(rf.ok);
+  EXPECT_LT(dt2, 0.005);
+  EXPECT_LT(dr2, M_PI / 180);
+}
+
+// A cloth hanging out of the door: the difference map finds it, and only it: every misplaced
+// point lies within 1 cm of a true cloth node outside the drum.
+TEST(DrumRegistration, HangingClothIsTheDifference) {
+  if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
+  const auto model = sim_model();
+  machine::Registrar reg(model, machine::RegistrationParams{});
+  const int n = env_count("CREASE_RECOVERY_HANGING", 2);
+  int found = 0, clean = 0;
+  for (int k = 0; k < n; ++k) {
+    sim::SceneSpec spec;
+    spec.kind = sim::SceneKind::drum;
+    spec.cloths = {"small_towel"};
+    spec.seed = 3000 + static_cast<std::uint64_t>(k);
+    const auto t = sim::cached_scene(spec);
+    const Cloud c = render(*t, spec.seed);
+    const auto r = reg.refine_or_cold(c, perturb(truth_X_CM(*t), 0.005, 1.0, k), "known_pose");
+    ASSERT_TRUE(r.ok) << r.reason;
+    const auto d = reg.difference(c, r.X_CM, machine::DifferenceParams{});
+    std::vector<Eigen::Vector3d> outside;  // true cloth nodes in front of the panel, camera frame
+    for (const auto& p : t->cloth_nodes[0])
+      if ((p - t->machine->opening_centre_W).dot(t->machine->front_normal_W) > 0.0) outside.push_back(t->X_WC.inverse() * p);
+    int near = 0;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      if (!d.misplaced[i]) continue;
+      double best = 1e9;
+      for (const auto& q : outside) best = std::min(best, (q - c.points[i].cast<double>()).norm());
+      near += best < 0.01;
+    }
+    std::cout << spec.id() << ": " << d.misplaced_count << " misplaced points, " << near << " within 1 cm of the cloth outside the drum ("
+              << outside.size() << " nodes outside)\n";
+    found += d.misplaced_count >= 80 || outside.size() < 20;
+    clean += d.misplaced_count == 0 || near >= 0.95 * static_cast<double>(d.misplaced_count);
+  }
+  EXPECT_EQ(found, n);
+  EXPECT_EQ(clean, n);
+}
