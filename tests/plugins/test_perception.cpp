@@ -8,6 +8,8 @@
 #include <fstream>
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <cstdlib>
 #include <filesystem>
 
@@ -191,6 +193,79 @@ TEST(RealRecordings, BinPickingOnEveryRecording) {
     EXPECT_NEAR(g.rotation.determinant(), 1.0, 1e-9) << name;
   }
   EXPECT_EQ(files, 7);
+}
+
+// The recovery task's perception on the real hanging cloth (no machine model exists for it): the
+// strip cropped by the box of pipelines/hanging_strip.yaml, then the shared cue, path and frame
+// stages. Every candidate and the grasp must lie on the strip, sliding along it within 20 deg.
+TEST(RealRecordings, HangingStripGraspLiesOnItAlongIt) {
+  std::string dir = data_dir();
+  const fs::path file = fs::path(dir).parent_path() / "drum" / "hanging_1.pcd";
+  if (dir.empty() || !fs::exists(file)) GTEST_SKIP() << "the real recording drum/hanging_1.pcd was not found (set CREASE_DATA or put shared/ beside the repository)";
+  const Cloud c = io::read_cloud(file.string());
+  auto o = run_on(c, "hanging_strip.yaml");
+  ASSERT_EQ(o.frame.status, "ok") << o.frame.reason;
+  // The strip: its points in the box, and their principal direction on the reference plane
+  // (the frames are projected on it, so that is the direction the sliding axis can take).
+  const auto& inside = o.frame.get<PointMask>("segment.inside").values;
+  const Plane& pl = o.frame.get<Plane>("segment.plane");
+  std::vector<Eigen::Vector3d> strip;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < c.size(); ++i)
+    if (inside[i]) strip.push_back(c.points[i].cast<double>()), mean += strip.back();
+  ASSERT_GT(strip.size(), 2000u);
+  mean /= static_cast<double>(strip.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : strip) {
+    const Eigen::Vector3d d = pl.project(p) - pl.project(mean);
+    cov += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  const Eigen::Vector3d along = es.eigenvectors().col(2);
+  EXPECT_GT(std::abs(along.y()), 0.95) << "the strip hangs down the image";
+  auto on_strip = [&](const Eigen::Vector3d& g) {
+    double best = 1e9;
+    for (const auto& p : strip) best = std::min(best, (p - g).norm());
+    return best;
+  };
+  const auto& g = o.frame.get<GraspPose>("select.grasp");
+  EXPECT_LT(on_strip(g.position), 0.01) << "grasp off the strip";
+  EXPECT_LT(std::acos(std::min(1.0, std::abs(g.sliding_axis().dot(along)))) * 180 / M_PI, 20.0) << "sliding axis across the strip";
+  const auto& poses = o.frame.get<PoseList>("poses.poses").poses;
+  ASSERT_FALSE(poses.empty());
+  int along_count = 0;
+  for (const auto& p : poses) {
+    EXPECT_LT(on_strip(p.position), 0.015);
+    along_count += std::acos(std::min(1.0, std::abs(p.sliding_axis().dot(along)))) * 180 / M_PI < 20.0;
+  }
+  std::cout << poses.size() << " candidates on the strip, " << along_count << " sliding along it within 20 deg; grasp sliding axis "
+            << std::acos(std::min(1.0, std::abs(g.sliding_axis().dot(along)))) * 180 / M_PI << " deg off the strip\n";
+}
+
+// The two task descriptors share every stage after segmentation: same ids, same plugins, in the
+// same order; only the segmenter and the selector differ.
+TEST(Descriptors, RecoveryAndBinPickingShareEveryStageAfterSegmentation) {
+  const auto bin = load_pipeline(pipeline("bin_picking.yaml"), registry());
+  const auto wm = load_pipeline(pipeline("wm_recovery.yaml"), registry());
+  auto plugins = [](const PipelineSpec& s) {
+    std::vector<std::pair<std::string, std::string>> v;
+    for (const auto& st : s.stages) v.emplace_back(st.id, st.plugin);
+    return v;
+  };
+  const auto a = plugins(bin), b = plugins(wm);
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GE(a.size(), 4u);
+  EXPECT_EQ(a.front().first, "segment");
+  EXPECT_EQ(a.front().second, "bin");
+  EXPECT_EQ(b.front().second, "drum_registration");
+  EXPECT_EQ(a.back().second, "highest_above_floor");
+  EXPECT_EQ(b.back().second, "farthest_from_drum_centre");
+  for (std::size_t k = 1; k + 1 < a.size(); ++k) EXPECT_EQ(a[k], b[k]) << "stage " << k;
+  // Also the simulated, judged pair.
+  const auto sa = plugins(load_pipeline(pipeline("sim/bin_picking.yaml"), registry()));
+  const auto sb = plugins(load_pipeline(pipeline("sim/wm_recovery.yaml"), registry()));
+  ASSERT_EQ(sa.size(), sb.size());
+  for (std::size_t k = 1; k + 2 < sa.size(); ++k) EXPECT_EQ(sa[k], sb[k]) << "stage " << k;
 }
 
 TEST(Reference, GeneratedDocsAreUpToDate) {

@@ -706,13 +706,15 @@ std::unique_ptr<World> World::generate(const SceneSpec& spec) {
     for (const auto& name : spec.cloths) {
       const ClothKind kind = cloth_kind(name, spec.stiffness);
       bool ok = false;
-      for (int attempt = 0; attempt < 6 && !ok; ++attempt) {
+      // Drum loads fail more often (the cloth slides back out or goes in whole): more tries, each deeper.
+      const int max_attempts = spec.kind == SceneKind::bin ? 6 : 10;
+      for (int attempt = 0; attempt < max_attempts && !ok; ++attempt) {
         ++attempts;
         ok = spec.kind == SceneKind::bin ? drop_into_bin(*w, kind, *w->truth.bin, rng)
                                          : load_into_drum(*w, kind, *w->truth.machine, rng, attempt);
         if (!ok) w->remove_cloth(w->cloths.size() - 1);
       }
-      if (!ok) throw Error("scene " + spec.id() + ": the " + name + " did not settle in place after 6 drops");
+      if (!ok) throw Error("scene " + spec.id() + ": the " + name + " did not settle in place after " + std::to_string(max_attempts) + " drops");
     }
   }
   std::unique_ptr<World> world(new World(std::move(w)));
