@@ -65,7 +65,9 @@ class GraspWaypoints final : public crease::Stage {
     return {"grasp_waypoints",
             PluginKind::planner,
             "Way-points of the grasp (pre-grasp, grasp, lift 1 m / push, release) tracked by the task-priority controller",
-            {port<GraspPose>("grasp", "the selected grasp, camera optical frame")},
+            {port<GraspPose>("grasp", "the selected grasp, camera optical frame"),
+             port<Transform>("drum", "recovery: the perceived drum frame (origin = drum centre, z = axis into the drum); "
+                             "when connected the push goes to the opening on that axis, then along it to the centre", true)},
             {port<JointTrajectory>("trajectory", "joint positions of the arm over time (100 Hz)"),
              port<PoseList>("tip_path", "jaw-tip poses after the jaws close, every 10 ms, camera optical frame (for the judge)"),
              port<Report>("execution", "reachable, per-segment times, final errors, limit margins")},
@@ -85,6 +87,8 @@ class GraspWaypoints final : public crease::Stage {
                         "from bin height: from the default observation pose 30/30 sampled bin grasps can lift 0.6 m, 9/30 0.8 m"),
              param_real_list("push", {0.0, 0.0, 0.25}, "m", -1.0, 1.0,
                              "recovery task: displacement after closing, in the grasp frame (closing, sliding, approach)"),
+             param_real("push_standoff", 0.25, "m", 0.0, 1.0,
+                        "recovery with a drum frame: the jaw tips first go to the axis this far before the drum centre (in front of the opening)"),
              param_real("joint_limit_band", 0.15, "rad", 0.0, 1.0, "shaded in the plot (match the controller file)")}};
   }
 
@@ -110,6 +114,7 @@ class GraspWaypoints final : public crease::Stage {
     push_ = p.real_list("push");
     if (push_.size() != 3) throw crease::Error("grasp_waypoints: push needs 3 values");
     band_ = p.real("joint_limit_band");
+    standoff_ = p.real("push_standoff");
   }
 
   void process(crease::StageContext& ctx) override {
@@ -140,8 +145,17 @@ class GraspWaypoints final : public crease::Stage {
     const Eigen::Vector3d p_ee = p_tip - a * tip_;
     const Eigen::Vector3d after = recovery_ ? Eigen::Vector3d(p_ee + R * Eigen::Vector3d(push_[0], push_[1], push_[2]))
                                             : Eigen::Vector3d(p_ee + Eigen::Vector3d(0, 0, lift_));
-    const std::vector<std::pair<std::string, Eigen::Isometry3d>> waypoints = {
+    std::vector<std::pair<std::string, Eigen::Isometry3d>> waypoints = {
         {"pregrasp", pose(p_ee - a * pregrasp_)}, {"grasp", pose(p_ee)}, {recovery_ ? "push" : "lift", pose(after)}};
+    const Transform* drum = ctx.optional_input<Transform>("drum");
+    if (recovery_ && drum) {
+      // The paper: move toward the drum centre. Tips to the axis in front of the opening, then
+      // along the axis to the perceived centre (base frame).
+      const Eigen::Vector3d c_B = X_BC * drum->origin(), z_B = X_BC.linear() * drum->z_axis();
+      waypoints.pop_back();
+      waypoints.push_back({"to_opening", pose(c_B - z_B * standoff_ - a * tip_)});
+      waypoints.push_back({"push", pose(c_B - a * tip_)});
+    }
 
     robot::SimulatedArm arm(model_, q_observe_, 100.0);
     JointTrajectory traj;
@@ -206,7 +220,7 @@ class GraspWaypoints final : public crease::Stage {
   Vector q_observe_;
   Eigen::Isometry3d X_EC_ = Eigen::Isometry3d::Identity();
   bool recovery_ = false;
-  double pregrasp_ = 0.1, lift_ = 1.0, band_ = 0.15, tip_ = 0.1;
+  double pregrasp_ = 0.1, lift_ = 1.0, band_ = 0.15, tip_ = 0.1, standoff_ = 0.25;
   std::vector<double> push_;
 };
 

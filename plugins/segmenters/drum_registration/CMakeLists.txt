@@ -20,11 +20,11 @@ set_target_properties(crease-model PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_B
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 install(TARGETS crease-model RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-# The simulated machine's model, built with crease itself: 8 captures of the empty machine from
-# the varied observation pose (seeds 1000-1007, never used by tests or benchmarks), fused.
+# The simulated machine's model, built with crease itself: 16 captures of the empty machine from
+# the varied observation pose (seeds 1000-1015, never used by tests or benchmarks), fused.
 set(model_dir "${PROJECT_BINARY_DIR}/share/crease/models/sim_machine")
 add_custom_command(OUTPUT "${model_dir}/sim_machine.pcd" "${model_dir}/sim_machine.yaml"
-  COMMAND crease-sim --scene drum_empty --seed 1000 --count 8 --binary --output "${PROJECT_BINARY_DIR}/sim_machine_captures" > /dev/null
+  COMMAND crease-sim --scene drum_empty --seed 1000 --count 16 --binary --output "${PROJECT_BINARY_DIR}/sim_machine_captures" > /dev/null
   COMMAND crease-model --output "${model_dir}/sim_machine.pcd" "${PROJECT_BINARY_DIR}/sim_machine_captures"
   DEPENDS crease-sim crease-model
   COMMENT "Building the simulated washing-machine model (crease sim + crease model)")

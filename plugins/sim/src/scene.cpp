@@ -468,6 +468,21 @@ MachineGeometry build_machine(World::Impl& w) {
   Eigen::Isometry3d back = Eigen::Isometry3d::Identity();
   back.translation() = m.opening_centre_W - Eigen::Vector3d::UnitY() * (t + depth + st / 2);
   w.add_static_box("drum_back", back, {R + st, st / 2, R + st}, 0.45);
+  // Door ring: staves around the opening from the front face out to lip_depth (a real machine's
+  // gasket and door hinge ring stand 5-10 cm proud of the panel).
+  const int ring = 12;
+  const double rt = 0.015, lip = m.lip_depth_m;
+  const double ring_half = (r + rt) * std::tan(M_PI / ring) + 0.002;
+  for (int i = 0; i < ring; ++i) {
+    const double a = two_pi * (i + 0.5) / ring;
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    const Eigen::Vector3d radial(std::cos(a), 0, std::sin(a));
+    X.linear().col(2) = radial;
+    X.linear().col(1) = Eigen::Vector3d::UnitY();
+    X.linear().col(0) = Eigen::Vector3d::UnitY().cross(radial);
+    X.translation() = m.opening_centre_W + radial * (r + rt / 2) + Eigen::Vector3d::UnitY() * (lip / 2);
+    w.add_static_box("door_ring", X, {ring_half, lip / 2, rt / 2}, 0.25);
+  }
   return m;
 }
 
@@ -567,11 +582,14 @@ bool drop_into_bin(World::Impl& w, const ClothKind& kind, const BinGeometry& bin
   return fraction_outside_bin(bin, nodes_of(b)) <= 0.01;
 }
 
-// Load a cloth into the drum the way a robot might leave it: held by the middle of one short
-// edge, carried through the opening to a random depth, released; the rest hangs over the lip.
+// Load a cloth into the drum the way a robot might leave it: held by a short edge or a corner,
+// carried through the door ring to a random depth, released; the rest hangs over the ring's lip.
 bool load_into_drum(World::Impl& w, const ClothKind& kind, const MachineGeometry& m, Rng& rng, int attempt) {
   const int rx = static_cast<int>(std::lround(kind.length_m / 0.01)) + 1, ry = static_cast<int>(std::lround(kind.width_m / 0.01)) + 1;
-  const int held = (ry / 2) * rx;  // ix = 0: a short edge, middle
+  // Held by the middle of a short edge (the rest hangs out as a wide sheet) or by a corner (it
+  // gathers into a rounded strip, as in the real recording drum/hanging_1).
+  const bool by_corner = rng.uniform(0, 1) < 0.5;
+  const int held = by_corner ? (rng.uniform(0, 1) < 0.5 ? 0 : (ry - 1) * rx) : (ry / 2) * rx;
   const Eigen::Vector3d O = m.opening_centre_W;
   const Eigen::Vector3d hold0 = O + Eigen::Vector3d(rng.uniform(-0.03, 0.03), 0.15, 0) +
                                 Eigen::Vector3d(0, 0, std::max(0.12, kind.length_m + 0.03 - O.z()));
@@ -673,9 +691,11 @@ std::unique_ptr<World::Impl> build_static(const SceneSpec& spec, Rng& rng) {
     w->truth.machine = m;
     w->truth.reference_plane.normal = m.front_normal_W;
     w->truth.reference_plane.offset = -m.front_normal_W.dot(m.opening_centre_W);
-    // In front of the door, looking at the lip from slightly above.
-    const Eigen::Vector3d eye = m.opening_centre_W + Eigen::Vector3d(rng.uniform(-0.03, 0.03), rng.uniform(0.60, 0.70), rng.uniform(0.10, 0.18));
-    const Eigen::Vector3d target = m.opening_centre_W + Eigen::Vector3d(0, 0, -m.opening_radius_m * 0.8);
+    // In front of the door, looking from slightly above at the ring's lower lip, where a cloth
+    // left behind hangs (the real recording drum/hanging_1 is taken from ~0.35 m; this pose also
+    // keeps most of the opening in view for the registration).
+    const Eigen::Vector3d eye = m.opening_centre_W + Eigen::Vector3d(rng.uniform(-0.03, 0.03), rng.uniform(0.48, 0.56), rng.uniform(0.02, 0.10));
+    const Eigen::Vector3d target = m.opening_centre_W + Eigen::Vector3d(0, 0, -m.opening_radius_m - 0.03);
     // x hint -X: the camera faces -y, so image down is world down.
     const Eigen::Isometry3d X_WO = look_at(eye, target, -Eigen::Vector3d::UnitX());
     // The arm does not reach the observation pose exactly, and a user may move it: the camera is

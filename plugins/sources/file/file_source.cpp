@@ -29,7 +29,9 @@ class FileSource final : public crease::Source {
     camera_pose_ = p.boolean("camera_pose");
     std::error_code ec;
     if (!fs::exists(path_, ec)) throw crease::InputError("input '" + path_ + "' does not exist");
-    if (fs::is_directory(path_, ec)) {
+    if (fs::is_directory(path_, ec) && fs::exists(fs::path(path_) / "cloud.pcd") && fs::exists(fs::path(path_) / "truth.json")) {
+      files_.push_back((fs::path(path_) / "cloud.pcd").string());  // one `crease sim` scene: its meshes are not frames
+    } else if (fs::is_directory(path_, ec)) {
       for (const auto& e : fs::directory_iterator(path_)) {
         auto ext = e.path().extension().string();
         if (e.is_regular_file() && (ext == ".pcd" || ext == ".ply" || ext == ".PCD" || ext == ".PLY"))

@@ -112,6 +112,10 @@ class PicoFlexxSource final : public crease::Source {
       files_.push_back(replay_);
       return;
     }
+    if (fs::exists(fs::path(replay_) / "cloud.pcd") && fs::exists(fs::path(replay_) / "truth.json")) {
+      files_.push_back((fs::path(replay_) / "cloud.pcd").string());  // one `crease sim` scene: its meshes are not frames
+      return;
+    }
     for (const auto& e : fs::directory_iterator(replay_)) {
       const auto ext = e.path().extension().string();
       if (e.is_regular_file() && (ext == ".pcd" || ext == ".ply")) files_.push_back(e.path().string());

@@ -201,11 +201,15 @@ struct Registrar::Impl {
       pl.normal /= nn;
       pl.offset = coef.values[3] / nn;
       if (pl.offset < 0) pl.normal = -pl.normal, pl.offset = -pl.offset;  // toward the camera
-      // Rim candidates: plane pixels next to a pixel that lies well behind the plane (the drum)
-      // or is invalid; projected on the plane.
+      // Rim candidates: pixels on or a little in front of the plane (the panel, a door ring or
+      // gasket standing proud of it) next to a pixel well behind it (the drum): the occluding
+      // edge of the opening, which projects onto the opening's circle.
       std::vector<std::uint8_t> on(cloud.size(), 0);
       for (std::size_t i = 0; i < cloud.size(); ++i)
-        if (cloud.valid(i) && std::abs(pl.signed_distance(cloud.points[i].cast<double>())) < 0.008) on[i] = 1;
+        if (cloud.valid(i)) {
+          const double h = pl.signed_distance(cloud.points[i].cast<double>());
+          on[i] = h > -0.01 && h < 0.15;
+        }
       Eigen::Vector3d u, v;
       pl.basis(u, v);
       pcl::PointCloud<pcl::PointXYZ>::Ptr rim(new pcl::PointCloud<pcl::PointXYZ>);
@@ -221,21 +225,8 @@ struct Registrar::Impl {
           rim->push_back({static_cast<float>(q.dot(u)), static_cast<float>(q.dot(v)), 0.f});
         }
       if (rim->size() < 20) continue;
-      pcl::SACSegmentation<pcl::PointXYZ> cs;
-      cs.setModelType(pcl::SACMODEL_CIRCLE2D);
-      cs.setMethodType(pcl::SAC_RANSAC);
-      cs.setDistanceThreshold(0.006);
-      cs.setRadiusLimits(0.9 * r_open, 1.1 * r_open);
-      cs.setMaxIterations(500);
-      cs.setInputCloud(rim);
-      pcl::PointIndices cin;
-      pcl::ModelCoefficients cc;
-      std::srand(4243);
-      cs.segment(cin, cc);
-      if (cc.values.size() != 3 || cin.indices.size() < 15) continue;
-      const Eigen::Vector3d centre_C = pl.project(Eigen::Vector3d::Zero()) + cc.values[0] * u + cc.values[1] * v;
-      // Rotation: the model's front normal onto the plane's, then every roll about it.
-      const Eigen::Matrix3d R0 = Eigen::Quaterniond::FromTwoVectors(model.front.normal, pl.normal).toRotationMatrix();
+      // Up to three circles per plane (an arc of the ring's outline can win the first RANSAC);
+      // every one gives roll hypotheses, all scored by the same coarse ICP.
       struct Hyp { double fitness; Eigen::Isometry3d X_MC; };
       std::vector<Hyp> hyps;
       RegistrationParams coarse_p = p;
@@ -243,18 +234,43 @@ struct Registrar::Impl {
       coarse_p.icp_start_distance_m = 0.06;
       coarse_p.icp_end_distance_m = 0.025;
       coarse_p.inlier_distance_m = 0.015;
-      for (int k = 0; k < p.roll_steps; ++k) {
-        const double a = 2 * M_PI * k / p.roll_steps;
-        Eigen::Isometry3d X_CM = Eigen::Isometry3d::Identity();
-        X_CM.linear() = Eigen::AngleAxisd(a, pl.normal).toRotationMatrix() * R0;
-        X_CM.translation() = centre_C - X_CM.linear() * model.opening_centre;
-        double f = 0, e = 0;
-        const Eigen::Isometry3d X_MC = icp_with(coarse_p, coarse, X_CM.inverse(), f, e);
-        hyps.push_back({f, X_MC});
+      const Eigen::Matrix3d R0 = Eigen::Quaterniond::FromTwoVectors(model.front.normal, pl.normal).toRotationMatrix();
+      for (int circle = 0; circle < 3 && rim->size() >= 20; ++circle) {
+        pcl::SACSegmentation<pcl::PointXYZ> cs;
+        cs.setModelType(pcl::SACMODEL_CIRCLE2D);
+        cs.setMethodType(pcl::SAC_RANSAC);
+        cs.setDistanceThreshold(0.006);
+        cs.setRadiusLimits(0.9 * r_open, 1.1 * r_open);
+        cs.setMaxIterations(500);
+        cs.setInputCloud(rim);
+        pcl::PointIndices cin;
+        pcl::ModelCoefficients cc;
+        std::srand(4243 + circle);
+        cs.segment(cin, cc);
+        if (cc.values.size() != 3 || cin.indices.size() < 15) break;
+        const Eigen::Vector3d centre_C = pl.project(Eigen::Vector3d::Zero()) + cc.values[0] * u + cc.values[1] * v;
+        // The model's front normal onto the plane's, then every roll about it.
+        for (int k = 0; k < p.roll_steps; ++k) {
+          const double a = 2 * M_PI * k / p.roll_steps;
+          Eigen::Isometry3d X_CM = Eigen::Isometry3d::Identity();
+          X_CM.linear() = Eigen::AngleAxisd(a, pl.normal).toRotationMatrix() * R0;
+          X_CM.translation() = centre_C - X_CM.linear() * model.opening_centre;
+          double f = 0, e = 0;
+          const Eigen::Isometry3d X_MC = icp_with(coarse_p, coarse, X_CM.inverse(), f, e);
+          hyps.push_back({f, X_MC});
+        }
+        // Next circle from the rim points this one did not explain.
+        std::vector<std::uint8_t> taken(rim->size(), 0);
+        for (int k : cin.indices) taken[static_cast<std::size_t>(k)] = 1;
+        pcl::PointCloud<pcl::PointXYZ>::Ptr left(new pcl::PointCloud<pcl::PointXYZ>);
+        for (std::size_t k = 0; k < rim->size(); ++k)
+          if (!taken[k]) left->push_back((*rim)[k]);
+        rim = left;
       }
+      if (hyps.empty()) continue;
       std::sort(hyps.begin(), hyps.end(), [](const Hyp& a, const Hyp& b) { return a.fitness > b.fitness; });
       std::vector<Eigen::Isometry3d> out;
-      for (std::size_t k = 0; k < std::min<std::size_t>(3, hyps.size()); ++k) out.push_back(hyps[k].X_MC);
+      for (std::size_t k = 0; k < std::min<std::size_t>(4, hyps.size()); ++k) out.push_back(hyps[k].X_MC);
       return out;
     }
     why = "no plane in the scene carries a door opening of radius " + std::to_string(r_open).substr(0, 5) + " m";
@@ -412,7 +428,11 @@ Difference Registrar::difference(const Cloud& cloud, const Eigen::Isometry3d& X_
     rs.init(&idx, &d2);
     I.icp_tree->findNeighbors(rs, q.data(), nanoflann::SearchParams());
     if (d2 > max2) return std::numeric_limits<float>::quiet_NaN();
-    return (q - I.icp_points[idx]).dot(I.icp_normals[idx]);
+    const float along = (q - I.icp_points[idx]).dot(I.icp_normals[idx]);
+    // In front of that surface, not beside it: a floor seen beyond the model's edge has its
+    // nearest model point on another face (a side of the machine), off to one side.
+    if (along < 0.7f * std::sqrt(d2)) return 0.f;
+    return along;
   };
   Difference d;
   const std::size_t n = cloud.size();

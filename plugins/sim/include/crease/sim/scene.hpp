@@ -61,6 +61,9 @@ struct MachineGeometry {
   Eigen::Vector3d drum_centre_W = Eigen::Vector3d::Zero();
   Eigen::Vector3d front_normal_W = Eigen::Vector3d::UnitY();
   double opening_radius_m = 0.15, drum_radius_m = 0.24, drum_depth_m = 0.40, panel_thickness_m = 0.02;
+  /// The door ring (gasket and hinge ring) stands this far out of the front around the opening:
+  /// a cloth left over its lower lip hangs free in front of the panel, as in the real recording.
+  double lip_depth_m = 0.07;
 };
 
 struct Truth {
