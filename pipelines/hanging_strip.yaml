@@ -8,7 +8,7 @@ name: hanging_strip
 description: cue, path and pose stages on a hanging cloth cropped by a box (no machine model)
 source:
   plugin: file
-  params: {path: ../../shared/data/picoflexx/drum/hanging_1.pcd}
+  params: {path: ../shared/data/picoflexx/drum/hanging_1.pcd}   # from the repository root, shared/ beside it
 stages:
   - id: segment
     plugin: box

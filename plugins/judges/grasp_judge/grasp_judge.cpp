@@ -104,6 +104,8 @@ class GraspJudge final : public crease::Stage {
     r.set("collisions_after_close", o.collisions_after_close);
     r.set("anchored_nodes", o.anchored_nodes);
     r.set("tip_depth_past_target_m", o.tip_stop_depth_m);
+    r.set("target_to_cloth_m", o.target_to_cloth_m);
+    r.set("target_on_cloth", o.target_to_cloth_m < 0.01 ? 1 : 0);  // recovery: on the part outside the drum
     r.set("simulated_s", o.simulated_s);
     r.set("wall_s", o.wall_s);
     r.set_text("task", o.task);

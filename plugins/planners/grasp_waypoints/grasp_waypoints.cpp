@@ -87,8 +87,9 @@ class GraspWaypoints final : public crease::Stage {
                         "from bin height: from the default observation pose 30/30 sampled bin grasps can lift 0.6 m, 9/30 0.8 m"),
              param_real_list("push", {0.0, 0.0, 0.25}, "m", -1.0, 1.0,
                              "recovery task: displacement after closing, in the grasp frame (closing, sliding, approach)"),
-             param_real("push_standoff", 0.25, "m", 0.0, 1.0,
-                        "recovery with a drum frame: the jaw tips first go to the axis this far before the drum centre (in front of the opening)"),
+             param_real("push_standoff", 0.34, "m", 0.0, 1.0,
+                        "recovery with a drum frame: after backing off 5 cm the jaw tips go to the axis this far before the drum centre, "
+                        "clear of the door ring (the simulated machine: centre 0.22 m behind the front, ring 0.07 m proud)"),
              param_real("joint_limit_band", 0.15, "rad", 0.0, 1.0, "shaded in the plot (match the controller file)")}};
   }
 
@@ -153,6 +154,7 @@ class GraspWaypoints final : public crease::Stage {
       // along the axis to the perceived centre (base frame).
       const Eigen::Vector3d c_B = X_BC * drum->origin(), z_B = X_BC.linear() * drum->z_axis();
       waypoints.pop_back();
+      waypoints.push_back({"back_off", pose(p_ee - a * 0.05)});
       waypoints.push_back({"to_opening", pose(c_B - z_B * standoff_ - a * tip_)});
       waypoints.push_back({"push", pose(c_B - a * tip_)});
     }
@@ -220,7 +222,7 @@ class GraspWaypoints final : public crease::Stage {
   Vector q_observe_;
   Eigen::Isometry3d X_EC_ = Eigen::Isometry3d::Identity();
   bool recovery_ = false;
-  double pregrasp_ = 0.1, lift_ = 1.0, band_ = 0.15, tip_ = 0.1, standoff_ = 0.25;
+  double pregrasp_ = 0.1, lift_ = 1.0, band_ = 0.15, tip_ = 0.1, standoff_ = 0.34;
   std::vector<double> push_;
 };
 

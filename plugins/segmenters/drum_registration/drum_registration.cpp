@@ -84,6 +84,7 @@ class DrumRegistration final : public Stage {
              param_int("icp_iterations", r.icp_iterations, 1, 200, "ICP iterations"),
              param_real("icp_start_distance", r.icp_start_distance_m, "m", 0.002, 0.5, "ICP correspondence gate at the first iteration"),
              param_real("icp_end_distance", r.icp_end_distance_m, "m", 0.001, 0.5, "ICP correspondence gate at the last iteration"),
+             param_real("robust_scale", r.robust_scale_m, "m", 0.0005, 0.1, "ICP: Cauchy weight scale of the point-to-plane residuals"),
              param_real("inlier_distance", r.inlier_distance_m, "m", 0.001, 0.1, "fitness: scene points this close to the model are inliers"),
              param_real("min_fitness", r.min_fitness, "", 0.0, 1.0, "registration accepted from this inlier fraction"),
              param_real("max_rmse", r.max_rmse_m, "m", 0.0005, 0.1, "registration accepted up to this inlier RMSE"),
@@ -115,6 +116,7 @@ class DrumRegistration final : public Stage {
     r.icp_start_distance_m = p.real("icp_start_distance");
     r.icp_end_distance_m = p.real("icp_end_distance");
     r.inlier_distance_m = p.real("inlier_distance");
+    r.robust_scale_m = p.real("robust_scale");
     r.min_fitness = p.real("min_fitness");
     r.max_rmse_m = p.real("max_rmse");
     if (r.icp_end_distance_m > r.icp_start_distance_m) throw Error("icp_end_distance must not exceed icp_start_distance");

@@ -47,6 +47,14 @@ std::vector<float> relief(const crease::Cloud& c) {
   return out;
 }
 
+// Range from the camera (m), for machine scenes: a hanging cloth stands out by its nearness.
+std::vector<float> range(const crease::Cloud& c) {
+  std::vector<float> out(c.size(), std::numeric_limits<float>::quiet_NaN());
+  for (std::size_t i = 0; i < c.size(); ++i)
+    if (c.valid(i)) out[i] = c.points[i].norm();
+  return out;
+}
+
 cv::Mat labelled(cv::Mat img, const std::string& text) {
   cv::putText(img, text, {8, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(255, 255, 255), 2);
   return img;
@@ -105,8 +113,14 @@ int run(int argc, char** argv) {
     crease::vis::save_png(dir + "/depth.png", crease::vis::depth_image(cloud));
     if (!compare.empty()) {
       const crease::Cloud real = crease::io::read_cloud(compare);
-      cv::Mat a = labelled(crease::vis::field_image(cloud, relief(cloud), 0.0f, 0.15f), "simulated " + spec.id());
-      cv::Mat b = labelled(crease::vis::field_image(real, relief(real), 0.0f, 0.15f), "real " + std::filesystem::path(compare).filename().string());
+      // Bins: relief above the floor (0-15 cm); machines: range from the camera (0.2-0.9 m), one scale for both.
+      const bool machine = spec.kind != crease::sim::SceneKind::bin;
+      auto picture = [&](const crease::Cloud& c) {
+        return machine ? crease::vis::field_image(c, range(c), 0.2f, 0.9f) : crease::vis::field_image(c, relief(c), 0.0f, 0.15f);
+      };
+      const std::string what = machine ? " (range 0.2-0.9 m)" : " (relief 0-15 cm)";
+      cv::Mat a = labelled(picture(cloud), "simulated " + spec.id() + what);
+      cv::Mat b = labelled(picture(real), "real " + std::filesystem::path(compare).filename().string() + what);
       if (b.rows != a.rows) cv::resize(b, b, {b.cols * a.rows / b.rows, a.rows});
       cv::Mat both;
       cv::hconcat(a, b, both);

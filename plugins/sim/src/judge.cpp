@@ -24,6 +24,11 @@ JudgeOutcome judge_grasp(const Truth& scene, const GraspPose& pose, const JudgeP
   auto& w = world->impl();
   JudgeOutcome o;
   o.task = scene.machine ? "recovery" : "bin";
+  o.target_to_cloth_m = 1e9;
+  for (const auto& cloth : scene.cloth_nodes)
+    for (const auto& x : cloth)
+      if (!scene.machine || (x - scene.machine->opening_centre_W).dot(scene.machine->front_normal_W) > 0)
+        o.target_to_cloth_m = std::min(o.target_to_cloth_m, (x - pose.position).norm());
   const Eigen::Vector3d half(g.finger_thickness_m / 2, g.pad_width_m / 2, g.finger_length_m / 2);
   btRigidBody* fingers[2] = {w.add_kinematic_box("finger+", half), w.add_kinematic_box("finger-", half)};
   Eigen::Isometry3d finger_pose[2];
@@ -152,7 +157,9 @@ JudgeOutcome judge_grasp(const Truth& scene, const GraspPose& pose, const JudgeP
     const auto& m = *scene.machine;
     const Eigen::Vector3d n = m.front_normal_W, O = m.opening_centre_W;
     move(tip - a * 0.03, P.push_speed_mps);  // back off the surface
-    const double standoff = std::max(0.03, (tip - O).dot(n));
+    // To the axis in front of the door ring (clear of its lip), then in along the axis.
+    const double standoff = std::max({0.03, m.lip_depth_m + 0.04, (tip - O).dot(n)});
+    move(tip + n * std::max(0.0, standoff - (tip - O).dot(n)), P.push_speed_mps);
     move(O + n * standoff, P.push_speed_mps);
     move(O - n * (m.panel_thickness_m + P.push_depth_m), P.push_speed_mps);
   }

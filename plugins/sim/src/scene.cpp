@@ -410,6 +410,24 @@ BinGeometry build_bin(World::Impl& w, double yaw) {
   return b;
 }
 
+// A tube about the y axis through `centre` (the inside of a cylinder is not convex): `count`
+// boxes of thickness `th` around inner radius `radius`, `length` long, overlapping by `overlap`.
+// Stave frame: x tangential, y along the axis, z radial (outward).
+void add_staves(World::Impl& w, const std::string& name, const Eigen::Vector3d& centre, int count, double radius, double th,
+                double length, double overlap, double albedo) {
+  const double half_width = (radius + th) * std::tan(M_PI / count) + overlap;
+  for (int i = 0; i < count; ++i) {
+    const double a = 2 * M_PI * (i + 0.5) / count;
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    const Eigen::Vector3d radial(std::cos(a), 0, std::sin(a));
+    X.linear().col(2) = radial;
+    X.linear().col(1) = Eigen::Vector3d::UnitY();
+    X.linear().col(0) = Eigen::Vector3d::UnitY().cross(radial);
+    X.translation() = centre + radial * (radius + th / 2);
+    w.add_static_box(name, X, {half_width, length / 2, th / 2}, albedo);
+  }
+}
+
 // The machine front: a panel with a round opening (as convex sectors between the opening's
 // polygon and the panel's outline), a drum of staves behind it and a back plate.
 MachineGeometry build_machine(World::Impl& w) {
@@ -451,38 +469,14 @@ MachineGeometry build_machine(World::Impl& w) {
     }
   }
   // Drum: staves around the axis (the inside of a cylinder is not convex), then the back.
-  const int staves = 16;
   const double R = m.drum_radius_m, depth = m.drum_depth_m, st = 0.02;
-  const double half_width = (R + st) * std::tan(M_PI / staves) + 0.003;
-  for (int i = 0; i < staves; ++i) {
-    const double a = two_pi * (i + 0.5) / staves;
-    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-    // Stave frame: x tangential, y along the drum axis, z radial (outward).
-    const Eigen::Vector3d radial(std::cos(a), 0, std::sin(a));
-    X.linear().col(2) = radial;
-    X.linear().col(1) = Eigen::Vector3d::UnitY();
-    X.linear().col(0) = Eigen::Vector3d::UnitY().cross(radial);
-    X.translation() = m.opening_centre_W + radial * (R + st / 2) - Eigen::Vector3d::UnitY() * (t + depth / 2);
-    w.add_static_box("drum", X, {half_width, depth / 2, st / 2}, 0.45);
-  }
+  add_staves(w, "drum", m.opening_centre_W - Eigen::Vector3d::UnitY() * (t + depth / 2), 16, R, st, depth, 0.003, 0.45);
   Eigen::Isometry3d back = Eigen::Isometry3d::Identity();
   back.translation() = m.opening_centre_W - Eigen::Vector3d::UnitY() * (t + depth + st / 2);
   w.add_static_box("drum_back", back, {R + st, st / 2, R + st}, 0.45);
   // Door ring: staves around the opening from the front face out to lip_depth (a real machine's
   // gasket and door hinge ring stand 5-10 cm proud of the panel).
-  const int ring = 12;
-  const double rt = 0.015, lip = m.lip_depth_m;
-  const double ring_half = (r + rt) * std::tan(M_PI / ring) + 0.002;
-  for (int i = 0; i < ring; ++i) {
-    const double a = two_pi * (i + 0.5) / ring;
-    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-    const Eigen::Vector3d radial(std::cos(a), 0, std::sin(a));
-    X.linear().col(2) = radial;
-    X.linear().col(1) = Eigen::Vector3d::UnitY();
-    X.linear().col(0) = Eigen::Vector3d::UnitY().cross(radial);
-    X.translation() = m.opening_centre_W + radial * (r + rt / 2) + Eigen::Vector3d::UnitY() * (lip / 2);
-    w.add_static_box("door_ring", X, {ring_half, lip / 2, rt / 2}, 0.25);
-  }
+  add_staves(w, "door_ring", m.opening_centre_W + Eigen::Vector3d::UnitY() * (m.lip_depth_m / 2), 12, r, 0.015, m.lip_depth_m, 0.002, 0.25);
   return m;
 }
 
@@ -584,7 +578,7 @@ bool drop_into_bin(World::Impl& w, const ClothKind& kind, const BinGeometry& bin
 
 // Load a cloth into the drum the way a robot might leave it: held by a short edge or a corner,
 // carried through the door ring to a random depth, released; the rest hangs over the ring's lip.
-bool load_into_drum(World::Impl& w, const ClothKind& kind, const MachineGeometry& m, Rng& rng, int attempt) {
+bool load_into_drum(World::Impl& w, const ClothKind& kind, const MachineGeometry& m, Rng& rng, double& depth_bias, std::string* why) {
   const int rx = static_cast<int>(std::lround(kind.length_m / 0.01)) + 1, ry = static_cast<int>(std::lround(kind.width_m / 0.01)) + 1;
   // Held by the middle of a short edge (the rest hangs out as a wide sheet) or by a corner (it
   // gathers into a rounded strip, as in the real recording drum/hanging_1).
@@ -595,8 +589,9 @@ bool load_into_drum(World::Impl& w, const ClothKind& kind, const MachineGeometry
                                 Eigen::Vector3d(0, 0, std::max(0.12, kind.length_m + 0.03 - O.z()));
   btScalar node_mass = 0;
   btSoftBody* b = hang_cloth(w, kind, held, Eigen::Vector3d::UnitX(), hold0, 0.3, &node_mass);
-  // Deeper insertion on later attempts, so a cloth that slid out is pushed further in.
-  const double depth = std::min(0.36, rng.uniform(0.10, 0.26) + 0.04 * attempt);
+  // The insertion depth adapts to the last failure: deeper after a cloth slid out, shallower
+  // after one went in whole.
+  const double depth = std::clamp(rng.uniform(0.10, 0.26) + depth_bias, 0.03, 0.36);
   const Eigen::Vector3d p1 = O + Eigen::Vector3d(rng.uniform(-0.04, 0.04), 0.10, rng.uniform(-0.02, 0.04));
   const Eigen::Vector3d p2 = O + Eigen::Vector3d(rng.uniform(-0.05, 0.05), -m.panel_thickness_m - depth, -0.06);
   Eigen::Vector3d p3 = p2;
@@ -620,7 +615,21 @@ bool load_into_drum(World::Impl& w, const ClothKind& kind, const MachineGeometry
   w.set_damping(0.02);
   for (int s = 0; s < steps_for(2.0); ++s) w.step();
   const auto nodes = nodes_of(b);
-  return fraction_inside_drum(m, nodes) >= 0.15 && fraction_outside_machine(m, nodes) >= 0.10;
+  // Hanging out: in front of the panel and outside the door ring's tube (over its lip, or in
+  // front of it), not merely lying in the ring.
+  const double ring_r = m.opening_radius_m + 0.015;
+  const auto hanging = std::count_if(nodes.begin(), nodes.end(), [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3d d = p - m.opening_centre_W;
+    const double y = d.dot(m.front_normal_W);
+    const double radial = (d - y * m.front_normal_W).norm();
+    return y > 0.005 && (radial > ring_r || y > m.lip_depth_m + 0.005);
+  });
+  const double inside = fraction_inside_drum(m, nodes), out = static_cast<double>(hanging) / static_cast<double>(nodes.size());
+  if (why) *why = std::to_string(static_cast<int>(100 * inside)) + "% inside the drum, " + std::to_string(static_cast<int>(100 * out)) +
+                  "% hanging out of the door ring (need >= 15% and >= 10%)";
+  if (inside < 0.15) depth_bias += 0.05;
+  else if (out < 0.10) depth_bias -= 0.05;
+  return inside >= 0.15 && out >= 0.10;
 }
 }  // namespace
 
@@ -728,13 +737,16 @@ std::unique_ptr<World> World::generate(const SceneSpec& spec) {
       bool ok = false;
       // Drum loads fail more often (the cloth slides back out or goes in whole): more tries, each deeper.
       const int max_attempts = spec.kind == SceneKind::bin ? 6 : 10;
+      std::string last_try;
+      double depth_bias = 0;
       for (int attempt = 0; attempt < max_attempts && !ok; ++attempt) {
         ++attempts;
         ok = spec.kind == SceneKind::bin ? drop_into_bin(*w, kind, *w->truth.bin, rng)
-                                         : load_into_drum(*w, kind, *w->truth.machine, rng, attempt);
+                                         : load_into_drum(*w, kind, *w->truth.machine, rng, depth_bias, &last_try);
         if (!ok) w->remove_cloth(w->cloths.size() - 1);
       }
-      if (!ok) throw Error("scene " + spec.id() + ": the " + name + " did not settle in place after " + std::to_string(max_attempts) + " drops");
+      if (!ok) throw Error("scene " + spec.id() + ": the " + name + " did not settle in place after " + std::to_string(max_attempts) + " drops" +
+                           (last_try.empty() ? std::string() : " (last: " + last_try + ")"));
     }
   }
   std::unique_ptr<World> world(new World(std::move(w)));

@@ -98,6 +98,15 @@ struct Registrar::Impl {
   pcl::SampleConsensusPrerejective<PN, PN, Feature> scp;
   bool scp_target_set = false;
 
+  // Nearest model point (ICP target) of q, model frame: its index and squared distance.
+  std::uint32_t nearest(const Eigen::Vector3f& q, float& d2) const {
+    std::uint32_t idx = 0;
+    nanoflann::KNNResultSet<float, std::uint32_t> rs(1);
+    rs.init(&idx, &d2);
+    icp_tree->findNeighbors(rs, q.data(), nanoflann::SearchParams());
+    return idx;
+  }
+
   // Point-to-plane ICP of scene points (camera frame) to the model; returns X_MC.
   // Hand-written rather than pcl::IterativeClosestPointWithNormals: PCL's correspondence search
   // goes through FLANN, which opens an OpenMP region per query (~1.5 us each here, build notes),
@@ -119,11 +128,8 @@ struct Registrar::Impl {
       const Eigen::Vector3f t = X_MC.translation().cast<float>();
       for (const auto& ps : src) {
         const Eigen::Vector3f q = R * ps + t;
-        std::uint32_t idx = 0;
         float d2 = 0;
-        nanoflann::KNNResultSet<float, std::uint32_t> rs(1);
-        rs.init(&idx, &d2);
-        icp_tree->findNeighbors(rs, q.data(), nanoflann::SearchParams());
+        const std::uint32_t idx = nearest(q, d2);
         if (d2 > gate2) continue;
         const Eigen::Vector3d n = icp_normals[idx].cast<double>();
         const Eigen::Vector3d qd = q.cast<double>();
@@ -131,8 +137,10 @@ struct Registrar::Impl {
         Eigen::Matrix<double, 6, 1> J;
         J.head<3>() = qd.cross(n);
         J.tail<3>() = n;
-        A += J * J.transpose();
-        b += J * r;
+        // Cauchy weight: cloth lying on the machine, a few mm off its surface, pulls less.
+        const double w = 1.0 / (1.0 + (r * r) / (p.robust_scale_m * p.robust_scale_m));
+        A += w * J * J.transpose();
+        b += w * J * r;
         ++used;
       }
       if (used < 30) break;
@@ -149,11 +157,8 @@ struct Registrar::Impl {
     const Eigen::Vector3f t = X_MC.translation().cast<float>();
     for (const auto& ps : src) {
       const Eigen::Vector3f q = R * ps + t;
-      std::uint32_t idx = 0;
       float d2 = 0;
-      nanoflann::KNNResultSet<float, std::uint32_t> rs(1);
-      rs.init(&idx, &d2);
-      icp_tree->findNeighbors(rs, q.data(), nanoflann::SearchParams());
+      const std::uint32_t idx = nearest(q, d2);
       if (d2 > in2) continue;
       const double r = (q - icp_points[idx]).dot(icp_normals[idx]);
       sum2 += r * r;
@@ -392,10 +397,26 @@ RegistrationResult Registrar::cold(const Cloud& cloud) {
   }
   if (starts.empty()) return r;
   RegistrationResult best;
+  std::vector<RegistrationResult> accepted;
   for (const auto& X_MC : starts) {
     RegistrationResult fine = refine(cloud, X_MC.inverse(), "cold");
+    // Every start is refined and the best fitness wins: on the near-symmetric front a wrong
+    // start (another circle, a wrong roll) can converge and pass the thresholds, but it explains
+    // fewer points than the right one.
+    if (fine.ok) accepted.push_back(fine);
     if (best.mode.empty() || (fine.ok && !best.ok) || (fine.ok == best.ok && fine.fitness > best.fitness)) best = fine;
-    if (fine.ok) break;  // best first: the first accepted one
+  }
+  // A view that shows only the round opening and flat panel around it fixes no roll: two
+  // solutions rotated apart that explain the scene equally well are refused, not guessed.
+  for (const auto& other : accepted) {
+    const double angle = Eigen::AngleAxisd(other.X_CM.linear().transpose() * best.X_CM.linear()).angle();
+    if (best.ok && angle > I.p.ambiguity_angle_rad && best.fitness - other.fitness < I.p.ambiguity_fitness) {
+      best.ok = false;
+      best.reason = "ambiguous: two registrations " + std::to_string(static_cast<int>(angle * 180 / M_PI)) +
+                    " deg apart fit equally well (fitness " + std::to_string(best.fitness).substr(0, 5) + " and " +
+                    std::to_string(other.fitness).substr(0, 5) + "); the view shows too little of the machine beyond the opening";
+      break;
+    }
   }
   best.features_ms = r.features_ms;
   best.global_ms = r.global_ms;
@@ -422,11 +443,8 @@ Difference Registrar::difference(const Cloud& cloud, const Eigen::Isometry3d& X_
   // Step 2: signed distance in front of the nearest model surface (model frame), NaN when unmodelled.
   auto in_front = [&](const Eigen::Vector3f& pc) {
     const Eigen::Vector3f q = R_MC * pc + t_MC;
-    std::uint32_t idx = 0;
     float d2 = 0;
-    nanoflann::KNNResultSet<float, std::uint32_t> rs(1);
-    rs.init(&idx, &d2);
-    I.icp_tree->findNeighbors(rs, q.data(), nanoflann::SearchParams());
+    const std::uint32_t idx = I.nearest(q, d2);
     if (d2 > max2) return std::numeric_limits<float>::quiet_NaN();
     const float along = (q - I.icp_points[idx]).dot(I.icp_normals[idx]);
     // In front of that surface, not beside it: a floor seen beyond the model's edge has its

@@ -59,6 +59,9 @@ struct JudgeOutcome {
   double fraction_above_rim = 0;   // bin
   double inside_before = 0, inside_after = 0, outside_after = 0;  // recovery
   double tip_stop_depth_m = 0;     // how far past the target the tips got
+  /// Distance from the grasp target to the nearest true cloth node (recovery: nearest node
+  /// outside the drum, in front of the front face): is the target on the cloth at all?
+  double target_to_cloth_m = 0;
   double simulated_s = 0, wall_s = 0;
   std::vector<Eigen::Vector3d> tip_path;  // sampled jaw-tip centre (world)
 };

@@ -22,6 +22,8 @@ struct RegistrationParams {
   /// "fpfh_scp" is the paper's FPFH + SampleConsensusPrerejective.
   std::string global_method = "plane_opening";
   int roll_steps = 36;              // plane_opening: roll hypotheses (every 10 deg)
+  double ambiguity_angle_rad = 0.087;  // two accepted cold solutions this far apart (5 deg) ...
+  double ambiguity_fitness = 0.01;     // ... and this close in fitness: refused as ambiguous
   // Global step (fpfh_scp).
   double feature_voxel_m = 0.015;   // scene and model downsampled to this for features
   double normal_radius_m = 0.035;   // normals for the features (model side; the scene uses its own)
@@ -36,10 +38,11 @@ struct RegistrationParams {
   int icp_max_points = 3000;        // then at most this many (evenly strided) take part
   int icp_iterations = 30;
   double icp_start_distance_m = 0.05;  // correspondence gate, shrinking to icp_end_distance_m
-  double icp_end_distance_m = 0.012;
+  double icp_end_distance_m = 0.008;
+  double robust_scale_m = 0.003;    // Cauchy weight scale of the point-to-plane residuals
   // Acceptance.
   double inlier_distance_m = 0.01;  // fitness = fraction of scene points this close to the model
-  double min_fitness = 0.5;
+  double min_fitness = 0.8;         // right registrations score 0.85-0.97 here, the cloth and unmodelled floor being the rest
   double max_rmse_m = 0.006;
 };
 
