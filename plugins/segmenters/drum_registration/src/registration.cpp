@@ -337,12 +337,15 @@ std::vector<Eigen::Vector3f> icp_points_of(const Cloud& cloud, double voxel, int
 
 RegistrationResult Registrar::refine(const Cloud& cloud, const Eigen::Isometry3d& X_CM_initial, const std::string& mode) {
   auto& I = *impl_;
+  // A cold start comes from a coarse hypothesis: half as many iterations again to converge.
+  RegistrationParams p = I.p;
+  if (mode == "cold") p.icp_iterations = p.icp_iterations * 3 / 2;
   RegistrationResult r;
   r.mode = mode;
   const auto t0 = Clock::now();
   const auto src = icp_points_of(cloud, I.p.icp_voxel_m, I.p.icp_max_points);
   r.scene_points = static_cast<int>(src.size());
-  const Eigen::Isometry3d X_MC = I.icp(src, X_CM_initial.inverse(), r.fitness, r.rmse_m);
+  const Eigen::Isometry3d X_MC = I.icp_with(p, src, X_CM_initial.inverse(), r.fitness, r.rmse_m);
   r.X_CM = X_MC.inverse();
   r.icp_ms = ms_since(t0);
   I.accept(r);

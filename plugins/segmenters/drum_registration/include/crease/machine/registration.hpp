@@ -35,8 +35,8 @@ struct RegistrationParams {
   double global_inlier_fraction = 0.25;
   // Refinement.
   double icp_voxel_m = 0.008;       // scene downsampled to this for ICP
-  int icp_max_points = 3000;        // then at most this many (evenly strided) take part
-  int icp_iterations = 30;
+  int icp_max_points = 2000;        // then at most this many (evenly strided) take part
+  int icp_iterations = 20;
   double icp_start_distance_m = 0.05;  // correspondence gate, shrinking to icp_end_distance_m
   double icp_end_distance_m = 0.008;
   double robust_scale_m = 0.003;    // Cauchy weight scale of the point-to-plane residuals
