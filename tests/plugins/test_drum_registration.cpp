@@ -54,7 +54,7 @@ struct Tally {
     accepted_wrong += r.ok && !(dt < 0.005 && dr < M_PI / 180);
     if (std::getenv("CREASE_TEST_VERBOSE"))
       std::cout << "  " << r.mode << (r.fell_back ? " (fell back)" : "") << ": ok " << r.ok << ", " << dt * 1000 << " mm, " << dr * 180 / M_PI
-                << " deg, fitness " << r.fitness << " " << r.reason << "\n";
+                << " deg, fitness " << r.fitness << ", see-through " << r.see_through << " " << r.reason << "\n";
     worst_t = std::max(worst_t, dt), worst_r = std::max(worst_r, dr);
     sum_t += dt, sum_r += dr;
     ms += total_ms;

@@ -161,6 +161,7 @@ class DrumRegistration final : public Stage {
     rep.set("rmse_m", reg.rmse_m);
     rep.set("accepted", reg.ok ? 1 : 0);
     rep.set("fell_back", reg.fell_back ? 1 : 0);
+    rep.set("see_through", reg.see_through);
     rep.set("scene_points", reg.scene_points);
     rep.set("features_ms", reg.features_ms);
     rep.set("global_ms", reg.global_ms);

@@ -1,4 +1,5 @@
 #include <crease/error.hpp>
+#include <crease/geometry.hpp>
 #include <crease/machine/registration.hpp>
 
 #include <Eigen/Cholesky>
@@ -282,8 +283,39 @@ struct Registrar::Impl {
     return {};
   }
 
+  // Free-space check: of the model points that project into the image in front of the camera,
+  // the fraction where the camera sees *through* them (the scene point on that pixel lies more
+  // than 3 cm behind the model surface). A model slid along its own front plane puts panel where
+  // the camera looks into the drum; point-to-point fitness cannot tell, this can.
+  double see_through(const Cloud& cloud, const Eigen::Isometry3d& X_CM) const {
+    const auto K = estimate_pinhole(cloud);
+    if (!K || !cloud.organized()) return 0.0;
+    int seen = 0, through = 0;
+    for (std::size_t i = 0; i < icp_points.size(); i += 7) {
+      const Eigen::Vector3d q = X_CM * icp_points[i].cast<double>();
+      if (q.z() < 0.1) continue;
+      const Eigen::Vector3d n = X_CM.linear() * icp_normals[i].cast<double>();
+      if (n.dot(q) > 0) continue;  // faces away from the camera: would not be seen
+      const Eigen::Vector2d px = K->project(q);
+      const int c = static_cast<int>(px.x()), r = static_cast<int>(px.y());
+      if (c < 2 || r < 2 || c >= K->width - 2 || r >= K->height - 2) continue;
+      const std::size_t j = static_cast<std::size_t>(r) * cloud.width + static_cast<std::size_t>(c);
+      if (!cloud.valid(j)) continue;
+      ++seen;
+      through += cloud.points[j].norm() > q.norm() + 0.03;
+    }
+    return seen > 100 ? static_cast<double>(through) / seen : 0.0;
+  }
+
   void accept(RegistrationResult& r) const {
-    r.ok = r.fitness >= p.min_fitness && r.rmse_m <= p.max_rmse_m;
+    const bool see_ok = r.see_through <= p.max_see_through && r.fitness - r.see_through >= p.min_fitness_minus_see_through;
+    r.ok = r.fitness >= p.min_fitness && r.rmse_m <= p.max_rmse_m && see_ok;
+    if (!r.ok && r.fitness >= p.min_fitness && r.rmse_m <= p.max_rmse_m) {
+      r.reason = "the camera sees through " + std::to_string(static_cast<int>(100 * r.see_through)) + "% of the aligned model (max " +
+                 std::to_string(static_cast<int>(100 * p.max_see_through)) + "%, and fitness minus that at least " +
+                 std::to_string(p.min_fitness_minus_see_through).substr(0, 4) + "): the model is off where the scene is open";
+      return;
+    }
     if (!r.ok)
       r.reason = "fitness " + std::to_string(r.fitness).substr(0, 5) + " (min " + std::to_string(p.min_fitness).substr(0, 4) +
                  "), inlier RMSE " + std::to_string(r.rmse_m * 1000).substr(0, 5) + " mm (max " +
@@ -347,6 +379,7 @@ RegistrationResult Registrar::refine(const Cloud& cloud, const Eigen::Isometry3d
   r.scene_points = static_cast<int>(src.size());
   const Eigen::Isometry3d X_MC = I.icp_with(p, src, X_CM_initial.inverse(), r.fitness, r.rmse_m);
   r.X_CM = X_MC.inverse();
+  r.see_through = I.see_through(cloud, r.X_CM);
   r.icp_ms = ms_since(t0);
   I.accept(r);
   return r;

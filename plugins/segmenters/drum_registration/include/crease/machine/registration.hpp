@@ -44,6 +44,8 @@ struct RegistrationParams {
   double inlier_distance_m = 0.01;  // fitness = fraction of scene points this close to the model
   double min_fitness = 0.8;         // right registrations score 0.85-0.97 here, the cloth and unmodelled floor being the rest
   double max_rmse_m = 0.006;
+  double max_see_through = 0.13;    // free-space check: fraction of visible model points the camera sees through
+  double min_fitness_minus_see_through = 0.75;  // right registrations: 0.82-0.96 here; slid ones 0.61-0.69
 };
 
 struct RegistrationResult {
@@ -54,6 +56,7 @@ struct RegistrationResult {
   double fitness = 0;               // fraction of the scene's ICP points within inlier_distance of the model
   double rmse_m = 0;                // point-to-plane RMS over those inliers
   int scene_points = 0;
+  double see_through = 0;           // fraction of the visible model the camera sees through (free-space check)
   double features_ms = 0, global_ms = 0, icp_ms = 0;
   bool fell_back = false;           // a warm / known-pose start failed and the global step ran
 };
