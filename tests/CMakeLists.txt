@@ -62,6 +62,7 @@ gtest_discover_tests(crease_robot_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 
 # The recovery task's registration and difference map (mirror plugins/segmenters/drum_registration).
 add_executable(crease_recovery_tests plugins/test_drum_registration.cpp)
 target_link_libraries(crease_recovery_tests PRIVATE crease::core crease_machine crease_sim crease_picoflexx crease_cloud_io GTest::gtest_main)
-target_compile_definitions(crease_recovery_tests PRIVATE CREASE_BUILD_DIR="${PROJECT_BINARY_DIR}")
-add_dependencies(crease_recovery_tests crease_sim_machine_model)
+target_compile_definitions(crease_recovery_tests PRIVATE CREASE_BUILD_DIR="${PROJECT_BINARY_DIR}"
+  CREASE_PLUGIN_DIR="${CREASE_PLUGIN_OUTPUT_DIR}" CREASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(crease_recovery_tests crease_sim_machine_model crease)
 gtest_discover_tests(crease_recovery_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)

@@ -6,6 +6,8 @@
 #include <crease/error.hpp>
 #include <crease/machine/registration.hpp>
 #include <crease/picoflexx/simulated.hpp>
+#include <crease/pipeline.hpp>
+#include <crease/result.hpp>
 #include <crease/sim/scene.hpp>
 
 #include <gtest/gtest.h>
@@ -13,6 +15,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <unistd.h>
 
 using namespace crease;
 namespace fs = std::filesystem;
@@ -258,4 +261,66 @@ TEST(DrumRegistration, DatasetFigures) {
   EXPECT_GE(known.within, static_cast<int>(std::ceil(0.95 * n - 1e-9)));
   EXPECT_GE(warm.within, static_cast<int>(std::ceil(0.95 * n - 1e-9)));
   EXPECT_GE(clean, static_cast<int>(std::ceil(0.9 * n - 1e-9)));
+}
+
+// The recovery descriptors end to end, through the real registry and plugins, on a saved
+// simulated scene (seed 4027): the paper's selector takes the candidate farthest from the
+// perceived drum centre, the baseline the misplaced point nearest the camera; both targets lie on
+// the cloth outside the drum, and result.json carries the registration and the drum centre.
+TEST(RecoveryPipeline, SelectorsAndResultOnASimulatedScene) {
+  if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
+  sim::SceneSpec spec;
+  spec.kind = sim::SceneKind::drum;
+  spec.cloths = {"small_towel"};
+  spec.seed = 4027;
+  const auto world = sim::World::generate(spec);
+  const sim::Truth& t = world->truth();
+  const fs::path dir = fs::temp_directory_path() / ("crease_recovery_scene_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::vector<sim::Mesh> statics;
+  for (const auto& m : world->meshes())
+    if (m.name.rfind("cloth_", 0) != 0) statics.push_back(m);
+  sim::save_truth(dir.string(), t, statics);
+  io::write_pcd((dir / "cloud.pcd").string(), render(t, spec.seed), true);
+  std::vector<Eigen::Vector3d> outside_C;
+  for (const auto& p : t.cloth_nodes[0])
+    if ((p - t.machine->opening_centre_W).dot(t.machine->front_normal_W) > 0.0) outside_C.push_back(t.X_WC.inverse() * p);
+  auto on_cloth = [&](const Eigen::Vector3d& g) {
+    double best = 1e9;
+    for (const auto& q : outside_C) best = std::min(best, (q - g).norm());
+    return best;
+  };
+  Registry registry({CREASE_PLUGIN_DIR});
+  LoadOptions lo;
+  lo.input_override = dir.string();
+  for (const std::string name : {"wm_recovery.yaml", "baselines/nearest_to_camera.yaml"}) {
+    auto spec_p = load_pipeline(std::string(CREASE_SOURCE_DIR) + "/pipelines/" + name, registry, lo);
+    Pipeline p(spec_p);
+    Frame f;
+    ASSERT_TRUE(p.next(f));
+    ASSERT_TRUE(f.get<Cloud>(spec_p.source.id + ".cloud").X_WS.has_value()) << "the dataset's camera pose was not attached";
+    p.process(f, "");
+    ASSERT_EQ(f.status, "ok") << name << ": " << f.reason;
+    const auto& g = f.get<GraspPose>("select.grasp");
+    EXPECT_LT(on_cloth(g.position), 0.015) << name << ": target off the hanging cloth";
+    const auto j = frame_result_json(f, spec_p);
+    ASSERT_TRUE(j.contains("registration")) << name;
+    EXPECT_EQ(j["registration"]["mode"], "known_pose");
+    ASSERT_TRUE(j.contains("drum_centre"));
+    const Eigen::Vector3d dc(j["drum_centre"][0].get<double>(), j["drum_centre"][1].get<double>(), j["drum_centre"][2].get<double>());
+    EXPECT_LT((dc - t.X_WC.inverse() * t.machine->drum_centre_W).norm(), 0.01) << name << ": perceived drum centre";
+    if (name == "wm_recovery.yaml") {
+      const Eigen::Vector3d c = f.get<Transform>("segment.drum").origin();
+      for (const auto& cand : f.get<PoseList>("poses.poses").poses)
+        EXPECT_LE((cand.position - c).norm(), (g.position - c).norm() + 1e-9) << "a candidate lies farther from the drum centre";
+    } else {
+      const Cloud& c = f.get<Cloud>(spec_p.source.id + ".cloud");
+      const auto& mask = f.get<PointMask>("segment.cloth").values;
+      double nearest = 1e9;
+      for (std::size_t i = 0; i < c.size(); ++i)
+        if (mask[i]) nearest = std::min(nearest, static_cast<double>(c.points[i].norm()));
+      EXPECT_NEAR(g.position.norm(), nearest, 1e-5) << "the baseline did not take the misplaced point nearest the camera";
+    }
+  }
+  fs::remove_all(dir);
 }
