@@ -2,7 +2,7 @@ configure_file(version.hpp.in "${PROJECT_BINARY_DIR}/generated/crease/version.hp
 
 add_library(crease_core SHARED
   src/error.cpp src/types.cpp src/params.cpp src/frame.cpp src/plugin.cpp src/registry.cpp
-  src/pipeline.cpp src/result.cpp src/reference.cpp)
+  src/pipeline.cpp src/result.cpp src/reference.cpp src/stats.cpp)
 add_library(crease::core ALIAS crease_core)
 set_target_properties(crease_core PROPERTIES OUTPUT_NAME crease_core EXPORT_NAME core
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
@@ -16,8 +16,8 @@ target_link_libraries(crease_core
   PUBLIC nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp)
 
-add_executable(crease app/main.cpp app/bench.cpp)
-target_link_libraries(crease PRIVATE crease_core nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
+add_executable(crease app/main.cpp app/bench.cpp app/suite.cpp)
+target_link_libraries(crease PRIVATE crease_core yaml-cpp nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 target_include_directories(crease PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 install(TARGETS crease_core EXPORT creaseTargets

@@ -1,6 +1,7 @@
 // The crease command line. Exit codes: 0 ok, 1 ran but found nothing, 2 usage/config error,
 // 3 runtime error.
 #include "bench.hpp"
+#include "suite.hpp"
 #include <crease/pipeline.hpp>
 #include <crease/reference.hpp>
 #include <crease/result.hpp>
@@ -81,6 +82,17 @@ Runs each pipeline on every frame of --input N times (default 5) and prints, per
 median wall time of every stage and of the whole frame, and the ratio of each pipeline's total
 to the first (the baseline, measured in the same run). With --output, also writes
 DIR/bench.json and DIR/bench.png (a bar chart of per-stage medians).
+
+       crease bench --suite NAME [--trials N] [--jobs N] [--shard I/N] [--output DIR] [--quiet]
+       crease bench merge SHARD_DIR... --output DIR
+
+Runs a benchmark suite (pipelines/bench/suites/NAME.yaml, or a path): every variant descriptor on
+the same simulated trials (cloth kinds x seeds per task), each grasp judged. --trials N sets the
+trials per cloth kind (default: the suite's). Writes DIR (default bench/NAME): records/ (one JSON
+per trial), summary.json and summary.md (success with Wilson 95% intervals per task, variant and
+cloth kind; failures by kind), success.png and stages.png. --jobs runs N processes; --shard I/N
+runs every N-th scene from the I-th (0-based), for job arrays; `bench merge` combines the shards
+and checks that none is missing. Same command, same figures.
 )"},
 };
 
@@ -213,13 +225,54 @@ int cmd_docs(const Args& a) {
   return kOk;
 }
 
+int whole_number(const Args& a, const std::string& opt, int min) {
+  const std::string& v = a.options.at(opt);
+  std::size_t used = 0;
+  int x = 0;
+  try {
+    x = std::stoi(v, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (v.empty() || used != v.size() || x < min)
+    throw UsageError("--" + opt + " needs a whole number >= " + std::to_string(min) + ", got '" + v + "'");
+  return x;
+}
+
 int cmd_bench(const Args& a) {
-  if (a.positional.empty()) throw UsageError("bench needs at least one PIPELINE");
+  if (!a.positional.empty() && a.positional[0] == "merge") {
+    if (!a.options.count("output")) throw UsageError("bench merge needs --output DIR");
+    if (a.positional.size() < 2) throw UsageError("bench merge needs the shard folders: crease bench merge SHARD_DIR... --output DIR");
+    merge_suite({a.positional.begin() + 1, a.positional.end()}, a.options.at("output"), std::cout);
+    return kOk;
+  }
+  if (a.options.count("suite")) {
+    if (!a.positional.empty() || a.options.count("input") || a.options.count("repeat"))
+      throw UsageError("bench --suite takes no PIPELINE, --input or --repeat: the suite names its descriptors and trials");
+    SuiteOptions o;
+    o.suite = a.options.at("suite");
+    if (a.options.count("trials")) o.trials = whole_number(a, "trials", 1);
+    if (a.options.count("jobs")) o.jobs = whole_number(a, "jobs", 1);
+    if (a.options.count("shard")) {
+      try {
+        parse_shard(a.options.at("shard"), o.shard_index, o.shard_count);
+      } catch (const Error& e) {
+        throw UsageError(e.what());
+      }
+    }
+    if (a.options.count("output")) o.output_dir = a.options.at("output");
+    o.progress = !a.options.count("quiet");
+    run_suite(o, std::cout);
+    return kOk;
+  }
+  if (a.options.count("trials") || a.options.count("jobs") || a.options.count("shard"))
+    throw UsageError("--trials, --jobs and --shard go with --suite");
+  if (a.positional.empty()) throw UsageError("bench needs at least one PIPELINE (or --suite NAME)");
   if (!a.options.count("input")) throw UsageError("bench needs --input FILE|DIR");
   BenchOptions o;
   o.pipelines = a.positional;
   o.input = a.options.at("input");
-  if (a.options.count("repeat")) o.repeat = std::stoi(a.options.at("repeat"));
+  if (a.options.count("repeat")) o.repeat = whole_number(a, "repeat", 1);
   if (a.options.count("output")) o.output_dir = a.options.at("output");
   if (o.repeat < 1) throw UsageError("--repeat must be >= 1");
   run_bench(o, std::cout);
@@ -235,7 +288,7 @@ int main(int argc, char** argv) {
     return argc < 2 ? kUsage : kOk;
   }
   std::string cmd = argv[1];
-  if (cmd == "sim" || cmd == "model") {
+  if (cmd == "sim" || cmd == "model" || cmd == "judge") {
     // git-style: `crease sim ...` runs the `crease-sim` next to this executable (and `crease
     // model` runs `crease-model`), so the core CLI links neither the physics engine nor PCL.
     const auto exe = std::filesystem::read_symlink("/proc/self/exe").parent_path() / ("crease-" + cmd);
@@ -251,7 +304,7 @@ int main(int argc, char** argv) {
   try {
     static const std::map<std::string, std::pair<std::vector<std::string>, std::vector<std::string>>> opts = {
         {"run", {{"input", "output"}, {"quiet"}}}, {"validate", {{"input"}, {}}}, {"plugins", {{}, {}}},
-        {"describe", {{}, {}}}, {"docs", {{"output"}, {}}}, {"bench", {{"input", "repeat", "output"}, {}}}};
+        {"describe", {{}, {}}}, {"docs", {{"output"}, {}}}, {"bench", {{"input", "repeat", "output", "suite", "trials", "jobs", "shard"}, {"quiet"}}}};
     auto it = opts.find(cmd);
     if (it == opts.end()) throw UsageError("unknown command '" + cmd + "' (see crease --help)");
     Args a = parse(argc, argv, 2, it->second.first, it->second.second);

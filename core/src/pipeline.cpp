@@ -285,6 +285,10 @@ PipelineSpec load_pipeline(const std::string& path, Registry& registry, const Lo
     n["params"]["path"] = *options.input_override;
     src = n;
   }
+  if (!options.source_params.empty() && src && src.IsMap()) {
+    src = YAML::Clone(src);
+    for (const auto& [k, v] : options.source_params) src["params"][k] = v;
+  }
   if (src && src.IsMap()) {
     P.check_keys(path, src, {"id", "plugin", "params"}, {"plugin"}, "source", "", "the source");
     spec.source.id = src["id"] ? src["id"].Scalar() : "source";

@@ -2,7 +2,7 @@
 # library: the `picoflexx` source renders its scenes and the `grasp_judge` stage grasps in them,
 # and both see the same scene cache because they link this one library.
 find_package(Bullet REQUIRED)
-add_library(crease_sim SHARED src/scene.cpp src/judge.cpp src/truth.cpp)
+add_library(crease_sim SHARED src/scene.cpp src/judge.cpp src/truth.cpp src/scripted.cpp)
 add_library(crease::sim ALIAS crease_sim)
 target_include_directories(crease_sim PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${BULLET_INCLUDE_DIRS})
@@ -18,3 +18,10 @@ target_link_libraries(crease-sim PRIVATE crease_sim crease_picoflexx crease_clou
 set_target_properties(crease-sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 install(TARGETS crease-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# `crease judge`: judge any grasp on a saved scene; validate the judge on scripted grasps.
+add_executable(crease-judge app/judge_main.cpp)
+target_link_libraries(crease-judge PRIVATE crease_sim nlohmann_json::nlohmann_json)
+set_target_properties(crease-judge PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
+  INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+install(TARGETS crease-judge RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

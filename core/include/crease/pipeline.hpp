@@ -1,6 +1,7 @@
 #pragma once
 // Pipeline descriptors (YAML) -> validated specs -> a runnable pipeline.
 #include <crease/registry.hpp>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -31,6 +32,9 @@ struct PipelineSpec {
 struct LoadOptions {
   /// Replaces the descriptor's source with the `file` source reading this path (--input).
   std::optional<std::string> input_override;
+  /// Source parameters set over the descriptor's (a benchmark suite's trial: cloth, seed);
+  /// validated like the descriptor's own.
+  std::map<std::string, std::string> source_params;
 };
 
 /// Parses and validates a descriptor, loading the plugins it names. Every problem found is

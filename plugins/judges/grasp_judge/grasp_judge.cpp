@@ -6,6 +6,7 @@
 
 #include <cstring>
 #include <filesystem>
+#include <cmath>
 #include <map>
 
 class GraspJudge final : public crease::Stage {
@@ -28,6 +29,15 @@ class GraspJudge final : public crease::Stage {
              param_real("closed_gap", d.gripper.closed_gap_m, "m", 0.0, 0.1, "jaw gap when closed"),
              param_real("anchor_gap", d.gripper.anchor_gap_m, "m", 0.001, 0.2,
                         "calibration: at this gap the nodes between the pads are attached"),
+             param_text("pinch_model", std::string(crease::sim::pinch_model_name(d.pinch_model)), {"force_limited", "kinematic"},
+                        "force_limited: the descent stops at a contact force and the pinch slips under too much load; kinematic: "
+                        "the earlier model (tips stop tip_clearance above the surface, a pinch never slips)"),
+             param_real("descent_force_limit", d.descent_force_limit_N, "N", 0.1, 100.0, "force_limited: the descent stops at this contact force on the jaw tips"),
+             param_real("node_stiffness", d.node_stiffness_N_per_m, "N/m", 1.0, 1e5, "force_limited: stiffness of one resting 1 cm cloth cell under a tip"),
+             param_real("grip_force", d.grip_force_N, "N", 0.1, 200.0, "force_limited: the gripper's squeeze force"),
+             param_real("pad_friction", d.pad_friction, "", 0.01, 2.0, "force_limited: pad-cloth friction coefficient"),
+             param_real("node_grip", d.node_grip_N, "N", 0.001, 10.0,
+                        "force_limited calibration: effective normal force on one pinched 1 cm cell facing the pads"),
              param_real("tip_clearance", d.tip_clearance_m, "m", 0.0, 0.1,
                         "calibration: closest approach of the jaw tips to the bin floor / machine front"),
              param_real("depth_below_target", d.depth_below_target_m, "m", -0.05, 0.1, "tips aim this far past the target"),
@@ -45,6 +55,12 @@ class GraspJudge final : public crease::Stage {
     params_.gripper.closed_gap_m = p.real("closed_gap");
     params_.gripper.anchor_gap_m = p.real("anchor_gap");
     params_.tip_clearance_m = p.real("tip_clearance");
+    params_.pinch_model = crease::sim::pinch_model_from_name(p.text("pinch_model"));
+    params_.descent_force_limit_N = p.real("descent_force_limit");
+    params_.node_stiffness_N_per_m = p.real("node_stiffness");
+    params_.grip_force_N = p.real("grip_force");
+    params_.pad_friction = p.real("pad_friction");
+    params_.node_grip_N = p.real("node_grip");
     params_.depth_below_target_m = p.real("depth_below_target");
     params_.approach_distance_m = p.real("approach_distance");
     params_.lift_height_m = p.real("lift_height");
@@ -103,12 +119,20 @@ class GraspJudge final : public crease::Stage {
     r.set("collision_before_close", o.collision_before_close ? 1 : 0);
     r.set("collisions_after_close", o.collisions_after_close);
     r.set("anchored_nodes", o.anchored_nodes);
+    r.set("pinched_layers", o.pinched_layers);
+    r.set("pinch_face_on", o.pinch_face_on);
+    if (std::isfinite(o.hold_capacity_N)) r.set("hold_capacity_N", o.hold_capacity_N);
+    r.set("peak_load_N", o.peak_load_N);
+    r.set("slipped", o.slipped ? 1 : 0);
+    r.set("tip_height_m", o.tip_height_m);
+    r.set("descent_force_N", o.descent_force_N);
     r.set("tip_depth_past_target_m", o.tip_stop_depth_m);
     r.set("target_to_cloth_m", o.target_to_cloth_m);
     r.set("target_on_cloth", o.target_to_cloth_m < 0.01 ? 1 : 0);  // recovery: on the part outside the drum
     r.set("simulated_s", o.simulated_s);
     r.set("wall_s", o.wall_s);
     r.set_text("task", o.task);
+    r.set_text("pinch_model", crease::sim::pinch_model_name(params.pinch_model));
     r.set_text("motion", params.tip_path_after_close.empty() ? "built-in" : "planner tip path");
     r.set_text("reason", o.reason);
     r.set_text("scene", scene_id);

@@ -22,7 +22,7 @@ namespace {
 const char* kUsage =
     "usage: crease sim [options]\n"
     "  --scene bin|drum|drum_empty   scene kind (default bin)\n"
-    "  --cloth K[,K...]              cloth kinds: towel, small_towel, shirt, jeans (default towel)\n"
+    "  --cloth K[,K...]              cloth kinds: towel, small_towel, shirt, jeans, sweater (default towel)\n"
     "  --stiffness default|soft|stiff\n"
     "  --seed N                      first seed (default 7)\n"
     "  --count N                     scenes seed, seed+1, ... (default 1); N > 1 writes one folder each\n"

@@ -4,10 +4,81 @@
 #include <crease/error.hpp>
 #include <crease/sim/judge.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <limits>
+#include <unordered_map>
 
 namespace crease::sim {
+
+const char* pinch_model_name(PinchModel m) { return m == PinchModel::kinematic ? "kinematic" : "force_limited"; }
+PinchModel pinch_model_from_name(const std::string& name) {
+  if (name == "force_limited") return PinchModel::force_limited;
+  if (name == "kinematic") return PinchModel::kinematic;
+  throw Error("unknown pinch model '" + name + "'; known: force_limited, kinematic");
+}
+
+namespace {
+
+// Which cloth nodes rest on something, seen along `up`: on the base plane (normal along `up`; within a node's
+// contact margin), in contact with a static body, or on another resting layer a layer's
+// thickness below. Layers, not slopes: a node of the same cloth within 3 cm on the flat patch
+// (a neighbour along the surface) never supports it, so a sheet hanging straight down or the
+// flank of a standing ridge does not hold itself up. A column model of a pile, hand-written
+// because Bullet reports no contact forces for position-based soft bodies.
+std::vector<std::vector<char>> resting_nodes(const World::Impl& w, const Eigen::Vector3d& up, const Plane& base,
+                                             const std::vector<const btCollisionObject*>& not_support) {
+  constexpr double cell = 0.01, base_contact = 0.008, min_gap = 0.002, max_gap = 0.014, reach = 0.01, same_cloth_rest = 0.03;
+  std::vector<std::vector<char>> rests(w.cloths.size());
+  struct Ref { double h; Eigen::Vector2d uv; int cloth, node; };
+  const Eigen::Vector3d e1 = up.unitOrthogonal(), e2 = up.cross(e1);
+  std::vector<Ref> refs;
+  for (std::size_t c = 0; c < w.cloths.size(); ++c) {
+    const btSoftBody* b = w.cloths[c].body;
+    rests[c].assign(static_cast<std::size_t>(b->m_nodes.size()), 0);
+    for (int r = 0; r < b->m_rcontacts.size(); ++r) {
+      const auto& rc = b->m_rcontacts[r];
+      if (std::find(not_support.begin(), not_support.end(), rc.m_cti.m_colObj) != not_support.end()) continue;
+      rests[c][static_cast<std::size_t>(rc.m_node - &b->m_nodes[0])] = 1;
+    }
+    for (int n = 0; n < b->m_nodes.size(); ++n) {
+      const Eigen::Vector3d x = eig(b->m_nodes[n].m_x);
+      if (base.signed_distance(x) < base_contact) rests[c][static_cast<std::size_t>(n)] = 1;
+      refs.push_back({x.dot(up), {x.dot(e1), x.dot(e2)}, static_cast<int>(c), n});
+    }
+  }
+  std::sort(refs.begin(), refs.end(), [](const Ref& a, const Ref& b) { return a.h < b.h; });
+  std::unordered_map<std::int64_t, std::vector<std::size_t>> grid;  // resting refs by cell
+  auto key = [&](int i, int j) { return (static_cast<std::int64_t>(i) << 32) ^ static_cast<std::int64_t>(static_cast<std::uint32_t>(j)); };
+  for (std::size_t k = 0; k < refs.size(); ++k) {
+    const Ref& r = refs[k];
+    char& rest = rests[static_cast<std::size_t>(r.cloth)][static_cast<std::size_t>(r.node)];
+    const int i = static_cast<int>(std::floor(r.uv.x() / cell)), j = static_cast<int>(std::floor(r.uv.y() / cell));
+    for (int di = -1; di <= 1 && !rest; ++di)
+      for (int dj = -1; dj <= 1 && !rest; ++dj) {
+        auto it = grid.find(key(i + di, j + dj));
+        if (it == grid.end()) continue;
+        for (std::size_t q : it->second) {
+          const Ref& s = refs[q];
+          const double dh = r.h - s.h;
+          if (dh < min_gap || dh > max_gap || (r.uv - s.uv).norm() > reach) continue;
+          if (s.cloth == r.cloth) {
+            const auto& rest_xy = w.cloths[static_cast<std::size_t>(r.cloth)].rest;
+            if ((rest_xy[static_cast<std::size_t>(r.node)] - rest_xy[static_cast<std::size_t>(s.node)]).norm() < same_cloth_rest) continue;
+          }
+          rest = 1;
+          break;
+        }
+      }
+    if (rest) grid[key(i, j)].push_back(k);
+  }
+  return rests;
+}
+
+}  // namespace
 
 JudgeOutcome judge_grasp(const Truth& scene, const GraspPose& pose, const JudgeParams& P) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -16,9 +87,11 @@ JudgeOutcome judge_grasp(const Truth& scene, const GraspPose& pose, const JudgeP
     throw Error("grasp judge: need closed_gap < anchor_gap < open_gap (got " + std::to_string(g.closed_gap_m) + ", " +
                 std::to_string(g.anchor_gap_m) + ", " + std::to_string(g.open_gap_m) + ")");
   Eigen::Matrix3d R = pose.rotation;
-  if (!R.allFinite() || std::abs(R.determinant() - 1) > 1e-3 || (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-3)
+  if (!R.allFinite() || !pose.position.allFinite() || std::abs(R.determinant() - 1) > 1e-3 ||
+      (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-3)
     throw InputError("grasp judge: the grasp frame is not a rotation (columns closing, sliding, approach)");
   const Eigen::Vector3d c = R.col(0), s = R.col(1), a = R.col(2);
+  const bool force_limited = P.pinch_model == PinchModel::force_limited;
 
   auto world = World::restore(scene);
   auto& w = world->impl();
@@ -31,6 +104,7 @@ JudgeOutcome judge_grasp(const Truth& scene, const GraspPose& pose, const JudgeP
         o.target_to_cloth_m = std::min(o.target_to_cloth_m, (x - pose.position).norm());
   const Eigen::Vector3d half(g.finger_thickness_m / 2, g.pad_width_m / 2, g.finger_length_m / 2);
   btRigidBody* fingers[2] = {w.add_kinematic_box("finger+", half), w.add_kinematic_box("finger-", half)};
+  const std::vector<const btCollisionObject*> finger_objects = {fingers[0], fingers[1]};
   Eigen::Isometry3d finger_pose[2];
   auto place = [&](const Eigen::Vector3d& tip, double gap) {
     for (int k = 0; k < 2; ++k) {
@@ -48,17 +122,41 @@ JudgeOutcome judge_grasp(const Truth& scene, const GraspPose& pose, const JudgeP
     w.step();
     if (++step_count % 12 == 0) o.tip_path.push_back(tip);
   };
-
-  // Approach: from `approach_distance` back, to `depth_below_target` past the target, but the
-  // jaw tips stop `tip_clearance` short of the reference surface.
+  constexpr double cloth_margin = 0.004;  // the cloth's collision margin (scene.cpp)
   const Plane& ref = scene.reference_plane;
+
+  // Contact force on the jaw tips (force_limited): resting cloth nodes under either tip's
+  // footprint, each a spring compressed through the cloth margin.
+  auto tip_force = [&](const Eigen::Vector3d& tip, double gap) {
+    const Eigen::Vector3d up = -a;
+    Plane base = ref;
+    if (base.normal.dot(up) < 0) { base.normal = -base.normal; base.offset = -base.offset; }
+    const auto rests = resting_nodes(w, up, base, finger_objects);
+    double force = 0;
+    for (std::size_t ci = 0; ci < w.cloths.size(); ++ci) {
+      const btSoftBody* b = w.cloths[ci].body;
+      for (int n = 0; n < b->m_nodes.size(); ++n) {
+        if (!rests[ci][static_cast<std::size_t>(n)]) continue;
+        const Eigen::Vector3d l = R.transpose() * (eig(b->m_nodes[n].m_x) - tip);
+        if (l.z() > cloth_margin || l.z() < -0.01 || std::abs(l.y()) > g.pad_width_m / 2 + cloth_margin) continue;
+        const double off = gap / 2 + g.finger_thickness_m / 2;
+        if (std::min(std::abs(l.x() - off), std::abs(l.x() + off)) > g.finger_thickness_m / 2 + cloth_margin) continue;
+        force += P.node_stiffness_N_per_m * (cloth_margin - l.z());
+      }
+    }
+    return force;
+  };
+
+  // Approach: from `approach_distance` back, to `depth_below_target` past the target. Kinematic
+  // model: the tips stop `tip_clearance` short of the reference surface. Force-limited: they
+  // stop where the contact force reaches the limit (or `min_tip_clearance` short of the surface).
   const double tip_extent = std::abs(c.dot(ref.normal)) * (g.open_gap_m / 2 + g.finger_thickness_m) + std::abs(s.dot(ref.normal)) * g.pad_width_m / 2;
   const Eigen::Vector3d tip_goal = pose.position + a * P.depth_below_target_m;
   const Eigen::Vector3d start = tip_goal - a * P.approach_distance_m;
   double travel = P.approach_distance_m;
   const double descent_rate = -a.dot(ref.normal);  // clearance lost per metre of travel
-  if (descent_rate > 1e-6)
-    travel = std::min(travel, (ref.signed_distance(start) - tip_extent - P.tip_clearance_m) / descent_rate);
+  const double clearance = force_limited ? P.min_tip_clearance_m : P.tip_clearance_m;
+  if (descent_rate > 1e-6) travel = std::min(travel, (ref.signed_distance(start) - tip_extent - clearance) / descent_rate);
   travel = std::max(0.0, travel);
   o.tip_stop_depth_m = travel - P.approach_distance_m + P.depth_below_target_m;
   const int approach_steps = std::max(1, static_cast<int>(std::ceil(travel / P.approach_speed_mps / World::kStep)));
@@ -81,31 +179,70 @@ JudgeOutcome judge_grasp(const Truth& scene, const GraspPose& pose, const JudgeP
     }
     tip = next;
     step(tip);
+    if (force_limited) {
+      o.descent_force_N = tip_force(tip, g.open_gap_m);
+      if (o.descent_force_N >= P.descent_force_limit_N) {
+        o.descent_force_stop = true;
+        o.tip_stop_depth_m = (tip - start).norm() - P.approach_distance_m + P.depth_below_target_m;
+        break;
+      }
+    }
   }
+  o.tip_height_m = ref.signed_distance(tip);
 
   // Close; attach the nodes between the pads when the gap passes anchor_gap.
   const int close_steps = std::max(1, static_cast<int>(std::lround(P.close_time_s / World::kStep)));
   std::vector<int> anchored(w.cloths.size(), 0);
   bool attached = false;
-  constexpr double cloth_margin = 0.004;
   for (int i = 1; i <= close_steps; ++i) {
     const double gap = g.open_gap_m + (g.closed_gap_m - g.open_gap_m) * i / close_steps;
     place(tip, gap);
     if (!attached && gap <= g.anchor_gap_m) {
       attached = true;
+      struct Pinched { double centre_distance, across; std::size_t cloth; int node; };
+      std::vector<Pinched> pinched;
       for (std::size_t ci = 0; ci < w.cloths.size(); ++ci) {
         btSoftBody* b = w.cloths[ci].body;
         for (int n = 0; n < b->m_nodes.size(); ++n) {
-          const Eigen::Vector3d x = eig(b->m_nodes[n].m_x);
-          const Eigen::Vector3d l = R.transpose() * (x - tip);
+          const Eigen::Vector3d l = R.transpose() * (eig(b->m_nodes[n].m_x) - tip);
           if (std::abs(l.x()) > gap / 2 + cloth_margin || std::abs(l.y()) > g.pad_width_m / 2 + 0.002 || l.z() > 0.003 ||
               l.z() < -g.finger_length_m)
             continue;
-          const int k = l.x() >= 0 ? 0 : 1;
-          b->appendAnchor(n, fingers[k], bt(Eigen::Vector3d(finger_pose[k].inverse() * x)), true, 1);
-          ++anchored[ci];
+          pinched.push_back({std::hypot(l.y(), l.z() + 0.01), l.x(), ci, n});
         }
       }
+      if (P.max_pinched_nodes > 0 && pinched.size() > static_cast<std::size_t>(P.max_pinched_nodes)) {
+        std::sort(pinched.begin(), pinched.end(), [](const Pinched& x, const Pinched& y) { return x.centre_distance < y.centre_distance; });
+        pinched.resize(static_cast<std::size_t>(P.max_pinched_nodes));
+      }
+      // Layers: pinched nodes grouped by their position across the gap (a layer is one sheet).
+      std::vector<double> across;
+      for (const auto& q : pinched) {
+        btSoftBody* b = w.cloths[q.cloth].body;
+        const Eigen::Vector3d x = eig(b->m_nodes[q.node].m_x);
+        const int k = q.across >= 0 ? 0 : 1;
+        b->appendAnchor(q.node, fingers[k], bt(Eigen::Vector3d(finger_pose[k].inverse() * x)), true, 1);
+        ++anchored[q.cloth];
+        across.push_back(q.across);
+      }
+      std::sort(across.begin(), across.end());
+      // How squarely each pinched node's sheet faces the pads: |n . closing| from the sheet's
+      // normal there (area-weighted over its triangles). A sheet caught edge-on buckles between
+      // the pads and slips; only sheet faces pressed face-on carry friction.
+      for (const auto& q : pinched) {
+        const btSoftBody* b = w.cloths[q.cloth].body;
+        Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+        for (int f = 0; f < b->m_faces.size(); ++f) {
+          const auto& face = b->m_faces[f];
+          const btSoftBody::Node* node = &b->m_nodes[q.node];
+          if (face.m_n[0] != node && face.m_n[1] != node && face.m_n[2] != node) continue;
+          normal += eig((face.m_n[1]->m_x - face.m_n[0]->m_x).cross(face.m_n[2]->m_x - face.m_n[0]->m_x));
+        }
+        const double face_on = normal.norm() > 0 ? std::abs(normal.normalized().dot(c)) : 0.0;
+        o.pinch_face_on += face_on;
+      }
+      for (std::size_t k = 0; k < across.size(); ++k)
+        if (k == 0 || across[k] - across[k - 1] > cloth_margin) ++o.pinched_layers;
     }
     step(tip);
   }
@@ -114,6 +251,35 @@ JudgeOutcome judge_grasp(const Truth& scene, const GraspPose& pose, const JudgeP
     if (anchored[ci] > 0 && (o.grasped_cloth < 0 || anchored[ci] > anchored[static_cast<std::size_t>(o.grasped_cloth)]))
       o.grasped_cloth = static_cast<int>(ci);
   }
+  o.hold_capacity_N = force_limited ? 2 * P.pad_friction * std::min(P.grip_force_N, o.pinch_face_on * P.node_grip_N)
+                                    : std::numeric_limits<double>::infinity();
+
+  // The load on the pinch: the weight of the held cloths' nodes that rest on nothing. Above
+  // the capacity the cloth slips out of the pads: every anchor is released.
+  const int load_every = std::max(1, static_cast<int>(std::lround(P.load_check_s / World::kStep)));
+  auto release = [&]() {
+    for (auto& cl : w.cloths) {
+      cl.body->m_anchors.clear();
+      for (int k = 0; k < cl.body->m_nodes.size(); ++k) cl.body->m_nodes[k].m_battach = 0;
+    }
+  };
+  auto check_load = [&]() {
+    if (!force_limited || o.slipped || o.anchored_nodes == 0 || step_count % load_every) return;
+    const auto rests = resting_nodes(w, Eigen::Vector3d::UnitZ(), Plane{Eigen::Vector3d::UnitZ(), 0.0}, finger_objects);
+    double load = 0;
+    for (std::size_t ci = 0; ci < w.cloths.size(); ++ci) {
+      if (!anchored[ci]) continue;
+      const btSoftBody* b = w.cloths[ci].body;
+      const double node_weight = w.cloths[ci].kind.mass_kg * 9.81 / b->m_nodes.size();
+      for (int n = 0; n < b->m_nodes.size(); ++n)
+        if (!rests[ci][static_cast<std::size_t>(n)]) load += node_weight;
+    }
+    o.peak_load_N = std::max(o.peak_load_N, load);
+    if (load > o.hold_capacity_N) {
+      o.slipped = true;
+      release();
+    }
+  };
 
   auto move = [&](const Eigen::Vector3d& to, double speed) {
     const Eigen::Vector3d from = tip;
@@ -122,17 +288,22 @@ JudgeOutcome judge_grasp(const Truth& scene, const GraspPose& pose, const JudgeP
       tip = from + (to - from) * (static_cast<double>(i) / n);
       place(tip, g.closed_gap_m);
       step(tip);
+      check_load();
       for (auto* f : fingers)
         if (w.touches_static(f, nullptr)) { ++o.collisions_after_close; break; }
     }
   };
   auto hold = [&](double seconds) {
-    for (int i = 0; i < static_cast<int>(std::lround(seconds / World::kStep)); ++i) step(tip);
+    for (int i = 0; i < static_cast<int>(std::lround(seconds / World::kStep)); ++i) {
+      step(tip);
+      check_load();
+    }
   };
 
   if (o.anchored_nodes == 0) {
     o.reason = o.collision_before_close ? "finger collision with " + o.collision_with + " before closing, then an empty grasp"
-                                        : "empty grasp: no cloth between the jaws";
+               : o.descent_force_stop  ? "empty grasp: the jaws stopped on the cloth with nothing between them"
+                                       : "empty grasp: no cloth between the jaws";
   } else if (P.tip_path_after_close.size() >= 2) {
     // Follow the planned path, shifted so it starts where the tips are (the approach may have
     // stopped short of the planned grasp), interpolated at the simulation's own step.
@@ -146,6 +317,7 @@ JudgeOutcome judge_grasp(const Truth& scene, const GraspPose& pose, const JudgeP
       tip = shift + path[k] + f * (path[k + 1] - path[k]);
       place(tip, g.closed_gap_m);
       step(tip);
+      check_load();
       for (auto* fg : fingers)
         if (w.touches_static(fg, nullptr)) { ++o.collisions_after_close; break; }
     }
@@ -165,20 +337,25 @@ JudgeOutcome judge_grasp(const Truth& scene, const GraspPose& pose, const JudgeP
   }
 
   // Outcome.
+  std::string slip_note;
+  if (o.slipped) {
+    char text[160];
+    std::snprintf(text, sizeof text, " (slipped out of the pinch: %.2f N of load over the %.2f N that %d pinched nodes hold)", o.peak_load_N,
+                  o.hold_capacity_N, o.anchored_nodes);
+    slip_note = text;
+  }
   if (o.anchored_nodes > 0) {
     auto nodes = world->cloth_nodes();
     const auto& grasped = nodes[static_cast<std::size_t>(o.grasped_cloth)];
     if (o.task == "bin") {
       o.fraction_above_rim = fraction_above(grasped, scene.bin->rim_z);
       o.success = o.fraction_above_rim > P.bin_success_fraction;
-      o.reason = o.success ? "cloth lifted out of the bin" : "cloth slipped: " + std::to_string(static_cast<int>(100 * o.fraction_above_rim)) + "% of it above the rim";
+      o.reason = o.success ? "cloth lifted out of the bin"
+                           : "cloth slipped: " + std::to_string(static_cast<int>(100 * o.fraction_above_rim)) + "% of it above the rim" + slip_note;
     } else {
       const auto& m = *scene.machine;
       o.inside_before = fraction_inside_drum(m, scene.cloth_nodes[static_cast<std::size_t>(o.grasped_cloth)]);
-      for (auto& cl : w.cloths) {  // release
-        cl.body->m_anchors.clear();
-        for (int k = 0; k < cl.body->m_nodes.size(); ++k) cl.body->m_nodes[k].m_battach = 0;
-      }
+      release();
       move(m.opening_centre_W + m.front_normal_W * 0.15, P.push_speed_mps);
       hold(P.settle_s);
       nodes = world->cloth_nodes();
@@ -187,7 +364,7 @@ JudgeOutcome judge_grasp(const Truth& scene, const GraspPose& pose, const JudgeP
       o.outside_after = fraction_outside_machine(m, after);
       o.success = o.inside_after >= o.inside_before + P.min_inside_gain;
       o.full_success = o.success && o.outside_after == 0.0;
-      o.reason = o.full_success ? "cloth fully inside the drum" : o.success ? "more of the cloth inside the drum" : "cloth not pushed in";
+      o.reason = o.full_success ? "cloth fully inside the drum" : o.success ? "more of the cloth inside the drum" : "cloth not pushed in" + slip_note;
     }
   }
   o.simulated_s = step_count * World::kStep;

@@ -23,11 +23,14 @@ btTransform bt(const Eigen::Isometry3d& X) {
 namespace {
 const std::vector<ClothKind>& kinds() {
   // Sizes from the issue; masses in simulation.md's 36-72 g range (jeans heavier and stiff).
+  // The paper's protocol has five clothes, from the shirt (softest) to the jeans (hardest); the
+  // fifth here is a knitted sweater panel: between them in stiffness, heavier than a towel.
   static const std::vector<ClothKind> k = {
       {"towel", 0.50, 0.30, 0.060, 0.1, 0.55},
       {"small_towel", 0.30, 0.30, 0.036, 0.1, 0.60},
       {"shirt", 0.60, 0.60, 0.072, 0.1, 0.50},
-      {"jeans", 0.50, 0.40, 0.090, 0.5, 0.30}};
+      {"jeans", 0.50, 0.40, 0.090, 0.5, 0.30},
+      {"sweater", 0.45, 0.40, 0.080, 0.25, 0.45}};
   return k;
 }
 }  // namespace

@@ -29,7 +29,7 @@ class PicoFlexxSource final : public crease::Source {
             {param_text("replay", std::string(""), {},
                         "a recorded .pcd/.ply, a folder of them, or a `crease sim` dataset folder; empty = simulate"),
              param_text("scene", std::string("bin"), {"bin", "drum", "drum_empty"}, "simulated scene kind"),
-             param_text("cloth", std::string("towel"), {}, "cloth kinds, comma-separated: towel, small_towel, shirt, jeans"),
+             param_text("cloth", std::string("towel"), {}, "cloth kinds, comma-separated: towel, small_towel, shirt, jeans, sweater"),
              param_text("stiffness", std::string("default"), {"default", "soft", "stiff"}, "cloth bending stiffness"),
              param_int("seed", 7, 0, std::nullopt, "first scene seed; frame k uses seed + k"),
              param_int("frames", 1, 1, 100000, "number of simulated scenes"),

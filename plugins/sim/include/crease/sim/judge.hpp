@@ -1,14 +1,27 @@
 #pragma once
 // The grasp outcome judge: replays a grasp in the simulated world and says whether it worked.
 //
-// Physical model (stated, since it decides the numbers): the two fingers are kinematic boxes
-// that collide with the cloth while they descend (they can push a ridge aside) and while they
-// close. Bullet's soft-contact friction ignores squeeze force, so a friction pinch never holds
-// (simulation.md: 0/21); instead, when the jaw gap passes `anchor_gap_m`, the cloth nodes that lie
-// between the pads are attached to the finger on their side (appendAnchor) and the jaws go on
-// closing to `closed_gap_m`. The jaw tips never go closer than `tip_clearance_m` to the reference
-// surface (bin floor / machine front), standing for the arm's force-limited descent; this is the
-// calibration that decides whether flat cloth can be picked (4 mm: yes, 9 mm: no).
+// Physical model (stated, since it decides the numbers; docs/simulation.md has the table).
+// The two fingers are kinematic boxes that collide with the cloth while they descend (they can
+// push a ridge aside) and while they close. Bullet's soft-contact friction ignores squeeze force,
+// so a friction pinch never holds (simulation.md: 0/21); instead, when the jaw gap passes
+// `anchor_gap_m`, the cloth nodes between the pads are attached to the finger on their side
+// (appendAnchor) and the jaws go on closing to `closed_gap_m`. Two pinch models:
+//
+//  * `force_limited` (default). Descent: the arm moves in until the contact force on the jaw
+//    tips reaches `descent_force_limit_N`, as a force-limited (impedance-controlled) arm does.
+//    Only cloth that rests on something (the reference surface, the bin, or another layer that
+//    rests) pushes back; each such node under a tip is a spring of `node_stiffness_N_per_m`
+//    compressed through the cloth's contact margin. Loose cloth above the tips (a ridge standing
+//    up) is pushed aside, not pressed. Hold: the pinch carries at most
+//    2 * pad_friction * min(grip_force_N, node_grip_N * sum_i |n_i . closing|): Coulomb friction
+//    on both pads, with the normal force limited by the gripper and by how much cloth is squeezed
+//    face-on (n_i: the sheet normal at pinched node i). A sliver of one or two 1 cm cells pulls
+//    out of the pads; more layers between the pads mean more cells; a sheet caught edge-on (jaws
+//    closing along a crest, or on a flat sheet) buckles instead of being pressed. The load is the weight of the grasped cloth's nodes that rest on nothing
+//    (checked every `load_check_s`); above the capacity, the cloth slips out: every anchor goes.
+//  * `kinematic` (the earlier model, kept to compare with). The jaw tips stop `tip_clearance_m`
+//    short of the reference surface whatever lies on it, and an anchored pinch never slips.
 #include <crease/sim/scene.hpp>
 #include <string>
 #include <vector>
@@ -25,11 +38,27 @@ struct Gripper {
   double anchor_gap_m = 0.016;     // nodes between the pads at this gap are held
 };
 
+enum class PinchModel { force_limited, kinematic };
+const char* pinch_model_name(PinchModel m);
+PinchModel pinch_model_from_name(const std::string& name);  // throws Error listing the models
+
 struct JudgeParams {
   Gripper gripper;
+  PinchModel pinch_model = PinchModel::force_limited;
+  // force_limited: descent and hold (see the model above).
+  double descent_force_limit_N = 2.0;     // Baxter's force-limited descent onto a surface
+  double node_stiffness_N_per_m = 300.0;  // one resting 1 cm cloth cell under a tip
+  double grip_force_N = 20.0;             // Rethink electric gripper squeeze (moving-force limit)
+  double pad_friction = 0.5;              // rubber pad on cotton
+  double node_grip_N = 0.2;               // calibration: effective normal force on one face-on pinched 1 cm cell
+  double load_check_s = 0.05;
+  /// Scripted judge validation only: keep at most this many pinched nodes (those nearest the
+  /// jaw centre), to pose "a pinch of one or two nodes". 0 = no limit.
+  int max_pinched_nodes = 0;
   double approach_distance_m = 0.12;   // start this far back along the approach axis
   double depth_below_target_m = 0.015; // jaw tips aim this far past the target
-  double tip_clearance_m = 0.009;      // closest the tips come to the reference surface
+  double tip_clearance_m = 0.009;      // kinematic: closest the tips come to the reference surface
+  double min_tip_clearance_m = 0.001;  // force_limited: the arm's own stop above the surface
   double approach_speed_mps = 0.15;
   double close_time_s = 0.3;
   double lift_height_m = 1.0;          // bin task
@@ -59,6 +88,14 @@ struct JudgeOutcome {
   double fraction_above_rim = 0;   // bin
   double inside_before = 0, inside_after = 0, outside_after = 0;  // recovery
   double tip_stop_depth_m = 0;     // how far past the target the tips got
+  double tip_height_m = 0;         // jaw-tip height above the reference surface where the descent stopped
+  double descent_force_N = 0;      // contact force on the tips when the descent stopped
+  bool descent_force_stop = false; // the descent stopped at the force limit (on cloth)
+  int pinched_layers = 0;          // distinct cloth layers between the pads
+  double pinch_face_on = 0;        // sum over pinched nodes of |sheet normal . closing axis|
+  double hold_capacity_N = 0;      // most load the pinch can carry
+  double peak_load_N = 0;          // largest load it carried
+  bool slipped = false;            // the cloth slipped out of the pinch
   /// Distance from the grasp target to the nearest true cloth node (recovery: nearest node
   /// outside the drum, in front of the front face): is the target on the cloth at all?
   double target_to_cloth_m = 0;
