@@ -2,11 +2,13 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sys/wait.h>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -162,4 +164,106 @@ TEST(Cli, SimulatedGraspIsPlannedAndJudged) {
   EXPECT_FALSE(j["reports"]["execute.execution"]["reason"].get<std::string>().empty());
   EXPECT_TRUE(fs::exists(dir / "execute_trajectory.csv"));
   EXPECT_TRUE(fs::exists(dir / "execute_joints.png"));
+}
+
+// `crease judge` on a saved scene: the pipeline's own result.json, a hand-written grasp in the
+// air (world frame), and bad input.
+TEST(Cli, JudgeAnyGraspOnASavedScene) {
+  auto dir = temp_dir("judge");
+  auto r = run("sim --scene bin --cloth small_towel --seed 7 --output " + (dir / "scene").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = run("run " + pipeline("bin_picking.yaml") + " --input " + (dir / "scene" / "cloud.pcd").string() + " --output " + (dir / "run").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = run("judge --scene " + (dir / "scene").string() + " --grasp " + (dir / "run" / "result.json").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j["success"].is_number_integer()) << r.out;
+  EXPECT_TRUE(j["success"] == 0 || j["success"] == 1);
+  EXPECT_FALSE(j["reason"].get<std::string>().empty());
+  EXPECT_EQ(j["scene"], "sim:bin:small_towel:default:7");
+  EXPECT_EQ(j["pinch_model"], "force_limited");
+  // Half a metre above the bin, pointing down: nothing to pinch.
+  {
+    std::ofstream g(dir / "air.json");
+    g << R"({"position": [0, 0, 0.7], "approach_axis": [0, 0, -1], "sliding_axis": [1, 0, 0]})";
+  }
+  r = run("judge --frame world --scene " + (dir / "scene").string() + " --grasp " + (dir / "air.json").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["success"], 0);
+  EXPECT_EQ(j["anchored_nodes"], 0);
+  EXPECT_NE(j["reason"].get<std::string>().find("empty grasp"), std::string::npos) << r.out;
+  {
+    std::ofstream g(dir / "bad.json");
+    g << R"({"position": [0, 0], "orientation_xyzw": [0, 0, 0, 1]})";
+  }
+  r = run("judge --scene " + (dir / "scene").string() + " --grasp " + (dir / "bad.json").string());
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.out.find("bad.json: position must be an array of 3 numbers"), std::string::npos) << r.out;
+  r = run("judge --scene " + (dir / "nowhere").string() + " --grasp " + (dir / "air.json").string());
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.out.find("nowhere"), std::string::npos) << r.out;
+  EXPECT_EQ(run("judge --scene " + (dir / "scene").string()).code, 2);
+  EXPECT_EQ(run("judge --validate --scenes 0").code, 2);
+}
+
+namespace {
+nlohmann::json without_times(nlohmann::json r) {
+  r.erase("stage_ms");
+  if (r.contains("outcome")) r["outcome"].erase("wall_s");
+  return r;
+}
+std::vector<nlohmann::json> records(const fs::path& dir) {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir / "records")) files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  std::vector<nlohmann::json> out;
+  for (const auto& f : files) out.push_back(without_times(nlohmann::json::parse(std::ifstream(f))));
+  return out;
+}
+}  // namespace
+
+// A suite run in one go, and as two shards merged, gives the same records and figures; the
+// records repeat across runs (the shards are separate processes that regenerate every scene).
+TEST(Cli, SuiteShardsMergedEqualOneRun) {
+  auto dir = temp_dir("suite");
+  const std::string suite = std::string(CREASE_TEST_FIXTURES) + "/suites/tiny.yaml";
+  auto r = run("bench --suite " + suite + " --jobs 2 --quiet --output " + (dir / "all").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("| bin | centroid |"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Wilson 95%"), std::string::npos) << r.out;
+  for (const char* f : {"summary.json", "summary.md", "success.png", "stages.png"}) EXPECT_TRUE(fs::exists(dir / "all" / f)) << f;
+  ASSERT_EQ(run("bench --suite " + suite + " --shard 0/2 --quiet --output " + (dir / "s0").string()).code, 0);
+  ASSERT_EQ(run("bench --suite " + suite + " --shard 1/2 --quiet --output " + (dir / "s1").string()).code, 0);
+  r = run("bench merge " + (dir / "s0").string() + " --output " + (dir / "partial").string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("a shard is missing"), std::string::npos) << r.out;
+  r = run("bench merge " + (dir / "s0").string() + " " + (dir / "s1").string() + " --output " + (dir / "merged").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto a = nlohmann::json::parse(std::ifstream(dir / "all" / "summary.json"));
+  const auto m = nlohmann::json::parse(std::ifstream(dir / "merged" / "summary.json"));
+  EXPECT_EQ(a["results"], m["results"]);
+  EXPECT_EQ(a["overall"], m["overall"]);
+  EXPECT_EQ(a["records"], 4);
+  const auto ra = records(dir / "all"), rm = records(dir / "merged");
+  ASSERT_EQ(ra.size(), 4u);
+  EXPECT_EQ(ra, rm);
+  for (const auto& rec : ra) {
+    EXPECT_TRUE(rec["seed"] == 9100 || rec["seed"] == 9101) << rec.dump();
+    EXPECT_TRUE(rec["success"] == 0 || rec["success"] == 1) << rec.dump();
+    if (rec.contains("outcome")) EXPECT_EQ(rec["outcome"]["scene"], "sim:bin:small_towel:default:" + std::to_string(rec["seed"].get<int>()));
+  }
+  r = run("bench merge " + (dir / "s0").string() + " " + (dir / "s0").string() + " --output " + (dir / "twice").string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("in two shards"), std::string::npos) << r.out;
+  // Usage and descriptor errors.
+  EXPECT_EQ(run("bench --suite " + suite + " --shard 2/2").code, 2);
+  EXPECT_EQ(run("bench --suite " + suite + " --jobs x").code, 2);
+  r = run("bench --suite " + std::string(CREASE_TEST_FIXTURES) + "/suites/bad_key.yaml");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("bad_key.yaml:8:5"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("varaints"), std::string::npos) << r.out;
+  r = run("bench --suite no_such_suite");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("known: "), std::string::npos) << r.out;
 }

@@ -1,17 +1,18 @@
 // The simulated world: scene ids, generation (cloth stays in the bin / hangs over the lip),
 // layers do not pass through each other, determinism, dataset round trip, and the grasp judge's
-// validation (ridge grasps succeed, flat-cloth grasps fail, empty grasps always fail).
+// validation on scripted grasps (across a crest > along it; flat, one-node and empty grasps fail).
 #include <crease/error.hpp>
 #include <crease/picoflexx/simulated.hpp>
 #include <crease/sim/judge.hpp>
 #include <crease/sim/scene.hpp>
+#include <crease/sim/scripted.hpp>
 #include <gtest/gtest.h>
-#include <Eigen/Eigenvalues>
 
+#include <cmath>
 #include <cstdio>
+#include <map>
 #include <cstring>
 #include <filesystem>
-#include <optional>
 
 using namespace crease;
 using namespace crease::sim;
@@ -30,39 +31,6 @@ double height(const Truth& t, const Eigen::Vector3d& p) { return t.reference_pla
 // A grasp straight down at `p`, fingers closing across `sliding`.
 GraspPose down_at(const Eigen::Vector3d& p, const Eigen::Vector3d& sliding) {
   return GraspPose::from_axes(p, -Eigen::Vector3d::UnitZ(), sliding);
-}
-
-// The most prominent ridge of the cloth: its highest node, the crest direction from the
-// principal axis of the nodes within 1.5 cm of that height nearby.
-GraspPose ridge_grasp(const Truth& t) {
-  const auto& n = t.cloth_nodes[0];
-  std::size_t top = 0;
-  for (std::size_t i = 0; i < n.size(); ++i)
-    if (n[i].z() > n[top].z()) top = i;
-  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-  std::vector<Eigen::Vector2d> crest;
-  for (const auto& p : n)
-    if (n[top].z() - p.z() < 0.015 && (p - n[top]).head<2>().norm() < 0.06) crest.push_back(p.head<2>());
-  for (const auto& c : crest) mean += c;
-  mean /= static_cast<double>(crest.size());
-  for (const auto& c : crest) cov += (c - mean) * (c - mean).transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
-  const Eigen::Vector2d dir = es.eigenvectors().col(1);
-  return down_at(n[top], Eigen::Vector3d(dir.x(), dir.y(), 0));
-}
-
-// A node of single-layer cloth lying on the floor: low, with no node above it nearby.
-std::optional<GraspPose> flat_grasp(const Truth& t, int which) {
-  int found = 0;
-  for (const auto& p : t.cloth_nodes[0]) {
-    if (height(t, p) > 0.007) continue;
-    bool flat = true;
-    for (const auto& q : t.cloth_nodes[0])
-      if ((q - p).head<2>().norm() < 0.03 && height(t, q) > 0.010) { flat = false; break; }
-    if (flat && found++ == which * 7) return down_at(p, Eigen::Vector3d(std::cos(which), std::sin(which), 0));
-  }
-  return std::nullopt;
 }
 
 int trials() {
@@ -175,48 +143,66 @@ TEST(SimScene, DrumClothHangsOverTheLipAndTheEmptyMachineHasNone) {
   EXPECT_TRUE(px.x() > 0 && px.x() < 224 && px.y() > 0 && px.y() < 171) << px.transpose();
 }
 
-TEST(GraspJudge, RidgeGraspsSucceedFlatAndEmptyGraspsFail) {
-  int ridge_ok = 0, ridge_n = 0, flat_ok = 0, flat_n = 0, empty_n = 0;
-  double judge_wall = 0;
+// Judge validation on scripted grasps whose outcome a roboticist predicts (scenes 100-103; the
+// figures in the notes come from `crease judge --validate` on seeds 500+, which no test uses).
+TEST(GraspJudge, ScriptedGraspsSeparateAsARoboticistExpects) {
+  std::map<ScriptedClass, std::pair<int, int>> tally;  // successes, trials
+  int few_slipped = 0, empty_anchored = 0, kinematic_few_ok = 0, kinematic_few_n = 0;
   for (int k = 0; k < trials(); ++k) {
-    const auto world = World::generate(bin_spec(100 + static_cast<std::uint64_t>(k), "towel"));
-    const Truth& t = world->truth();
-    const JudgeParams params;
-    const auto ridge = judge_grasp(t, ridge_grasp(t), params);
-    ridge_ok += ridge.success;
-    ++ridge_n;
-    judge_wall += ridge.wall_s;
-    std::printf("scene %s ridge: %s (%d nodes held)\n", t.spec.id().c_str(), ridge.reason.c_str(), ridge.anchored_nodes);
-    for (int which = 0; which < 2; ++which)
-      if (auto flat = flat_grasp(t, which)) {
-        const auto o = judge_grasp(t, *flat, params);
-        flat_ok += o.success;
-        ++flat_n;
-        std::printf("scene %s flat: %s (%d nodes held)\n", t.spec.id().c_str(), o.reason.c_str(), o.anchored_nodes);
+    const auto truth = cached_scene(bin_spec(100 + static_cast<std::uint64_t>(k), "towel"));
+    for (const auto kind : scripted_classes()) {
+      const auto g = scripted_grasp(*truth, kind, 0);
+      if (!g) continue;
+      JudgeParams params;
+      params.max_pinched_nodes = g->max_pinched_nodes;
+      const auto o = judge_grasp(*truth, g->pose_W, params);
+      tally[kind].first += o.success;
+      ++tally[kind].second;
+      if (kind == ScriptedClass::few_nodes) {
+        few_slipped += o.slipped;
+        EXPECT_LE(o.anchored_nodes, 2);
+        if (k == 0) {  // the earlier, kinematic judge: a pinch never slips
+          params.pinch_model = PinchModel::kinematic;
+          kinematic_few_ok += judge_grasp(*truth, g->pose_W, params).success;
+          ++kinematic_few_n;
+        }
       }
-    // Empty: the middle of the bin floor's widest free region, far from every cloth node.
-    Eigen::Vector3d best = Eigen::Vector3d::Zero();
-    double best_clear = 0;
-    for (double u = -0.2; u <= 0.2; u += 0.02)
-      for (double v = -0.14; v <= 0.14; v += 0.02) {
-        const Eigen::Vector3d p = t.bin->X_WB * Eigen::Vector3d(u, v, 0) + Eigen::Vector3d(0, 0, t.bin->floor_top_z + 0.01);
-        double clear = 1e9;
-        for (const auto& q : t.cloth_nodes[0]) clear = std::min(clear, (q - p).head<2>().norm());
-        if (clear > best_clear) { best_clear = clear; best = p; }
-      }
-    if (best_clear > 0.04) {
-      const auto o = judge_grasp(t, down_at(best, t.bin->X_WB.linear().col(0)), params);
-      EXPECT_FALSE(o.success) << "an empty grasp never succeeds";
-      EXPECT_EQ(o.anchored_nodes, 0);
-      ++empty_n;
+      if (kind == ScriptedClass::empty) empty_anchored += o.anchored_nodes;
+      std::printf("scene %s %-18s %s: %s (%d nodes, face-on %.1f, hold %.2f N, load %.2f N)\n", truth->spec.id().c_str(),
+                  scripted_class_name(kind), g->where.c_str(), o.reason.c_str(), o.anchored_nodes, o.pinch_face_on,
+                  std::isfinite(o.hold_capacity_N) ? o.hold_capacity_N : -1.0, o.peak_load_N);
     }
   }
-  std::printf("judge validation: ridge %d/%d succeed, flat %d/%d succeed; %.1f s per ridge grasp\n", ridge_ok, ridge_n, flat_ok,
-              flat_n, judge_wall / ridge_n);
-  EXPECT_GT(ridge_ok * 2, ridge_n) << "most ridge grasps succeed";
-  ASSERT_GT(flat_n, 0) << "no flat cloth found to test on";
-  ASSERT_GT(empty_n, 0) << "no free floor found for an empty grasp";
-  EXPECT_LT(flat_ok * 2, flat_n) << "most flat-cloth grasps fail";
+  auto [across_ok, across_n] = tally[ScriptedClass::ridge_across];
+  auto [along_ok, along_n] = tally[ScriptedClass::ridge_along];
+  auto [few_ok, few_n] = tally[ScriptedClass::few_nodes];
+  auto [empty_ok, empty_n] = tally[ScriptedClass::empty];
+  const int flat_ok = tally[ScriptedClass::flat].first + tally[ScriptedClass::edge].first;
+  const int flat_n = tally[ScriptedClass::flat].second + tally[ScriptedClass::edge].second;
+  std::printf("judge validation: across %d/%d, along %d/%d, flat+edge %d/%d, one-node %d/%d, empty %d/%d\n", across_ok, across_n, along_ok,
+              along_n, flat_ok, flat_n, few_ok, few_n, empty_ok, empty_n);
+  ASSERT_GE(across_n, trials() - 1) << "too few ridges found to judge";
+  EXPECT_GE(across_ok * 2, across_n) << "most grasps across a ridge crest succeed";
+  EXPECT_GT(across_ok, along_ok) << "closing along the crest must do worse than across it";
+  EXPECT_LE(along_ok * 4, along_n) << "closing along the crest mostly fails";
+  ASSERT_GT(flat_n, 0) << "no flat single layer or edge found to test on";
+  EXPECT_EQ(flat_ok, 0) << "a parallel gripper cannot pinch a flat single layer from above";
+  EXPECT_EQ(few_ok, 0) << "a one-node pinch never lifts a towel";
+  EXPECT_EQ(few_slipped, few_n) << "it slips out under the towel's weight";
+  EXPECT_EQ(empty_ok, 0);
+  EXPECT_EQ(empty_anchored, 0) << "an empty grasp holds nothing";
+  EXPECT_EQ(kinematic_few_ok, kinematic_few_n) << "the kinematic model is the one that cannot feel the pinch (kept to compare)";
+}
+
+TEST(GraspJudge, PinchModelNamesRoundTrip) {
+  EXPECT_EQ(pinch_model_from_name(pinch_model_name(PinchModel::kinematic)), PinchModel::kinematic);
+  EXPECT_EQ(pinch_model_from_name("force_limited"), PinchModel::force_limited);
+  try {
+    pinch_model_from_name("magnetic");
+    FAIL() << "an unknown pinch model must be refused";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("force_limited, kinematic"), std::string::npos) << e.what();
+  }
 }
 
 TEST(GraspJudge, FingersHittingTheWallAreReportedAndFail) {
