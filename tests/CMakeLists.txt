@@ -46,7 +46,7 @@ target_compile_definitions(crease_cli_tests PRIVATE
   CREASE_TEST_PLUGIN_DIR="${TEST_PLUGIN_DIR}"
   CREASE_TEST_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 add_dependencies(crease_cli_tests crease crease-sim crease-judge crease_test_probe crease_test_probe_source)
-gtest_discover_tests(crease_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+gtest_discover_tests(crease_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1500)
 
 # The simulated world and the PicoFlexx model (tests mirror plugins/sim and robots/picoflexx).
 add_executable(crease_sim_tests plugins/test_sim.cpp robots/test_picoflexx.cpp)

@@ -20,6 +20,7 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -194,10 +195,21 @@ json run_trial(const Suite& s, const Task& t, const Variant& v, const SceneTrial
   lo.source_params["seed"] = std::to_string(st.seed);
   json r = {{"suite", s.name}, {"task", t.name}, {"variant", v.name}, {"cloth", st.cloth}, {"seed", st.seed}, {"trial", st.index}};
   Frame f;
+  std::optional<Pipeline> p;
   try {
-    Pipeline p(load_pipeline(v.pipeline, Registry::instance(), lo));
-    if (!p.next(f)) throw Error("the source gave no frame");
-    p.process(f, "");
+    p.emplace(load_pipeline(v.pipeline, Registry::instance(), lo));
+    if (!p->next(f)) throw Error("the source gave no frame");
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // No scene (a simulated drop that never settled): not a grasp, so not counted for or
+    // against any variant; counted apart.
+    r["excluded"] = std::string("no scene: ") + e.what();
+    r["success"] = 0;
+    return r;
+  }
+  try {
+    p->process(f, "");
   } catch (const ConfigError&) {
     throw;  // a broken descriptor is the user's to fix, not a failed trial
   } catch (const std::exception& e) {
@@ -267,8 +279,13 @@ json summarise(const Suite& s, const std::vector<json>& records, int trials_over
       std::map<std::string, std::pair<int, int>> by_cloth;
       std::map<std::string, int> failures;
       std::map<std::string, std::vector<double>> ms;
+      int excluded = 0;
       for (const auto& r : records) {
         if (r["task"] != t.name || r["variant"] != v.name) continue;
+        if (r.contains("excluded")) {
+          ++excluded;
+          continue;
+        }
         ++n;
         const int ok = r["success"].get<int>();
         k += ok;
@@ -284,6 +301,7 @@ json summarise(const Suite& s, const std::vector<json>& records, int trials_over
       if (t.paper_success >= 0) e["paper"] = t.paper_success;
       for (const auto& c : t.clothes) e["by_cloth"][c] = counts(by_cloth[c].first, by_cloth[c].second);
       e["failures"] = failures;
+      e["excluded_no_scene"] = excluded;
       results.push_back(e);
       for (const auto& [stage, x] : ms) timing[t.name][v.name][stage] = median(x);
       overall[v.name].first += k;
@@ -308,7 +326,7 @@ std::string markdown(const Suite& s, const json& sum) {
   md << "## Suite `" << s.name << "`\n\n";
   if (!s.description.empty()) md << s.description << "\n\n";
   if (!s.paper.empty()) md << "Paper: " << s.paper << "\n\n";
-  md << "| task | variant | success | rate | Wilson 95% | paper | by cloth | failures |\n|---|---|---|---|---|---|---|---|\n";
+  md << "| task | variant | success | rate | Wilson 95% | paper | by cloth | failures | no scene |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& e : sum["results"]) {
     std::string cloth, fails;
     for (const auto& [c, x] : e["by_cloth"].items())
@@ -320,7 +338,7 @@ std::string markdown(const Suite& s, const json& sum) {
     md << "| " << e["task"].get<std::string>() << " | " << e["variant"].get<std::string>() << " | " << e["successes"].get<int>() << "/"
        << e["trials"].get<int>() << " | " << fixed(e["rate"].get<double>(), 2) << " | " << fixed(e["wilson95"][0].get<double>(), 2) << "-"
        << fixed(e["wilson95"][1].get<double>(), 2) << " | " << (e.contains("paper") ? fixed(e["paper"].get<double>(), 2) : "-") << " | "
-       << cloth << " | " << (fails.empty() ? "-" : fails) << " |\n";
+       << cloth << " | " << (fails.empty() ? "-" : fails) << " | " << e["excluded_no_scene"].get<int>() << " |\n";
   }
   if (s.tasks.size() > 1) {
     md << "\n| all tasks | success | Wilson 95% |\n|---|---|---|\n";

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <cmath>
 #include <map>
+#include <random>
 
 class GraspJudge final : public crease::Stage {
  public:
@@ -38,6 +39,9 @@ class GraspJudge final : public crease::Stage {
              param_real("pad_friction", d.pad_friction, "", 0.01, 2.0, "force_limited: pad-cloth friction coefficient"),
              param_real("node_grip", d.node_grip_N, "N", 0.001, 10.0,
                         "force_limited calibration: effective normal force on one pinched 1 cm cell facing the pads"),
+             param_real_list("hand_eye_error", {0.0, 0.0}, "m, deg", 0.0, 90.0,
+                             "execution noise: the arm maps the camera-frame grasp to the world through a hand-eye transform off by "
+                             "this translation and rotation (random direction, fixed per scene)"),
              param_real("tip_clearance", d.tip_clearance_m, "m", 0.0, 0.1,
                         "calibration: closest approach of the jaw tips to the bin floor / machine front"),
              param_real("depth_below_target", d.depth_below_target_m, "m", -0.05, 0.1, "tips aim this far past the target"),
@@ -61,6 +65,8 @@ class GraspJudge final : public crease::Stage {
     params_.grip_force_N = p.real("grip_force");
     params_.pad_friction = p.real("pad_friction");
     params_.node_grip_N = p.real("node_grip");
+    hand_eye_error_ = p.real_list("hand_eye_error");
+    if (hand_eye_error_.size() != 2) throw crease::Error("grasp_judge: hand_eye_error needs 2 numbers (m, deg)");
     params_.depth_below_target_m = p.real("depth_below_target");
     params_.approach_distance_m = p.real("approach_distance");
     params_.lift_height_m = p.real("lift_height");
@@ -89,14 +95,28 @@ class GraspJudge final : public crease::Stage {
       sim::remember_scene(truth);
     }
     const std::string scene_id = truth->spec.id();
+    // Where the arm believes the camera is: the true pose, off by the hand-eye error (a random
+    // direction drawn from the scene id, so every variant meets the same error in a scene).
+    Eigen::Isometry3d X_WC = truth->X_WC;
+    if (hand_eye_error_[0] > 0 || hand_eye_error_[1] > 0) {
+      std::uint64_t h = 1469598103934665603ull;  // FNV-1a: the same seed on every platform
+      for (unsigned char ch : scene_id) h = (h ^ ch) * 1099511628211ull;
+      std::mt19937_64 rng(h);
+      std::normal_distribution<double> n01;
+      auto direction = [&]() { Eigen::Vector3d v(n01(rng), n01(rng), n01(rng)); return v.normalized(); };
+      Eigen::Isometry3d E = Eigen::Isometry3d::Identity();
+      E.translation() = hand_eye_error_[0] * direction();
+      E.linear() = Eigen::AngleAxisd(hand_eye_error_[1] * M_PI / 180.0, direction()).toRotationMatrix();
+      X_WC = X_WC * E;
+    }
     GraspPose pose_W = grasp;
-    pose_W.position = truth->X_WC * grasp.position;
-    pose_W.rotation = truth->X_WC.rotation() * grasp.rotation;
+    pose_W.position = X_WC * grasp.position;
+    pose_W.rotation = X_WC.rotation() * grasp.rotation;
     // The judge is deterministic, so a repeated (scene, pose) (benchmark repeats) is answered
     // from memory; the first run's cost is in the report's wall_s.
     sim::JudgeParams params = params_;
     if (const auto* path = ctx.optional_input<PoseList>("tip_path"); path && !path->poses.empty()) {
-      for (const auto& p : path->poses) params.tip_path_after_close.push_back(truth->X_WC * p.position);
+      for (const auto& p : path->poses) params.tip_path_after_close.push_back(X_WC * p.position);
       params.path_dt_s = 0.01;
     }
     std::string key = scene_id;
@@ -136,12 +156,17 @@ class GraspJudge final : public crease::Stage {
     r.set_text("motion", params.tip_path_after_close.empty() ? "built-in" : "planner tip path");
     r.set_text("reason", o.reason);
     r.set_text("scene", scene_id);
+    if (hand_eye_error_[0] > 0 || hand_eye_error_[1] > 0) {
+      r.set("hand_eye_error_m", hand_eye_error_[0]);
+      r.set("hand_eye_error_deg", hand_eye_error_[1]);
+    }
     if (!o.collision_with.empty()) r.set_text("collision_with", o.collision_with);
     ctx.output("outcome", std::move(r));
   }
 
  private:
   crease::sim::JudgeParams params_;
+  std::vector<double> hand_eye_error_{0.0, 0.0};
   std::map<std::string, crease::sim::JudgeOutcome> memo_;
 };
 
