@@ -145,6 +145,58 @@ TEST(BinPicking, FlatClothGivesNoTarget) {
   EXPECT_FALSE(o.frame.has("select.grasp"));
 }
 
+// The realism statistic, checked on surfaces whose answer is known before it is reported on
+// real and simulated piles: a plane tilted 30 deg (tilt 30, no relief), a flat plane (tilt 0),
+// and a corrugation z = A sin(2 pi x / L), A = 1 cm, L = 8 cm (slopes up to 38 deg, median ~25,
+// relief of several mm).
+TEST(SurfaceStatistics, KnownSurfacesGiveTheirTiltAndRelief) {
+  auto render = [](auto depth_at) {
+    Cloud c;
+    c.width = 224;
+    c.height = 171;
+    const double fx = 213.0, fy = 213.0, cx = 112.0, cy = 85.5;
+    for (std::uint32_t v = 0; v < c.height; ++v)
+      for (std::uint32_t u = 0; u < c.width; ++u) {
+        const Eigen::Vector3d d((u - cx) / fx, (v - cy) / fy, 1.0);
+        double t = 0.9;  // fixed-point iteration for z(x, y) surfaces: converges for gentle slopes
+        for (int k = 0; k < 50; ++k) t = depth_at(t * d.x(), t * d.y());
+        c.points.push_back((t * d).cast<float>());
+      }
+    c.origin = "synthetic surface";
+    return c;
+  };
+  auto stats = [&](const Cloud& c) {
+    auto o = run_on(c, "bench/surface_known.yaml");
+    EXPECT_EQ(o.frame.status, "ok") << o.frame.reason;
+    const auto r = o.frame.get<Report>("surface.surface");
+    for (const auto& [k, x] : r.numbers) std::printf("%s %.4f  ", k.c_str(), x);
+    std::printf("\n");
+    return r;
+  };
+  auto number = [](const Report& r, const std::string& k) {
+    const double* x = r.number(k);
+    EXPECT_NE(x, nullptr) << k;
+    return x ? *x : std::nan("");
+  };
+  const double tilt = 30.0 * M_PI / 180;
+  const auto tilted = stats(render([&](double x, double) { return 0.9 - 0.5 * std::tan(tilt) * x * 0.2; }));
+  const double expected = std::atan(0.5 * std::tan(tilt) * 0.2) * 180 / M_PI;
+  EXPECT_NEAR(number(tilted, "tilt_p50_deg"), expected, 1.0);
+  EXPECT_LT(number(tilted, "relief_p75_m"), 0.0005);
+  const auto steep = stats(render([&](double x, double) { return 0.9 - std::tan(tilt) * x; }));
+  EXPECT_NEAR(number(steep, "tilt_p50_deg"), 30.0, 1.5);
+  EXPECT_NEAR(number(steep, "tilt_p90_deg"), 30.0, 1.5);
+  const auto flat = stats(render([](double, double) { return 0.9; }));
+  EXPECT_LT(number(flat, "tilt_p90_deg"), 1.0);
+  EXPECT_LT(number(flat, "relief_p90_m"), 0.0005);
+  EXPECT_NEAR(number(flat, "height_p50_m"), 0.1, 0.001);
+  const auto wavy = stats(render([](double x, double) { return 0.9 + 0.01 * std::sin(2 * M_PI * x / 0.08); }));
+  EXPECT_GT(number(wavy, "tilt_p50_deg"), 20.0);
+  EXPECT_LT(number(wavy, "tilt_p50_deg"), 40.0);
+  EXPECT_GT(number(wavy, "relief_p75_m"), 0.003);
+  EXPECT_LT(number(wavy, "relief_p90_m"), 0.0105);
+}
+
 namespace {
 std::string data_dir() {
   if (const char* d = std::getenv("CREASE_DATA")) return std::string(d) + "/picoflexx/bin";
