@@ -499,7 +499,13 @@ void parse_shard(const std::string& text, int& index, int& count) {
 
 void run_suite(const SuiteOptions& o, std::ostream& out) {
   if (o.jobs < 1) throw Error("--jobs must be at least 1");
-  const Suite s = load_suite(o.suite);
+  Suite s = load_suite(o.suite);
+  if (!o.task.empty()) {
+    std::string known;
+    for (const auto& t : s.tasks) known += (known.empty() ? "" : ", ") + t.name;
+    s.tasks.erase(std::remove_if(s.tasks.begin(), s.tasks.end(), [&](const Task& t) { return t.name != o.task; }), s.tasks.end());
+    if (s.tasks.empty()) throw Error("suite '" + s.name + "' has no task '" + o.task + "'; its tasks: " + known);
+  }
   // Check every descriptor before the first trial: a typo fails now, not an hour in.
   for (const auto& t : s.tasks)
     for (const auto& v : t.variants) {
@@ -514,7 +520,8 @@ void run_suite(const SuiteOptions& o, std::ostream& out) {
   std::vector<SceneTrial> mine;
   for (const auto& st : enumerate(s, o.trials))
     if (st.index % o.shard_count == o.shard_index) mine.push_back(st);
-  const json settings = {{"suite_file", s.file}, {"trials_override", o.trials}, {"shard", std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count)}};
+  const json settings = {{"suite_file", s.file}, {"trials_override", o.trials}, {"task", o.task},
+                         {"shard", std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count)}};
   std::ofstream(out_dir / "settings.json") << settings.dump(2) << "\n";
   const auto t0 = std::chrono::steady_clock::now();
   auto done_scenes = [&]() {
@@ -586,7 +593,7 @@ void run_suite(const SuiteOptions& o, std::ostream& out) {
 
 void merge_suite(const std::vector<std::string>& dirs, const std::string& output_dir, std::ostream& out) {
   if (dirs.empty()) throw Error("bench merge needs the shard folders");
-  std::string suite_file;
+  std::string suite_file, task;
   int trials = -1;
   std::vector<json> records;
   std::set<std::string> seen;
@@ -598,7 +605,8 @@ void merge_suite(const std::vector<std::string>& dirs, const std::string& output
     if (suite_file.empty()) {
       suite_file = st["suite_file"].get<std::string>();
       trials = st["trials_override"].get<int>();
-    } else if (st["suite_file"] != suite_file || st["trials_override"].get<int>() != trials) {
+      task = st.value("task", "");
+    } else if (st["suite_file"] != suite_file || st["trials_override"].get<int>() != trials || st.value("task", "") != task) {
       throw InputError(d + ": a shard of another suite or size (" + st["suite_file"].get<std::string>() + ", trials " +
                        std::to_string(st["trials_override"].get<int>()) + ") than the first (" + suite_file + ", trials " + std::to_string(trials) + ")");
     }
@@ -608,7 +616,9 @@ void merge_suite(const std::vector<std::string>& dirs, const std::string& output
       records.push_back(r);
     }
   }
-  const Suite s = load_suite(suite_file);
+  Suite s = load_suite(suite_file);
+  if (!task.empty())
+    s.tasks.erase(std::remove_if(s.tasks.begin(), s.tasks.end(), [&](const Task& t) { return t.name != task; }), s.tasks.end());
   std::size_t expected = 0;
   for (const auto& st : enumerate(s, trials)) expected += s.tasks[st.task].variants.size();
   if (records.size() != expected)
@@ -623,7 +633,7 @@ void merge_suite(const std::vector<std::string>& dirs, const std::string& output
     const SceneTrial st{0, r["cloth"].get<std::string>(), r["seed"].get<std::uint64_t>(), r["trial"].get<int>()};
     std::ofstream(out_dir / "records" / record_name(t, {r["variant"].get<std::string>(), ""}, st)) << r.dump(1) << "\n";
   }
-  const json settings = {{"suite_file", suite_file}, {"trials_override", trials}, {"shard", "merged from " + std::to_string(dirs.size())}};
+  const json settings = {{"suite_file", suite_file}, {"trials_override", trials}, {"task", task}, {"shard", "merged from " + std::to_string(dirs.size())}};
   std::ofstream(out_dir / "settings.json") << settings.dump(2) << "\n";
   write_report(s, records, trials, settings, out_dir, out);
 }

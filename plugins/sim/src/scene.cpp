@@ -550,8 +550,12 @@ btSoftBody* hang_cloth(World::Impl& w, const ClothKind& kind, int held, const Ei
   return b;
 }
 
-// Drop one cloth into the bin: hold it by a random node, lower it with a sideways wiggle,
-// release, settle. Returns false when more than 1% of its nodes end outside the bin.
+// Drop one cloth into the bin, crumpled: hold it by a random node, gather three to six more
+// random nodes into the "fist" around it while lowering it with a sideways wiggle (as a hand
+// bunches a cloth), release at a random height (3-18 cm above the floor), settle. Real piles are
+// crumpled with rounded ridges; a cloth hung by one node and laid down comes out as flat sheets
+// with straight folds (docs/simulation.md, "Realism"). Returns false when more than 1% of its
+// nodes end outside the bin.
 bool drop_into_bin(World::Impl& w, const ClothKind& kind, const BinGeometry& bin, Rng& rng) {
   const int rx = static_cast<int>(std::lround(kind.length_m / 0.01)) + 1, ry = static_cast<int>(std::lround(kind.width_m / 0.01)) + 1;
   const int held = rng.integer(0, ry - 1) * rx + rng.integer(0, rx - 1);
@@ -562,8 +566,18 @@ bool drop_into_bin(World::Impl& w, const ClothKind& kind, const BinGeometry& bin
   const Eigen::Vector3d hold0(hold_xy.x(), hold_xy.y(), start_z);
   btScalar node_mass = 0;
   btSoftBody* b = hang_cloth(w, kind, held, Eigen::Vector3d(std::cos(psi), std::sin(psi), 0), hold0, 0.4, &node_mass);
+  struct Gathered { int node; Eigen::Vector3d from, offset; };
+  std::vector<Gathered> fist;
+  const int gather = rng.integer(3, 6);
+  for (int k = 0; k < gather; ++k) {
+    const int n = rng.integer(0, ry - 1) * rx + rng.integer(0, rx - 1);
+    if (n == held || std::any_of(fist.begin(), fist.end(), [&](const Gathered& g) { return g.node == n; })) continue;
+    const Eigen::Vector3d off(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(-0.08, 0.0));
+    fist.push_back({n, eig(b->m_nodes[n].m_x), off});
+    hold_node(b, n);
+  }
   const double wiggle = rng.uniform(0.03, 0.08), freq = rng.uniform(0.8, 1.6), dir = rng.uniform(-M_PI, M_PI);
-  const double end_z = bin.floor_top_z + rng.uniform(0.03, 0.08);
+  const double end_z = bin.floor_top_z + rng.uniform(0.03, 0.18);
   const int lower = steps_for(1.0);
   for (int s = 0; s < lower; ++s) {
     const double u = static_cast<double>(s + 1) / lower;
@@ -571,8 +585,10 @@ bool drop_into_bin(World::Impl& w, const ClothKind& kind, const BinGeometry& bin
     const Eigen::Vector3d p = hold0 + Eigen::Vector3d(side * std::cos(dir), side * std::sin(dir), 0) +
                               Eigen::Vector3d(0, 0, lerp(start_z, end_z, u) - start_z);
     pin(b, held, p);
+    for (const auto& g : fist) pin(b, g.node, g.from + (p + g.offset - g.from) * std::min(1.0, u / 0.4));
     w.step();
   }
+  for (const auto& g : fist) release_node(b, g.node, node_mass);
   release_node(b, held, node_mass);
   w.set_damping(0.01);
   for (int s = 0; s < steps_for(1.5); ++s) w.step();
