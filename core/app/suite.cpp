@@ -183,6 +183,8 @@ std::string record_name(const Task& t, const Variant& v, const SceneTrial& st) {
 // Failure kinds: the judge's reason up to its details (numbers), or the frame's status when
 // no grasp came out.
 std::string failure_kind(const std::string& reason) {
+  if (reason.rfind("finger collision with bin_wall", 0) == 0) return "finger collision with a bin wall";
+  if (reason.rfind("finger collision with", 0) == 0) return "finger collision with the machine";
   std::string k = reason.substr(0, std::min(reason.find(':'), reason.find(" (")));
   while (!k.empty() && (k.back() == ' ' || k.back() == ',')) k.pop_back();
   return k;

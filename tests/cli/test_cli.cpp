@@ -285,7 +285,7 @@ TEST(Cli, GraspabilitySuiteRunsAtASmallSize) {
     EXPECT_LE(lo, e["rate"].get<double>());
     EXPECT_GE(hi, e["rate"].get<double>());
   }
-  EXPECT_EQ(variants_per_task["bin"], 6);
+  EXPECT_EQ(variants_per_task["bin"], 7);
   EXPECT_EQ(variants_per_task["recovery"], 7);
   EXPECT_NE(r.out.find("| recovery | paper |"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("0.70"), std::string::npos) << "the paper's figure beside ours";

@@ -136,6 +136,30 @@ TEST(BinPicking, TwoSeparatedRidgesGiveTwoPaths) {
   EXPECT_EQ(o.frame.get<SplineSet>("paths.splines").splines.size(), 2u);
 }
 
+// Beyond the paper: the highest candidate lies on a ridge against the bin wall, where the open
+// jaws (closing across the ridge, toward the wall) would land on the rim. The default pipeline
+// takes the lower ridge in the middle; the paper's rule alone (avoid_walls off) takes the wall one.
+TEST(BinPicking, JawsThatWouldHitTheWallAreAvoided) {
+  auto p = ridge_scene(0.0);
+  p.cloth_half_extent = {0.20, 0.15};
+  p.ridges = {{Eigen::Vector2d(0.175, 0.0), M_PI / 2, 0.16, 0.05, 0.012}, {Eigen::Vector2d(-0.03, 0.0), M_PI / 2, 0.16, 0.03, 0.012}};
+  p.random_ridges = 0;
+  const auto s = synthetic::render(p);
+  auto grasp_x = [&](const std::string& descriptor) {
+    auto o = run_on(s.cloud, descriptor);
+    EXPECT_EQ(o.frame.status, "ok") << o.frame.reason;
+    if (!o.frame.has("select.grasp")) return std::nan("");
+    const auto& g = o.frame.get<GraspPose>("select.grasp");
+    // Which crest is it on: the distance to each crest segment in the floor plane.
+    const Plane& pl = o.frame.get<Plane>("segment.plane");
+    const double to_wall = distance_to_segment(g.position, s.crest_segments_camera[0].first, s.crest_segments_camera[0].second, pl);
+    const double to_middle = distance_to_segment(g.position, s.crest_segments_camera[1].first, s.crest_segments_camera[1].second, pl);
+    return to_wall < to_middle ? 1.0 : 0.0;
+  };
+  EXPECT_EQ(grasp_x("bin_picking.yaml"), 0.0) << "the default pipeline must leave the ridge against the wall";
+  EXPECT_EQ(grasp_x("baselines/paper_as_published.yaml"), 1.0) << "the paper's rule alone takes the highest ridge";
+}
+
 TEST(BinPicking, FlatClothGivesNoTarget) {
   auto p = ridge_scene(0.5);
   p.ridges.clear();

@@ -16,7 +16,8 @@ tasks:
     first_seed: 7000
     source: {scene: bin}
     variants:
-      - {name: paper, pipeline: ../../sim/bin_picking.yaml}
+      - {name: paper, pipeline: ../variants/bin_paper.yaml}          # as published
+      - {name: crease, pipeline: ../../sim/bin_picking.yaml}         # + the open jaws clear the bin walls
       - {name: highest_point, pipeline: ../variants/bin_highest_point.yaml}
       - {name: centroid, pipeline: ../variants/bin_centroid.yaml}
       - {name: farthest_from_border, pipeline: ../variants/bin_farthest_from_border.yaml}

@@ -14,5 +14,6 @@ stages:
   - include: ../../common/wrinkle_grasps.yaml
   - id: select
     plugin: highest_above_floor
+    params: {avoid_walls: false}
   - id: judge
     plugin: grasp_judge

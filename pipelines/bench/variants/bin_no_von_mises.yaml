@@ -17,5 +17,6 @@ stages:
       paths: {kappa: 0}
   - id: select
     plugin: highest_above_floor
+    params: {avoid_walls: false}
   - id: judge
     plugin: grasp_judge

@@ -1,6 +1,8 @@
 // Selector `highest_above_floor` (the paper's bin rule): the candidate farthest above the floor.
 #include "common/region_pose.hpp"
 
+#include <algorithm>
+
 using namespace crease;
 
 class HighestAboveFloor final : public Stage {
@@ -9,16 +11,51 @@ class HighestAboveFloor final : public Stage {
     return {"highest_above_floor",
             PluginKind::selector,
             "The paper's bin rule: the candidate pose with the greatest distance from the bin-floor plane",
-            {port<Cloud>("cloud", "organised cloud (for the debug picture)"), port<PoseList>("poses", "candidate poses")},
+            {port<Cloud>("cloud", "organised cloud (for the debug picture)"), port<PoseList>("poses", "candidate poses"),
+             port<Plane>("plane", "bin-floor plane (for the wall check)", true),
+             port<Polygon>("contour", "the bin's rim (for the wall check)", true)},
             selectors::grasp_outputs(),
-            {param_real("min_height", 0.01, "m", 0.0, 1.0, "candidates lower than this above the floor are not grasps")}};
+            {param_real("min_height", 0.01, "m", 0.0, 1.0, "candidates lower than this above the floor are not grasps"),
+             param_bool("avoid_walls", true,
+                        "beyond the paper: skip candidates whose open jaws would land on or outside the rim (finger collision with "
+                        "the bin wall); when every candidate would, the paper's choice stands"),
+             param_real("jaw_reach", 0.045, "m", 0.0, 0.3, "half the open jaws' outer width along the closing axis (70 mm gap + 10 mm fingers)"),
+             param_real("wall_clearance", 0.03, "m", 0.0, 0.2,
+                        "the open jaws keep this far inside the rim contour (its outer edge: a 2 cm wall top plus 1 cm)")}};
   }
   void configure(const ParamValues& p) override { p_ = p; }
   void process(StageContext& ctx) override {
     const auto& poses = ctx.input<PoseList>("poses").poses;
+    const Plane* plane = ctx.optional_input<Plane>("plane");
+    const Polygon* rim = ctx.optional_input<Polygon>("contour");
+    const bool check = p_.boolean("avoid_walls") && plane && rim && rim->vertices.size() >= 3;
+    auto clear_of_walls = [&](const GraspPose& g) {
+      if (!check) return true;
+      Eigen::Vector3d u, v;
+      plane->basis(u, v);
+      std::vector<Eigen::Vector2d> poly;
+      for (const auto& x : rim->vertices) poly.emplace_back(x.dot(u), x.dot(v));
+      for (double side : {-1.0, 1.0}) {
+        const Eigen::Vector3d tip = plane->project(g.position + side * p_.real("jaw_reach") * g.closing_axis());
+        const Eigen::Vector2d q(tip.dot(u), tip.dot(v));
+        bool inside = false;
+        double edge = 1e9;
+        for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+          const Eigen::Vector2d &a = poly[i], &b = poly[j];
+          if ((a.y() > q.y()) != (b.y() > q.y()) && q.x() < (b.x() - a.x()) * (q.y() - a.y()) / (b.y() - a.y()) + a.x()) inside = !inside;
+          const double t = std::clamp((q - a).dot(b - a) / std::max(1e-12, (b - a).squaredNorm()), 0.0, 1.0);
+          edge = std::min(edge, (q - (a + t * (b - a))).norm());
+        }
+        if (!inside || edge < p_.real("wall_clearance")) return false;
+      }
+      return true;
+    };
     const GraspPose* best = nullptr;
-    for (const auto& g : poses)
-      if (g.height_above_floor_m >= p_.real("min_height") && (!best || g.height_above_floor_m > best->height_above_floor_m)) best = &g;
+    for (int pass = 0; pass < 2 && !best; ++pass)  // pass 0: clear of the walls; pass 1: the paper's rule alone
+      for (const auto& g : poses)
+        if (g.height_above_floor_m >= p_.real("min_height") && (pass == 1 || clear_of_walls(g)) &&
+            (!best || g.height_above_floor_m > best->height_above_floor_m))
+          best = &g;
     if (!best) return ctx.end_frame("nothing_to_grasp", "no candidate lies at least min_height above the floor");
     GraspPose g = *best;
     g.score = g.height_above_floor_m;
