@@ -2,13 +2,12 @@
 
 #include <crease/error.hpp>
 #include <crease/pipeline.hpp>
+#include <crease/processes.hpp>
 #include <crease/stats.hpp>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <sys/wait.h>
-#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -548,36 +547,9 @@ void run_suite(const SuiteOptions& o, std::ostream& out) {
                                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     }
   };
-  if (o.jobs == 1) {
-    work(0);
-  } else {
-    // Processes, not threads: the physics engine keeps process-wide state.
-    std::vector<pid_t> children;
-    for (int j = 0; j < o.jobs; ++j) {
-      const pid_t pid = ::fork();
-      if (pid < 0) throw Error(std::string("fork failed: ") + std::strerror(errno));
-      if (pid == 0) {
-        int code = 0;
-        try {
-          work(j);
-        } catch (const std::exception& e) {
-          std::fprintf(stderr, "\ncrease bench --suite: job %d: %s\n", j, e.what());
-          code = 3;
-        }
-        std::fflush(nullptr);
-        std::_Exit(code);
-      }
-      children.push_back(pid);
-    }
-    int failed = 0;
-    for (pid_t pid : children) {
-      int status = 0;
-      ::waitpid(pid, &status, 0);
-      failed += !WIFEXITED(status) || WEXITSTATUS(status) != 0;
-    }
-    if (failed) throw Error(std::to_string(failed) + " of " + std::to_string(o.jobs) + " suite jobs failed (see above); the records written are kept in " +
-                            (out_dir / "records").string());
-  }
+  if (const int failed = run_in_processes(o.jobs, work, "crease bench --suite"))
+    throw Error(std::to_string(failed) + " of " + std::to_string(o.jobs) + " suite jobs failed (see above); the records written are kept in " +
+                (out_dir / "records").string());
   if (o.progress) std::fprintf(stderr, "\n");
   // Only this run's trials: a folder reused for another shard or size is not mixed in.
   std::set<std::string> expected;

@@ -1,6 +1,7 @@
 // crease judge: judge any grasp on a saved simulated scene, or validate the judge itself on
 // scripted grasps whose outcome a roboticist can predict (docs/simulation.md, "Judge validation").
 #include <crease/error.hpp>
+#include <crease/processes.hpp>
 #include <crease/geometry.hpp>
 #include <crease/sim/judge.hpp>
 #include <crease/sim/scene.hpp>
@@ -8,7 +9,6 @@
 #include <crease/stats.hpp>
 
 #include <nlohmann/json.hpp>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -189,37 +189,19 @@ int validate(int scenes, std::uint64_t seed, const std::string& cloth, int per_c
   const fs::path tmp = fs::temp_directory_path() / ("crease-judge-" + std::to_string(::getpid()));
   fs::create_directories(tmp);
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<pid_t> children;
-  for (int jid = 0; jid < jobs; ++jid) {
-    const pid_t pid = ::fork();
-    if (pid < 0) throw Error(std::string("fork failed: ") + std::strerror(errno));
-    if (pid == 0) {
-      int code = 0;
-      try {
-        for (int i = jid; i < scenes; i += jobs) {
-          const auto recs = validate_scene(spec_of(i), per_class, models);
-          std::ofstream f(tmp / ("scene_" + std::to_string(i) + ".json"));
-          f << json(recs).dump();
-          const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-          int done = 0;  // scenes finished by every job: the files written so far
-          for (const auto& e : fs::directory_iterator(tmp)) done += e.path().extension() == ".json";
-          std::fprintf(stderr, "\r[judge validation] scene %d/%d  %.0f s elapsed, ~%.0f s left   ", done, scenes, el,
-                       el / done * (scenes - done));
-        }
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "\ncrease judge: %s\n", e.what());
-        code = 3;
-      }
-      std::_Exit(code);
+  auto work = [&](int jid) {
+    for (int i = jid; i < scenes; i += jobs) {
+      const auto recs = validate_scene(spec_of(i), per_class, models);
+      std::ofstream f(tmp / ("scene_" + std::to_string(i) + ".json"));
+      f << json(recs).dump();
+      f.close();
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      int done = 0;  // scenes finished by every job: the files written so far
+      for (const auto& e : fs::directory_iterator(tmp)) done += e.path().extension() == ".json";
+      std::fprintf(stderr, "\r[judge validation] scene %d/%d  %.0f s elapsed, ~%.0f s left   ", done, scenes, el, el / done * (scenes - done));
     }
-    children.push_back(pid);
-  }
-  int failed = 0;
-  for (pid_t pid : children) {
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) ++failed;
-  }
+  };
+  const int failed = run_in_processes(jobs, work, "crease judge --validate");
   std::fprintf(stderr, "\n");
   std::vector<json> records;
   for (int i = 0; i < scenes; ++i) {
