@@ -83,12 +83,14 @@ median wall time of every stage and of the whole frame, and the ratio of each pi
 to the first (the baseline, measured in the same run). With --output, also writes
 DIR/bench.json and DIR/bench.png (a bar chart of per-stage medians).
 
-       crease bench --suite NAME [--trials N] [--task T] [--jobs N] [--shard I/N] [--output DIR] [--quiet]
+       crease bench --suite NAME [--trials N] [--task T] [--clothes K,K] [--jobs N] [--shard I/N]
+                    [--output DIR] [--quiet]
        crease bench merge SHARD_DIR... --output DIR
 
 Runs a benchmark suite (pipelines/bench/suites/NAME.yaml, or a path): every variant descriptor on
 the same simulated trials (cloth kinds x seeds per task), each grasp judged. --trials N sets the
-trials per cloth kind (default: the suite's); --task T runs one task only. Writes DIR (default bench/NAME): records/ (one JSON
+trials per cloth kind (default: the suite's); --task T runs one task only, --clothes some of its
+cloth kinds (seeds stay those of the full suite). Writes DIR (default bench/NAME): records/ (one JSON
 per trial), summary.json and summary.md (success with Wilson 95% intervals per task, variant and
 cloth kind; failures by kind), success.png and stages.png. --jobs runs N processes; --shard I/N
 runs every N-th scene from the I-th (0-based), for job arrays; `bench merge` combines the shards
@@ -253,6 +255,12 @@ int cmd_bench(const Args& a) {
     o.suite = a.options.at("suite");
     if (a.options.count("trials")) o.trials = whole_number(a, "trials", 1);
     if (a.options.count("task")) o.task = a.options.at("task");
+    if (a.options.count("clothes")) {
+      std::stringstream list(a.options.at("clothes"));
+      for (std::string c; std::getline(list, c, ',');)
+        if (!c.empty()) o.clothes.push_back(c);
+      if (o.clothes.empty()) throw UsageError("--clothes needs cloth kinds, comma-separated");
+    }
     if (a.options.count("jobs")) o.jobs = whole_number(a, "jobs", 1);
     if (a.options.count("shard")) {
       try {
@@ -266,8 +274,9 @@ int cmd_bench(const Args& a) {
     run_suite(o, std::cout);
     return kOk;
   }
-  if (a.options.count("trials") || a.options.count("jobs") || a.options.count("shard") || a.options.count("task"))
-    throw UsageError("--trials, --task, --jobs and --shard go with --suite");
+  if (a.options.count("trials") || a.options.count("jobs") || a.options.count("shard") || a.options.count("task") ||
+      a.options.count("clothes"))
+    throw UsageError("--trials, --task, --clothes, --jobs and --shard go with --suite");
   if (a.positional.empty()) throw UsageError("bench needs at least one PIPELINE (or --suite NAME)");
   if (!a.options.count("input")) throw UsageError("bench needs --input FILE|DIR");
   BenchOptions o;
@@ -305,7 +314,7 @@ int main(int argc, char** argv) {
   try {
     static const std::map<std::string, std::pair<std::vector<std::string>, std::vector<std::string>>> opts = {
         {"run", {{"input", "output"}, {"quiet"}}}, {"validate", {{"input"}, {}}}, {"plugins", {{}, {}}},
-        {"describe", {{}, {}}}, {"docs", {{"output"}, {}}}, {"bench", {{"input", "repeat", "output", "suite", "trials", "jobs", "shard", "task"}, {"quiet"}}}};
+        {"describe", {{}, {}}}, {"docs", {{"output"}, {}}}, {"bench", {{"input", "repeat", "output", "suite", "trials", "jobs", "shard", "task", "clothes"}, {"quiet"}}}};
     auto it = opts.find(cmd);
     if (it == opts.end()) throw UsageError("unknown command '" + cmd + "' (see crease --help)");
     Args a = parse(argc, argv, 2, it->second.first, it->second.second);

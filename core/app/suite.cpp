@@ -36,6 +36,7 @@ struct Task {
   std::string name;
   double paper_success = -1;  // < 0: the paper gives none
   std::vector<std::string> clothes;
+  std::vector<std::string> suite_clothes;  // as the suite file lists them: seeds follow this order
   int trials = 10;
   std::uint64_t first_seed = 1;
   std::map<std::string, std::string> source;  // extra source parameters
@@ -132,6 +133,7 @@ Suite load_suite(const std::string& name) {
     if (tn["paper_success"]) t.paper_success = scalar<double>(file, tn["paper_success"], "paper_success");
     if (!tn["clothes"].IsSequence() || tn["clothes"].size() == 0) bad(file, tn["clothes"], "clothes", "must be a non-empty list");
     for (const auto& c : tn["clothes"]) t.clothes.push_back(scalar<std::string>(file, c, "clothes"));
+    t.suite_clothes = t.clothes;
     t.trials = scalar<int>(file, tn["trials"], "trials");
     if (t.trials < 1) bad(file, tn["trials"], "trials", "must be at least 1");
     t.first_seed = scalar<std::uint64_t>(file, tn["first_seed"], "first_seed");
@@ -168,9 +170,10 @@ std::vector<SceneTrial> enumerate(const Suite& s, int trials_override) {
   for (std::size_t t = 0; t < s.tasks.size(); ++t) {
     const Task& task = s.tasks[t];
     const int n = trials_override > 0 ? trials_override : task.trials;
-    for (std::size_t c = 0; c < task.clothes.size(); ++c)
-      for (int k = 0; k < n; ++k)
-        all.push_back({t, task.clothes[c], task.first_seed + 100 * c + static_cast<std::uint64_t>(k), static_cast<int>(all.size())});
+    for (const auto& cloth : task.clothes) {
+      const auto c = static_cast<std::uint64_t>(std::find(task.suite_clothes.begin(), task.suite_clothes.end(), cloth) - task.suite_clothes.begin());
+      for (int k = 0; k < n; ++k) all.push_back({t, cloth, task.first_seed + 100 * c + static_cast<std::uint64_t>(k), static_cast<int>(all.size())});
+    }
   }
   return all;
 }
@@ -498,15 +501,30 @@ void parse_shard(const std::string& text, int& index, int& count) {
   if (count < 1 || index >= count) throw Error("--shard must be I/N with 0 <= I < N (got '" + text + "')");
 }
 
-void run_suite(const SuiteOptions& o, std::ostream& out) {
-  if (o.jobs < 1) throw Error("--jobs must be at least 1");
-  Suite s = load_suite(o.suite);
+// The part of a suite a run covers: one task, some clothes (--task, --clothes).
+void restrict_suite(Suite& s, const SuiteOptions& o) {
   if (!o.task.empty()) {
     std::string known;
     for (const auto& t : s.tasks) known += (known.empty() ? "" : ", ") + t.name;
     s.tasks.erase(std::remove_if(s.tasks.begin(), s.tasks.end(), [&](const Task& t) { return t.name != o.task; }), s.tasks.end());
     if (s.tasks.empty()) throw Error("suite '" + s.name + "' has no task '" + o.task + "'; its tasks: " + known);
   }
+  if (!o.clothes.empty())
+    for (auto& t : s.tasks) {
+      for (const auto& c : o.clothes)
+        if (std::find(t.clothes.begin(), t.clothes.end(), c) == t.clothes.end())
+          throw Error("--clothes: task '" + t.name + "' of suite '" + s.name + "' has no cloth '" + c + "'");
+      std::vector<std::string> kept;
+      for (const auto& c : t.clothes)  // the suite's order, so seeds stay those of a full run
+        if (std::find(o.clothes.begin(), o.clothes.end(), c) != o.clothes.end()) kept.push_back(c);
+      t.clothes = kept;
+    }
+}
+
+void run_suite(const SuiteOptions& o, std::ostream& out) {
+  if (o.jobs < 1) throw Error("--jobs must be at least 1");
+  Suite s = load_suite(o.suite);
+  restrict_suite(s, o);
   // Check every descriptor before the first trial: a typo fails now, not an hour in.
   for (const auto& t : s.tasks)
     for (const auto& v : t.variants) {
@@ -521,7 +539,7 @@ void run_suite(const SuiteOptions& o, std::ostream& out) {
   std::vector<SceneTrial> mine;
   for (const auto& st : enumerate(s, o.trials))
     if (st.index % o.shard_count == o.shard_index) mine.push_back(st);
-  const json settings = {{"suite_file", s.file}, {"trials_override", o.trials}, {"task", o.task},
+  const json settings = {{"suite_file", s.file}, {"trials_override", o.trials}, {"task", o.task}, {"clothes", o.clothes},
                          {"shard", std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count)}};
   std::ofstream(out_dir / "settings.json") << settings.dump(2) << "\n";
   const auto t0 = std::chrono::steady_clock::now();
@@ -568,6 +586,7 @@ void run_suite(const SuiteOptions& o, std::ostream& out) {
 void merge_suite(const std::vector<std::string>& dirs, const std::string& output_dir, std::ostream& out) {
   if (dirs.empty()) throw Error("bench merge needs the shard folders");
   std::string suite_file, task;
+  std::vector<std::string> clothes;
   int trials = -1;
   std::vector<json> records;
   std::set<std::string> seen;
@@ -580,7 +599,9 @@ void merge_suite(const std::vector<std::string>& dirs, const std::string& output
       suite_file = st["suite_file"].get<std::string>();
       trials = st["trials_override"].get<int>();
       task = st.value("task", "");
-    } else if (st["suite_file"] != suite_file || st["trials_override"].get<int>() != trials || st.value("task", "") != task) {
+      clothes = st.value("clothes", std::vector<std::string>{});
+    } else if (st["suite_file"] != suite_file || st["trials_override"].get<int>() != trials || st.value("task", "") != task ||
+               st.value("clothes", std::vector<std::string>{}) != clothes) {
       throw InputError(d + ": a shard of another suite or size (" + st["suite_file"].get<std::string>() + ", trials " +
                        std::to_string(st["trials_override"].get<int>()) + ") than the first (" + suite_file + ", trials " + std::to_string(trials) + ")");
     }
@@ -591,8 +612,10 @@ void merge_suite(const std::vector<std::string>& dirs, const std::string& output
     }
   }
   Suite s = load_suite(suite_file);
-  if (!task.empty())
-    s.tasks.erase(std::remove_if(s.tasks.begin(), s.tasks.end(), [&](const Task& t) { return t.name != task; }), s.tasks.end());
+  SuiteOptions part;
+  part.task = task;
+  part.clothes = clothes;
+  restrict_suite(s, part);
   std::size_t expected = 0;
   for (const auto& st : enumerate(s, trials)) expected += s.tasks[st.task].variants.size();
   if (records.size() != expected)
@@ -607,7 +630,7 @@ void merge_suite(const std::vector<std::string>& dirs, const std::string& output
     const SceneTrial st{0, r["cloth"].get<std::string>(), r["seed"].get<std::uint64_t>(), r["trial"].get<int>()};
     std::ofstream(out_dir / "records" / record_name(t, {r["variant"].get<std::string>(), ""}, st)) << r.dump(1) << "\n";
   }
-  const json settings = {{"suite_file", suite_file}, {"trials_override", trials}, {"task", task}, {"shard", "merged from " + std::to_string(dirs.size())}};
+  const json settings = {{"suite_file", suite_file}, {"trials_override", trials}, {"task", task}, {"clothes", clothes}, {"shard", "merged from " + std::to_string(dirs.size())}};
   std::ofstream(out_dir / "settings.json") << settings.dump(2) << "\n";
   write_report(s, records, trials, settings, out_dir, out);
 }

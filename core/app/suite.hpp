@@ -11,6 +11,7 @@ struct SuiteOptions {
   std::string suite;          // a name (pipelines/bench/suites/NAME.yaml) or a path to a suite file
   int trials = 0;             // trials per cloth kind and task; 0 = the suite's own
   std::string task;           // run only this task ("" = all)
+  std::vector<std::string> clothes;  // only these of each task's cloth kinds (empty = all)
   int jobs = 1;               // worker processes
   int shard_index = 0, shard_count = 1;  // run only trials with index % count == index
   std::string output_dir;     // default: bench/<suite name>

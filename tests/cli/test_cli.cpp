@@ -9,6 +9,7 @@
 #include <fstream>
 #include <map>
 #include <sys/wait.h>
+#include <tuple>
 #include <vector>
 
 namespace fs = std::filesystem;
@@ -269,24 +270,29 @@ TEST(Cli, SuiteShardsMergedEqualOneRun) {
   EXPECT_NE(r.out.find("known: "), std::string::npos) << r.out;
 }
 
-// The paper's experiment (a) at its smallest: one scene per cloth kind and task, every variant.
-// (The full-size figures are in the issue notes; this checks the suite runs end to end.)
+// The paper's experiment (a) at its smallest: one scene per cloth kind for bin picking, two cloth
+// kinds for recovery (its scenes cost ~10x more), every variant. (The larger runs' figures are in
+// the issue notes; this checks the suite runs end to end and reports sane figures.)
 TEST(Cli, GraspabilitySuiteRunsAtASmallSize) {
   auto dir = temp_dir("graspability");
-  auto r = run("bench --suite graspability --trials 1 --jobs 2 --quiet --output " + dir.string());
-  ASSERT_EQ(r.code, 0) << r.out;
-  const auto s = nlohmann::json::parse(std::ifstream(dir / "summary.json"));
   std::map<std::string, int> variants_per_task;
-  for (const auto& e : s["results"]) {
-    ++variants_per_task[e["task"].get<std::string>()];
-    EXPECT_EQ(e["trials"].get<int>() + e["excluded_no_scene"].get<int>(), 5) << e.dump();
-    EXPECT_LE(e["successes"].get<int>(), e["trials"].get<int>());
-    const double lo = e["wilson95"][0], hi = e["wilson95"][1];
-    EXPECT_LE(lo, e["rate"].get<double>());
-    EXPECT_GE(hi, e["rate"].get<double>());
+  for (const auto& [task, extra, scenes] : {std::tuple<std::string, std::string, int>{"bin", "", 5},
+                                            std::tuple<std::string, std::string, int>{"recovery", " --clothes small_towel,towel", 2}}) {
+    auto r = run("bench --suite graspability --task " + task + extra + " --trials 1 --jobs 2 --quiet --output " + (dir / task).string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("| " + task + " | paper |"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(task == "bin" ? "0.70" : "0.82"), std::string::npos) << "the paper's figure beside ours";
+    const auto s = nlohmann::json::parse(std::ifstream(dir / task / "summary.json"));
+    for (const auto& e : s["results"]) {
+      ++variants_per_task[e["task"].get<std::string>()];
+      EXPECT_EQ(e["trials"].get<int>() + e["excluded_no_scene"].get<int>(), scenes) << e.dump();
+      EXPECT_LE(e["successes"].get<int>(), e["trials"].get<int>());
+      const double lo = e["wilson95"][0], hi = e["wilson95"][1];
+      EXPECT_LE(lo, e["rate"].get<double>());
+      EXPECT_GE(hi, e["rate"].get<double>());
+    }
   }
   EXPECT_EQ(variants_per_task["bin"], 7);
   EXPECT_EQ(variants_per_task["recovery"], 7);
-  EXPECT_NE(r.out.find("| recovery | paper |"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("0.70"), std::string::npos) << "the paper's figure beside ours";
+  EXPECT_NE(run("bench --suite graspability --clothes socks").code, 0);
 }
