@@ -367,7 +367,7 @@ void success_png(const Suite& s, const json& sum, const fs::path& file) {
   }
   const int bar = 12, gap = 14, plot_h = 260, top = 40, left = 50;
   const int group_w = bar * static_cast<int>(variants.size()) + gap;
-  cv::Mat img(top + plot_h + 120 + 18 * static_cast<int>(variants.size()), std::max(500, left + group_w * static_cast<int>(groups.size()) + 20),
+  cv::Mat img(top + plot_h + 140 + 18 * static_cast<int>(variants.size()), std::max(500, left + group_w * static_cast<int>(groups.size()) + 20),
               CV_8UC3, cv::Scalar(255, 255, 255));
   cv::putText(img, "suite " + s.name + ": success per cloth kind (Wilson 95%)", {10, 22}, cv::FONT_HERSHEY_SIMPLEX, 0.55, {0, 0, 0}, 1, cv::LINE_AA);
   for (int q = 0; q <= 4; ++q) {
@@ -389,16 +389,27 @@ void success_png(const Suite& s, const json& sum, const fs::path& file) {
         cv::line(img, {xm, ypix(c["wilson95"][0].get<double>())}, {xm, ypix(c["wilson95"][1].get<double>())}, {0, 0, 0}, 1);
       }
     }
-    cv::Mat label(14, group_w * 6, CV_8UC3, cv::Scalar(255, 255, 255));
     const std::string text = groups[g].first + " " + groups[g].second;
     cv::putText(img, text.substr(0, 18), {x0, top + plot_h + 14 + 12 * static_cast<int>(g % 3)}, cv::FONT_HERSHEY_SIMPLEX, 0.32, {0, 0, 0}, 1,
                 cv::LINE_AA);
+  }
+  // The paper's figure per task: a red line over that task's groups.
+  for (const auto& t : s.tasks) {
+    if (t.paper_success < 0) continue;
+    int first = -1, last = -1;
+    for (std::size_t g = 0; g < groups.size(); ++g)
+      if (groups[g].first == t.name) last = static_cast<int>(g), first = first < 0 ? static_cast<int>(g) : first;
+    const int y = top + plot_h - static_cast<int>(std::lround(t.paper_success * plot_h));
+    cv::line(img, {left + first * group_w, y}, {left + (last + 1) * group_w - gap, y}, {0, 0, 220}, 2);
   }
   const int ly = top + plot_h + 60;
   for (std::size_t vi = 0; vi < variants.size(); ++vi) {
     cv::rectangle(img, {10, ly + 18 * static_cast<int>(vi)}, {22, ly + 12 + 18 * static_cast<int>(vi)}, kColours[vi % 7], cv::FILLED);
     cv::putText(img, variants[vi], {28, ly + 11 + 18 * static_cast<int>(vi)}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
   }
+  const int py = ly + 18 * static_cast<int>(variants.size());
+  cv::line(img, {10, py + 6}, {22, py + 6}, {0, 0, 220}, 2);
+  cv::putText(img, "the paper's real figure", {28, py + 11}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
   cv::imwrite(file.string(), img);
 }
 
