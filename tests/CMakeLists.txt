@@ -31,7 +31,8 @@ target_compile_definitions(crease_core_tests PRIVATE
 gtest_discover_tests(crease_core_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(crease_plugin_tests plugins/test_wrinkle_path.cpp plugins/test_perception.cpp plugins/test_cloud_io.cpp)
-target_link_libraries(crease_plugin_tests PRIVATE crease::core crease::perception crease_wrinkle_path crease_cloud_io GTest::gtest_main)
+target_link_libraries(crease_plugin_tests PRIVATE crease::core crease::perception crease_wrinkle_path crease_cloud_io GTest::gtest_main pcl_common pcl_features)
+target_include_directories(crease_plugin_tests PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(crease_plugin_tests PRIVATE
   CREASE_PLUGIN_DIR="${CREASE_PLUGIN_OUTPUT_DIR}"
   CREASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -2,6 +2,7 @@
 // build (with known ridges), and on the real PicoFlexx recordings when they are available.
 #include "cloud_io.hpp"
 
+#include <crease/perception/surface.hpp>
 #include <crease/perception/synthetic_scene.hpp>
 #include <crease/pipeline.hpp>
 #include <crease/reference.hpp>
@@ -9,6 +10,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <pcl/features/integral_image_normal.h>
+#include <pcl/point_types.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -158,6 +161,77 @@ TEST(BinPicking, JawsThatWouldHitTheWallAreAvoided) {
   };
   EXPECT_EQ(grasp_x("bin_picking.yaml"), 0.0) << "the default pipeline must leave the ridge against the wall";
   EXPECT_EQ(grasp_x("baselines/paper_as_published.yaml"), 1.0) << "the paper's rule alone takes the highest ridge";
+}
+
+// crease's moment images follow PCL's IntegralImageNormalEstimation (COVARIANCE_MATRIX): PCL is
+// the reference. Same defined pixels; normals within 2 deg and curvature within 10% of PCL's
+// (relative) or 2e-4 (absolute), in 99% of them. PCL forms the covariance in float from raw sums,
+// crease in double about a reference point, so they differ a little where curvature is tiny.
+TEST(Surface, MomentImagesMatchPclIntegralImageNormals) {
+  auto p = ridge_scene(0.3);
+  p.random_ridges = 4;
+  const Cloud c = synthetic::render(p).cloud;
+  for (int window : {7, 13, 21}) {
+    pcl::PointCloud<pcl::PointXYZ>::Ptr pc(new pcl::PointCloud<pcl::PointXYZ>);
+    pc->width = c.width;
+    pc->height = c.height;
+    pc->is_dense = false;
+    pc->points.resize(c.size());
+    for (std::size_t i = 0; i < c.size(); ++i) pc->points[i].getVector3fMap() = c.points[i];
+    pcl::IntegralImageNormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+    ne.setNormalEstimationMethod(ne.COVARIANCE_MATRIX);
+    ne.setMaxDepthChangeFactor(0.02f);
+    ne.setNormalSmoothingSize(static_cast<float>(window));
+    ne.setDepthDependentSmoothing(false);
+    ne.setInputCloud(pc);
+    pcl::PointCloud<pcl::Normal> ref;
+    ne.compute(ref);
+    const auto e = surface::integral_image(c, window, 0.02f);
+    int both = 0, only_one = 0, normal_ok = 0, curvature_ok = 0;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      const bool a = std::isfinite(ref.points[i].normal_x) && c.valid(i), b = std::isfinite(e.normals[i].x());
+      if (a != b) { ++only_one; continue; }
+      if (!a) continue;
+      ++both;
+      Eigen::Vector3f n(ref.points[i].normal_x, ref.points[i].normal_y, ref.points[i].normal_z);
+      normal_ok += std::abs(n.normalized().dot(e.normals[i])) > std::cos(2.0 * M_PI / 180.0);
+      const float rc = ref.points[i].curvature, cc = e.curvature[i];
+      curvature_ok += std::abs(rc - cc) <= std::max(2e-4f, 0.1f * rc);
+    }
+    ASSERT_GT(both, 10000) << "window " << window;
+    EXPECT_LE(only_one, both / 1000) << "window " << window << ": pixels defined by one estimate only";
+    EXPECT_GE(normal_ok, 0.99 * both) << "window " << window;
+    EXPECT_GE(curvature_ok, 0.99 * both) << "window " << window;
+  }
+}
+
+// One moment image serves every window: estimating twice from it equals two one-shot estimates,
+// and a mask leaves the pixels outside it undefined without changing those inside.
+TEST(Surface, SharedMomentsGiveTheSameEstimates) {
+  const Cloud c = synthetic::render(ridge_scene(0.1)).cloud;
+  SurfaceMoments m;
+  surface::compute_moments(c, 0.02f, m);
+  std::vector<std::uint8_t> mask(c.size(), 0);
+  for (std::size_t i = 0; i < c.size(); i += 2) mask[i] = 1;
+  for (int window : {9, 17}) {
+    const auto one_shot = surface::integral_image(c, window, 0.02f);
+    std::vector<Eigen::Vector3f> n;
+    std::vector<float> k;
+    surface::estimate(c, m, window, &n, &k, &mask);
+    int compared = 0;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      if (!mask[i]) {
+        EXPECT_FALSE(std::isfinite(n[i].x()));
+        continue;
+      }
+      EXPECT_EQ(std::isfinite(n[i].x()), std::isfinite(one_shot.normals[i].x()));
+      if (!std::isfinite(n[i].x())) continue;
+      ++compared;
+      EXPECT_FLOAT_EQ(n[i].dot(one_shot.normals[i]), 1.0f);
+      EXPECT_FLOAT_EQ(k[i], one_shot.curvature[i]);
+    }
+    EXPECT_GT(compared, 5000);
+  }
 }
 
 TEST(BinPicking, FlatClothGivesNoTarget) {

@@ -23,6 +23,7 @@ enum class PortType {
   joint_trajectory,
   report,
   transform,
+  surface_moments,
 };
 
 const char* port_type_name(PortType t);
@@ -51,6 +52,7 @@ CREASE_PORT_TYPE(Scalar, scalar)
 CREASE_PORT_TYPE(JointTrajectory, joint_trajectory)
 CREASE_PORT_TYPE(Report, report)
 CREASE_PORT_TYPE(Transform, transform)
+CREASE_PORT_TYPE(SurfaceMoments, surface_moments)
 #undef CREASE_PORT_TYPE
 
 /// A declared input or output of a plugin.

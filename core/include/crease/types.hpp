@@ -69,6 +69,21 @@ struct NormalField {
   std::vector<Eigen::Vector3f> normals;
 };
 
+/// Integral images of an organised cloud's point moments, so that the covariance of any image
+/// window costs O(1) and cues with different radii (normals, curvature) share one pass over the
+/// cloud. Channels per integral cell: n, x, y, z, xx, xy, xz, yy, yz, zz of the points minus
+/// `reference` (which keeps the second moments well conditioned). `edge_distance` is each
+/// pixel's chamfer distance (px) to the nearest depth change, for `depth_change_factor`; windows
+/// shrink to it so they do not straddle depth edges. Filled by crease::surface::compute_moments.
+struct SurfaceMoments {
+  std::uint32_t width = 0;
+  std::uint32_t height = 0;
+  Eigen::Vector3d reference = Eigen::Vector3d::Zero();
+  float depth_change_factor = 0.02f;
+  std::vector<double> integral;     // (height + 1) x (width + 1) x 10
+  std::vector<float> edge_distance;  // width x height
+};
+
 /// A 2D map in a plane: cell (r, c) has centre origin + (c + 0.5) res u + (r + 0.5) res v.
 struct Map2D {
   int rows = 0;

@@ -6,9 +6,10 @@
 namespace crease::organized {
 
 double median_depth(const Cloud& c, const std::vector<std::uint8_t>& mask) {
+  // Every 3rd pixel: the median of ~13k depths of a 224x171 frame is as good, at a third of the cost.
   std::vector<float> z;
-  z.reserve(c.size());
-  for (std::size_t i = 0; i < c.size(); ++i)
+  z.reserve(c.size() / 3 + 1);
+  for (std::size_t i = 0; i < c.size(); i += 3)
     if (c.valid(i) && (mask.empty() || mask[i])) z.push_back(c.points[i].z());
   if (z.empty()) return 1.0;
   std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());

@@ -12,7 +12,8 @@ class Curvature final : public Stage {
     return {"curvature",
             PluginKind::cue,
             "Surface variation (curvature) per point from the covariance of a metric window",
-            {port<Cloud>("cloud", "organised cloud"), port<PointMask>("inside", "compute only here (optional)", true)},
+            {port<Cloud>("cloud", "organised cloud"), port<PointMask>("inside", "compute only here (optional)", true),
+             port<SurfaceMoments>("moments", "moment images of the cloud (the normals stage's); computed here when unconnected", true)},
             {port<ScalarField>("curvature", "surface variation in [0, 1/3]; NaN outside the mask")},
             {param_real("radius", 0.03, "m", 0.002, 0.1, "half-size of the covariance window at the median depth (the method's MLS radius, 3 cm)"),
              param_real("max_depth_change", 0.02, "", 0.001, 0.2, "relative depth change that breaks a neighbourhood")}};
@@ -24,11 +25,18 @@ class Curvature final : public Stage {
     if (!c.organized()) throw InputError("curvature needs an organised cloud");
     int r = organized::pixel_radius(p_.real("radius"), organized::median_depth(c, mask ? mask->values : std::vector<std::uint8_t>{}),
                                     organized::focal_px(c));
-    auto e = surface::integral_image(c, 2 * r + 1, static_cast<float>(p_.real("max_depth_change")));
-    ScalarField f{std::move(e.curvature), ""};
-    if (mask)
-      for (std::size_t i = 0; i < c.size(); ++i)
-        if (!mask->values[i]) f.values[i] = std::numeric_limits<float>::quiet_NaN();
+    const float factor = static_cast<float>(p_.real("max_depth_change"));
+    const SurfaceMoments* shared = ctx.optional_input<SurfaceMoments>("moments");
+    SurfaceMoments own;
+    if (!shared) {
+      surface::compute_moments(c, factor, own);
+    } else if (shared->depth_change_factor != factor) {  // same sums, other depth edges
+      own = *shared;
+      surface::compute_edge_distance(c, factor, own);
+    }
+    const SurfaceMoments& m = shared && shared->depth_change_factor == factor ? *shared : own;
+    ScalarField f{{}, ""};
+    surface::estimate(c, m, 2 * r + 1, nullptr, &f.values, mask ? &mask->values : nullptr);
     if (ctx.debug()) vis::save_png(ctx.debug_path("curvature.png"), vis::field_image(c, f.values, 0.f, 0.05f));
     ctx.output("curvature", std::move(f));
   }

@@ -4,6 +4,8 @@
 #include <crease/perception/surface.hpp>
 #include <crease/plugin.hpp>
 
+#include <opencv2/imgproc.hpp>
+
 using namespace crease;
 
 class Normals final : public Stage {
@@ -11,9 +13,11 @@ class Normals final : public Stage {
   static PluginInfo info() {
     return {"normals",
             PluginKind::cue,
-            "Surface normals (facing the camera) by integral-image covariance over a metric window",
-            {port<Cloud>("cloud", "organised cloud")},
-            {port<NormalField>("normals", "unit normal per point, NaN where undefined")},
+            "Surface normals (facing the camera) by integral-image covariance over a metric window; also the moment images other cues can share",
+            {port<Cloud>("cloud", "organised cloud"),
+             port<PointMask>("inside", "compute only here and within `radius` of it, where neighbour cues (convexity) look (optional)", true)},
+            {port<NormalField>("normals", "unit normal per point, NaN where undefined"),
+             port<SurfaceMoments>("moments", "integral images of the point moments, for cues with other windows (curvature)")},
             {param_real("radius", 0.015, "m", 0.002, 0.1, "half-size of the smoothing window at the scene's median depth"),
              param_real("max_depth_change", 0.02, "", 0.001, 0.2, "relative depth change that breaks a neighbourhood (depth edges)")}};
   }
@@ -22,13 +26,25 @@ class Normals final : public Stage {
     const Cloud& c = ctx.input<Cloud>("cloud");
     if (!c.organized()) throw InputError("normals needs an organised cloud");
     int r = organized::pixel_radius(p_.real("radius"), organized::median_depth(c), organized::focal_px(c));
-    auto e = surface::integral_image(c, 2 * r + 1, static_cast<float>(p_.real("max_depth_change")));
+    SurfaceMoments m;
+    surface::compute_moments(c, static_cast<float>(p_.real("max_depth_change")), m);
+    NormalField f;
+    std::vector<std::uint8_t> near_mask;
+    if (const PointMask* mask = ctx.optional_input<PointMask>("inside")) {
+      if (mask->values.size() != c.size()) throw StageError("the inside mask and the cloud sizes differ");
+      cv::Mat in(static_cast<int>(c.height), static_cast<int>(c.width), CV_8U, const_cast<std::uint8_t*>(mask->values.data()));
+      cv::Mat out;
+      cv::dilate(in, out, cv::getStructuringElement(cv::MORPH_RECT, {2 * r + 1, 2 * r + 1}));
+      near_mask.assign(out.data, out.data + c.size());
+    }
+    surface::estimate(c, m, 2 * r + 1, &f.normals, nullptr, near_mask.empty() ? nullptr : &near_mask);
     if (ctx.debug()) {
       std::vector<float> tilt(c.size());
-      for (std::size_t i = 0; i < c.size(); ++i) tilt[i] = std::acos(std::clamp(-e.normals[i].z(), -1.f, 1.f));
+      for (std::size_t i = 0; i < c.size(); ++i) tilt[i] = std::acos(std::clamp(-f.normals[i].z(), -1.f, 1.f));
       vis::save_png(ctx.debug_path("normal_tilt.png"), vis::field_image(c, tilt, 0.f, 1.2f));
     }
-    ctx.output("normals", NormalField{std::move(e.normals)});
+    ctx.output("normals", std::move(f));
+    ctx.output("moments", std::move(m));
   }
 
  private:

@@ -110,14 +110,31 @@ class Wrinkledness final : public Stage {
     f.unit = "bit";
     f.values.assign(c.size(), std::numeric_limits<float>::quiet_NaN());
     SlidingHistogram hist(bi * ba, (2 * r + 1) * (2 * r + 1));
+    // Column-major copy of the bins, so that a window column is contiguous in memory, and per
+    // column a prefix count of counted pixels, so that empty column slices cost O(1).
+    std::vector<std::int32_t> by_column(c.size());
+    std::vector<int> prefix(static_cast<std::size_t>(W) * (H + 1), 0);
+    for (int col = 0; col < W; ++col) {
+      int* pc = &prefix[static_cast<std::size_t>(col) * (H + 1)];
+      for (int row = 0; row < H; ++row) {
+        const int b = bin[static_cast<std::size_t>(row) * W + col];
+        by_column[static_cast<std::size_t>(col) * H + row] = b;
+        pc[row + 1] = pc[row] + (b >= 0);
+      }
+    }
     auto column = [&](int row, int col, bool add) {
       if (col < 0 || col >= W) return;
-      for (int rr = std::max(0, row - r); rr <= std::min(H - 1, row + r); ++rr) {
-        int b = bin[static_cast<std::size_t>(rr) * W + col];
-        if (b >= 0) add ? hist.add(b) : hist.remove(b);
-      }
+      const int lo = std::max(0, row - r), hi = std::min(H - 1, row + r);
+      const int* pc = &prefix[static_cast<std::size_t>(col) * (H + 1)];
+      if (pc[hi + 1] == pc[lo]) return;
+      const std::int32_t* b = &by_column[static_cast<std::size_t>(col) * H];
+      for (int rr = lo; rr <= hi; ++rr)
+        if (b[rr] >= 0) add ? hist.add(b[rr]) : hist.remove(b[rr]);
     };
     for (int row = 0; row < H; ++row) {
+      bool any = false;  // a row without counted pixels has no output
+      for (int col = 0; col < W && !any; ++col) any = bin[static_cast<std::size_t>(row) * W + col] >= 0;
+      if (!any) continue;
       hist.clear();
       for (int col = -r; col < r; ++col) column(row, col, true);
       for (int col = 0; col < W; ++col) {
