@@ -16,3 +16,8 @@ stages:
   - include: common/wrinkle_grasps.yaml
   - id: select
     plugin: highest_above_floor
+  # A cloth with no wrinkle worth grasping (one thin cloth lying flat) is still grasped: at its
+  # centroid (mid-cloth, clear of the walls), in place of the selector (its result says `fallback`).
+  - id: fallback
+    plugin: centroid
+    fallback_for: select

@@ -331,7 +331,7 @@ PipelineSpec load_pipeline(const std::string& path, Registry& registry, const Lo
     st.column = n.Mark().column + 1;
     st.plugin = n["plugin"] ? n["plugin"].Scalar() : "";
     st.id = n["id"] ? n["id"].Scalar() : st.plugin;
-    P.check_keys(r.file, n, {"id", "plugin", "params", "inputs"}, {"plugin"}, st.id, st.plugin, "a stage");
+    P.check_keys(r.file, n, {"id", "plugin", "params", "inputs", "fallback_for"}, {"plugin"}, st.id, st.plugin, "a stage");
     if (st.plugin.empty()) continue;
     if (st.id.find('.') != std::string::npos || st.id.empty()) {
       P.add(r.file, n["id"].Mark(), st.id, st.plugin, "id", "a stage id must be non-empty and contain no '.'");
@@ -423,7 +423,38 @@ PipelineSpec load_pipeline(const std::string& path, Registry& registry, const Lo
       }
       st.binding.inputs[in.name] = {key, in.type};
     }
-    bind_outputs(st);
+    if (n["fallback_for"]) {
+      // Stands in for an earlier stage: same output keys, each port of the same type.
+      st.fallback_for = n["fallback_for"].IsScalar() ? n["fallback_for"].Scalar() : "";
+      const StageSpec* target = nullptr;
+      for (const auto& e : spec.stages)
+        if (e.id == st.fallback_for) target = &e;
+      if (!target) {
+        std::string known;
+        for (const auto& e : spec.stages) known += (known.empty() ? "" : ", ") + e.id;
+        P.add(r.file, n["fallback_for"].Mark(), st.id, st.plugin, "fallback_for",
+              "'" + st.fallback_for + "' is not an earlier stage (earlier stages: " + (known.empty() ? "none" : known) + ")");
+        continue;
+      }
+      if (!target->fallback_for.empty()) {
+        P.add(r.file, n["fallback_for"].Mark(), st.id, st.plugin, "fallback_for", "'" + st.fallback_for + "' is itself a fallback");
+        continue;
+      }
+      bool ok = true;
+      for (const auto& o : st.loaded->info.outputs) {
+        auto t = target->binding.outputs.find(o.name);
+        if (t == target->binding.outputs.end() || t->second.type != o.type) {
+          P.add(r.file, n["fallback_for"].Mark(), st.id, st.plugin, "fallback_for",
+                "output '" + o.name + "' (" + port_type_name(o.type) + ") has no port of that name and type on '" + st.fallback_for + "'");
+          ok = false;
+          continue;
+        }
+        st.binding.outputs[o.name] = t->second;
+      }
+      if (!ok) continue;
+    } else {
+      bind_outputs(st);
+    }
     spec.stages.push_back(std::move(st));
   }
   for (const auto& [id, ov] : overrides)
@@ -433,6 +464,7 @@ PipelineSpec load_pipeline(const std::string& path, Registry& registry, const Lo
   // Which outputs are the result.
   for (const auto& st : spec.stages)
     for (const auto& o : st.loaded->info.outputs) {
+      if (!st.fallback_for.empty()) continue;  // writes its target's keys
       if (o.type == PortType::grasp) spec.grasp_key = st.id + "." + o.name;
       if (o.type == PortType::pose_list) spec.candidates_key = st.id + "." + o.name;
     }
@@ -511,8 +543,11 @@ bool Pipeline::next(Frame& frame) {
 }
 
 void Pipeline::process(Frame& frame, const std::string& debug_dir) {
+  bool in_fallback = false;
   for (size_t i = 0; i < stages_.size(); ++i) {
     const auto& st = spec_.stages[i];
+    if (!st.fallback_for.empty() && !in_fallback) continue;  // only when its target gave nothing
+    if (!st.fallback_for.empty() && in_fallback && frame.fallback_stage != st.id) continue;
     StageContext ctx(frame, st.binding, debug_dir);
     auto t0 = std::chrono::steady_clock::now();
     try {
@@ -522,7 +557,34 @@ void Pipeline::process(Frame& frame, const std::string& debug_dir) {
     }
     double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     frame.timings.push_back({st.id, ms});
-    if (frame.ended) return;
+    if (!frame.ended) continue;
+    if (in_fallback) {  // the fallback found nothing either: say what ended the frame before it
+      frame.reason += " (before the fallback, " + frame.fallback_after + ": " + frame.fallback_reason + ")";
+      return;
+    }
+    // A fallback stands in when its target, or a stage before it, found nothing to grasp; not
+    // when the stage that ended the frame feeds the fallback (a segmenter that saw an empty bin).
+    if (frame.status != "nothing_to_grasp") return;
+    std::size_t jump = stages_.size();
+    for (std::size_t j = i + 1; j < stages_.size() && jump == stages_.size(); ++j) {
+      const auto& f = spec_.stages[j];
+      if (f.fallback_for.empty()) continue;
+      bool feeds = false;
+      for (const auto& [port, in] : f.binding.inputs) feeds |= in.key.rfind(st.id + ".", 0) == 0;
+      if (feeds) break;
+      for (std::size_t t = i; t < j; ++t)
+        if (spec_.stages[t].id == f.fallback_for) jump = j;
+    }
+    if (jump == stages_.size()) return;
+    frame.fallback_stage = spec_.stages[jump].id;
+    frame.fallback_after = frame.ended_by;
+    frame.fallback_reason = frame.reason;
+    frame.ended = false;
+    frame.status = "ok";
+    frame.reason.clear();
+    frame.ended_by.clear();
+    in_fallback = true;
+    i = jump - 1;
   }
   if (!spec_.grasp_key.empty() && !frame.has(spec_.grasp_key)) {
     frame.status = "nothing_to_grasp";

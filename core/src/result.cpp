@@ -32,6 +32,8 @@ nlohmann::json frame_result_json(const Frame& frame, const PipelineSpec& spec) {
   j["status"] = frame.status;
   j["reason"] = frame.reason;
   if (!frame.ended_by.empty()) j["ended_by"] = frame.ended_by;
+  if (!frame.fallback_stage.empty())
+    j["fallback"] = {{"stage", frame.fallback_stage}, {"after", frame.fallback_after}, {"reason", frame.fallback_reason}};
   std::string frame_id = "sensor";
   if (frame.has(spec.source.id + ".cloud")) frame_id = frame.get<Cloud>(spec.source.id + ".cloud").frame_id;
   j["frame_id"] = frame_id;

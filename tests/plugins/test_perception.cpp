@@ -234,13 +234,86 @@ TEST(Surface, SharedMomentsGiveTheSameEstimates) {
   }
 }
 
-TEST(BinPicking, FlatClothGivesNoTarget) {
+// `fallback_for` is checked at load: it names an earlier stage, and the fallback's outputs are
+// ports of that stage with the same types.
+TEST(Descriptors, FallbackForIsCheckedAtLoad) {
+  auto try_load = [](const std::string& stages) -> std::string {
+    fs::path f = fs::temp_directory_path() / ("crease_fallback_" + std::to_string(::getpid()) + ".yaml");
+    std::ofstream(f) << "crease: 1\nname: t\ndescription: t\nsource:\n  plugin: synthetic_bin\nstages:\n"
+                        "  - id: segment\n    plugin: bin\n" << stages;
+    try {
+      load_pipeline(f.string(), registry());
+    } catch (const ConfigError& e) {
+      fs::remove(f);
+      return e.what();
+    }
+    fs::remove(f);
+    return "";
+  };
+  const std::string unknown = try_load("  - id: fb\n    plugin: centroid\n    fallback_for: select\n");
+  EXPECT_NE(unknown.find("fallback_for"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("earlier stages: segment"), std::string::npos) << unknown;
+  const std::string mismatch = try_load("  - id: fb\n    plugin: centroid\n    fallback_for: segment\n");
+  EXPECT_NE(mismatch.find("has no port of that name and type on 'segment'"), std::string::npos) << mismatch;
+  EXPECT_EQ(try_load("  - id: select\n    plugin: highest_point\n  - id: fb\n    plugin: centroid\n    fallback_for: select\n"), "");
+}
+
+// One flat cloth with no wrinkle (6 mm thick, below min_cloth_height): the segmenter sees a
+// thin cloth instead of an empty bin, the wrinkle stages find nothing, and the fallback selector
+// (centroid) grasps it on the cloth; the result says so.
+TEST(BinPicking, FlatThinClothIsGraspedNotCalledEmpty) {
   auto p = ridge_scene(0.5);
   p.ridges.clear();
   p.random_ridges = 0;
+  const auto scene = synthetic::render(p);
+  auto o = run_on(scene.cloud);
+  EXPECT_EQ(o.frame.status, "ok") << o.frame.reason;
+  const auto& bin = o.frame.get<Report>("segment.bin");
+  EXPECT_EQ(*bin.number("thin_cloth"), 1.0);
+  EXPECT_EQ(o.frame.fallback_stage, "fallback");
+  EXPECT_FALSE(o.frame.fallback_after.empty());
+  ASSERT_TRUE(o.frame.has("select.grasp"));
+  const auto& g = o.frame.get<GraspPose>("select.grasp");
+  const double h = o.frame.get<Plane>("segment.plane").signed_distance(g.position);
+  EXPECT_GT(h, 0.002) << "the target lies on the cloth, above the floor";
+  EXPECT_LT(h, 0.015);
+}
+
+// The same bin, empty: no thin cloth either, and no fallback runs after the segmenter's verdict.
+TEST(BinSegmenter, EmptyBinStaysEmptyWithTheThinClothSearch) {
+  auto p = ridge_scene(0.2);
+  p.with_cloth = false;
   auto o = run_on(synthetic::render(p).cloud);
   EXPECT_EQ(o.frame.status, "nothing_to_grasp") << o.frame.reason;
-  EXPECT_FALSE(o.frame.has("select.grasp"));
+  EXPECT_EQ(o.frame.ended_by, "segment");
+  EXPECT_TRUE(o.frame.fallback_stage.empty());
+  EXPECT_EQ(*o.frame.get<Report>("segment.bin").number("thin_cloth"), 0.0);
+}
+
+// Failure 1 of the issue: cloth lying over the rim makes a blob at rim height. Simulated scenes
+// (crease sim --scene bin_over_rim) with the last cloth draped over a wall, and the known bin
+// size placing nothing: the bin must be found, the rim reported mostly seen, the grasp on cloth.
+// Failure 2: one thin cloth spread flat (--scene bin_flat): a grasp on the cloth, never "empty".
+// Seeds 31-32 and 41-42 are used by no other test or benchmark.
+TEST(BinPicking, ClothOverTheRimAndAThinFlatClothGiveAGraspOnTheCloth) {
+  struct Case { std::string scene, cloths; int seed; };
+  for (const auto& k : {Case{"bin_over_rim", "small_towel,towel", 31}, Case{"bin_over_rim", "towel,shirt", 32},
+                        Case{"bin_flat", "towel", 41}, Case{"bin_flat", "small_towel", 42}}) {
+    LoadOptions lo;
+    lo.source_params = {{"scene", k.scene}, {"cloth", k.cloths}, {"seed", std::to_string(k.seed)}};
+    Pipeline p(load_pipeline(pipeline("sim/bin_picking.yaml"), registry(), lo));
+    Frame f;
+    ASSERT_TRUE(p.next(f));
+    p.process(f, "");
+    const std::string what = k.scene + " " + k.cloths + " seed " + std::to_string(k.seed);
+    ASSERT_EQ(f.status, "ok") << what << ": " << f.reason;
+    const auto& bin = f.get<Report>("segment.bin");
+    EXPECT_GE(*bin.number("rim_seen"), 0.5) << what;
+    EXPECT_GE(*bin.number("sides_seen"), 3) << what;
+    const auto& judged = f.get<Report>("judge.outcome");
+    EXPECT_EQ(*judged.number("target_on_cloth"), 1.0) << what << ": target " << *judged.number("target_to_cloth_m") << " m from the cloth";
+    if (k.scene == "bin_flat") EXPECT_EQ(*bin.number("thin_cloth"), 1.0) << what;
+  }
 }
 
 // The realism statistic, checked on surfaces whose answer is known before it is reported on

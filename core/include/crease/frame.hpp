@@ -36,6 +36,8 @@ class Frame {
   std::string status = "ok";         // "ok" or a word: "no_bin", "nothing_to_grasp", ...
   std::string reason;                // human-readable why
   std::string ended_by;              // stage id
+  /// Set when a fallback stage took over: which one, what ended the frame before, and why.
+  std::string fallback_stage, fallback_after, fallback_reason;
 
  private:
   struct Slot {

@@ -16,6 +16,10 @@ struct StageSpec {
   int column = 0;
   ParamValues params;
   StageBinding binding;
+  /// `fallback_for: ID` in the descriptor: this stage stands in for stage ID (a selector, say)
+  /// when ID or a stage before it ends the frame `nothing_to_grasp`. It is skipped otherwise;
+  /// its outputs are written to ID's keys, so the stages after ID read them unchanged.
+  std::string fallback_for;
   const LoadedPlugin* loaded = nullptr;
 };
 

@@ -1,16 +1,22 @@
-// Segmenter `bin`: finds a rectangular bin in an organised cloud (any yaw, partly visible,
-// camera not level), keeps the points inside it, fits the bin-floor reference plane and gives
-// every kept point its height above the floor.
+// Segmenter `bin`: finds a rectangular bin in an organised cloud (any yaw, partly visible, rim
+// partly hidden by cloth, camera not level), keeps the points inside it, finds the bin-floor
+// reference plane and gives every kept point its height above the floor. Steps:
 //
-// 1. Dominant plane (PCL RANSAC) = the ground or the bin floor: it gives "up".
-// 2. Occluding depth edges (range jump > edge_jump to a neighbour) that stand high above that
-//    plane vote for the rim height (histogram mode).
-// 3. Rim = the largest 8-connected image component of points at rim height; a rotated rectangle
-//    (OpenCV minAreaRect) in the plane's coordinates gives the bin's top contour and yaw.
-// 4. Checks that it is a bin: sides within range, rim points lie along the rectangle border
-//    (a ring, not a blob), the inside lies lower than the rim.
-// 5. Floor: plane through the lowest interior points (least squares on points near the low
-//    percentile), parallel fallback when the cloth hides the floor.
+// 1. Ground: the dominant plane (PCL RANSAC), the ground or the bin floor; it gives "up".
+// 2. Rim height: occluding depth edges high above that plane vote (histogram mode).
+// 3. Rim points: image components at rim height, merged while the union still fits a rim.
+// 4. Rim rectangle, side by side: orientation from the points' hull, refined so that the walls'
+//    projections are sharpest; each side placed at the median, over 2 cm cells along it, of the
+//    cell's outermost rim point, so that cloth lying over part of a side (a blob at rim height)
+//    does not move it. A side that is not seen is placed from the opposite one and the known bin
+//    size (`bin_length`, `bin_width`), when given. The report says how much of the rim was seen.
+// 5. Floor: the low percentile of the points inside the walls (the floor margins along the walls
+//    count), refined by a trimmed plane fit. With the bin depth known (`bin_depth`), a floor
+//    found higher than the rim minus that depth is cloth covering the floor: the floor is then
+//    the rim plane lowered by the depth. The floor is never fitted on cloth that covers it.
+// 6. Cloth: kept points min_cloth_height above the floor. When there are too few, a thin cloth
+//    lying flat is looked for in the locally averaged height (thin_cloth_height); only when there
+//    is none either is the bin empty.
 #include <crease/perception/debug_image.hpp>
 #include <crease/plugin.hpp>
 
@@ -22,6 +28,9 @@
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
 #include <pcl/segmentation/sac_segmentation.h>
+
+#include <array>
+#include <map>
 
 using namespace crease;
 
@@ -57,7 +66,7 @@ Plane ransac_plane(const Cloud& c, double threshold, int stride) {
   return pl;
 }
 
-// Least-squares plane through points, oriented like `like`.
+// Least-squares plane through points, oriented like `like`; false when it tilts > 15 deg from it.
 bool fit_plane(const std::vector<Eigen::Vector3d>& pts, const Plane& like, Plane& out) {
   if (pts.size() < 30) return false;
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -68,10 +77,128 @@ bool fit_plane(const std::vector<Eigen::Vector3d>& pts, const Plane& like, Plane
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
   Eigen::Vector3d n = es.eigenvectors().col(0);
   if (n.dot(like.normal) < 0) n = -n;
-  if (n.dot(like.normal) < std::cos(0.26)) return false;  // > 15 deg off "up": not the floor
+  if (n.dot(like.normal) < std::cos(0.26)) return false;
   out.normal = n;
   out.offset = -n.dot(mean);
   return true;
+}
+
+// The rim as a rectangle in the ground plane's (u, v) coordinates, fitted side by side.
+struct RimFit {
+  cv::Point2f centre;
+  double angle = 0;                     // rad, of the rectangle's first axis
+  double half[2] = {0, 0};              // half sizes along the first and second axis
+  std::array<double, 4> coverage{};     // +a, -a, +b, -b: fraction of each side's cells seen
+  std::array<bool, 4> from_prior{};     // side placed from the opposite one and the known size
+  double ring_fraction = 0;             // rim points within the band of the border
+  double rim_seen = 0;                  // seen fraction of the perimeter
+  int sides_seen = 0;
+  double long_side() const { return 2 * std::max(half[0], half[1]); }
+  double short_side() const { return 2 * std::min(half[0], half[1]); }
+  Eigen::Vector2d to_rect(double x, double y) const {
+    const double ca = std::cos(angle), sa = std::sin(angle), dx = x - centre.x, dy = y - centre.y;
+    return {ca * dx + sa * dy, -sa * dx + ca * dy};
+  }
+  cv::Point2f corner(int sx, int sy) const {
+    const double ca = std::cos(angle), sa = std::sin(angle), a = sx * half[0], b = sy * half[1];
+    return {static_cast<float>(centre.x + ca * a - sa * b), static_cast<float>(centre.y + sa * a + ca * b)};
+  }
+};
+
+struct RimPrior {
+  double length = 0, width = 0;  // outer rim size, 0 = unknown
+};
+
+constexpr double kCell = 0.02;        // m, cells along a side
+constexpr double kMinCoverage = 0.25;  // a side with fewer of its cells seen is "not seen"
+
+RimFit fit_rim(const std::vector<cv::Point2f>& pts, double band, const RimPrior& prior) {
+  RimFit f;
+  const cv::RotatedRect r0 = cv::minAreaRect(pts);
+  f.centre = r0.center;
+  // Orientation: the hull's, refined within +-4 deg to where the walls project sharpest.
+  double best_score = -1, best_angle = r0.angle * M_PI / 180.0;
+  // 1 cm histograms over +-2.5 m (far beyond max_side); vectors, not maps: 17 angles x the rim points.
+  constexpr int kBins = 500;
+  std::vector<int> ha(kBins), hb(kBins);
+  for (int k = -8; k <= 8; ++k) {
+    const double a = r0.angle * M_PI / 180.0 + k * 0.5 * M_PI / 180.0, ca = std::cos(a), sa = std::sin(a);
+    std::fill(ha.begin(), ha.end(), 0);
+    std::fill(hb.begin(), hb.end(), 0);
+    for (const auto& p : pts) {
+      const double dx = p.x - f.centre.x, dy = p.y - f.centre.y;
+      ++ha[std::clamp(static_cast<int>(std::lround((ca * dx + sa * dy) / 0.01)) + kBins / 2, 0, kBins - 1)];
+      ++hb[std::clamp(static_cast<int>(std::lround((-sa * dx + ca * dy) / 0.01)) + kBins / 2, 0, kBins - 1)];
+    }
+    double s = 0;
+    for (int b = 0; b < kBins; ++b) s += static_cast<double>(ha[b]) * ha[b] + static_cast<double>(hb[b]) * hb[b];
+    if (s > best_score) best_score = s, best_angle = a;
+  }
+  f.angle = best_angle;
+  // Sides: per 2 cm cell along a side, the cell's outermost point on that side's half; the side
+  // is the median of those, and its coverage the fraction of cells within the band of it.
+  std::vector<Eigen::Vector2d> q(pts.size());
+  double lo[2] = {1e9, 1e9}, hi[2] = {-1e9, -1e9};
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    q[i] = f.to_rect(pts[i].x, pts[i].y);
+    for (int d = 0; d < 2; ++d) lo[d] = std::min(lo[d], q[i][d]), hi[d] = std::max(hi[d], q[i][d]);
+  }
+  double side_pos[4];
+  for (int s = 0; s < 4; ++s) {
+    const int d = s / 2, o = 1 - d;             // axis across the side, axis along it
+    const double sign = s % 2 == 0 ? 1.0 : -1.0;
+    const double mid = 0.5 * (lo[d] + hi[d]);
+    const int cells = std::max(1, static_cast<int>(std::ceil((hi[o] - lo[o]) / kCell)));
+    std::vector<double> outer(cells, -1e9);
+    for (const auto& p : q) {
+      if (sign * (p[d] - mid) <= 0) continue;
+      const int c = std::clamp(static_cast<int>((p[o] - lo[o]) / kCell), 0, cells - 1);
+      outer[c] = std::max(outer[c], sign * p[d]);
+    }
+    std::vector<double> seen;
+    for (double v : outer)
+      if (v > -1e8) seen.push_back(v);
+    if (seen.empty()) {
+      side_pos[s] = sign > 0 ? hi[d] : lo[d];
+      f.coverage[s] = 0;
+      continue;
+    }
+    std::nth_element(seen.begin(), seen.begin() + seen.size() / 2, seen.end());
+    const double med = seen[seen.size() / 2];
+    side_pos[s] = sign * med;
+    int near = 0;
+    for (double v : outer) near += v > -1e8 && std::abs(v - med) < band;
+    f.coverage[s] = static_cast<double>(near) / cells;
+  }
+  // Unseen sides from the opposite side and the known size (the longer measured axis is the length).
+  for (int d = 0; d < 2; ++d) {
+    const double measured = side_pos[2 * d] - side_pos[2 * d + 1];
+    const bool a_is_long = (side_pos[0] - side_pos[1]) >= (side_pos[2] - side_pos[3]);
+    const double known = (d == 0) == a_is_long ? prior.length : prior.width;
+    const bool seen_p = f.coverage[2 * d] >= kMinCoverage, seen_m = f.coverage[2 * d + 1] >= kMinCoverage;
+    if (known > 0 && seen_p != seen_m && std::abs(measured - known) > band) {
+      if (seen_p) side_pos[2 * d + 1] = side_pos[2 * d] - known, f.from_prior[2 * d + 1] = true;
+      else side_pos[2 * d] = side_pos[2 * d + 1] + known, f.from_prior[2 * d] = true;
+    }
+  }
+  const double ca = std::cos(f.angle), sa = std::sin(f.angle);
+  const double ma = 0.5 * (side_pos[0] + side_pos[1]), mb = 0.5 * (side_pos[2] + side_pos[3]);
+  f.centre = {static_cast<float>(f.centre.x + ca * ma - sa * mb), static_cast<float>(f.centre.y + sa * ma + ca * mb)};
+  f.half[0] = 0.5 * (side_pos[0] - side_pos[1]);
+  f.half[1] = 0.5 * (side_pos[2] - side_pos[3]);
+  int on = 0;
+  for (const auto& p : pts) {
+    const Eigen::Vector2d r = f.to_rect(p.x, p.y);
+    on += std::abs(std::min(f.half[0] - std::abs(r.x()), f.half[1] - std::abs(r.y()))) < band;
+  }
+  f.ring_fraction = static_cast<double>(on) / std::max<std::size_t>(1, pts.size());
+  double seen_len = 0;
+  for (int s = 0; s < 4; ++s) {
+    f.sides_seen += f.coverage[s] >= kMinCoverage;
+    seen_len += f.coverage[s] * 2 * f.half[1 - s / 2];
+  }
+  f.rim_seen = seen_len / std::max(1e-9, 4 * (f.half[0] + f.half[1]));
+  return f;
 }
 
 }  // namespace
@@ -81,13 +208,14 @@ class BinSegmenter final : public Stage {
   static PluginInfo info() {
     return {"bin",
             PluginKind::segmenter,
-            "Finds the bin (rim ring -> rotated rectangle), keeps the points inside it and fits the bin-floor plane",
+            "Finds the bin (rim sides -> rectangle, also when cloth hides part of it), keeps the points inside it and finds the bin-floor plane",
             {port<Cloud>("cloud", "organised scene cloud")},
             {port<PointMask>("inside", "points inside the bin (margin from the walls, below the rim)"),
              port<Plane>("plane", "bin-floor reference plane, normal pointing up (into the bin, toward the camera)"),
              port<Polygon>("contour", "the bin's top contour (rim rectangle corners)"),
              port<ScalarField>("height", "height of every kept point above the floor (m); NaN elsewhere"),
-             port<PointMask>("cloth", "kept points at least min_cloth_height above the floor")},
+             port<PointMask>("cloth", "kept points at least min_cloth_height above the floor (thin_cloth_height for a thin cloth)"),
+             port<Report>("bin", "rim_seen (fraction of the perimeter), sides_seen, sides_from_prior, bin length/width/depth, floor_source (fitted, rim_depth), cloth_points, thin_cloth")},
             {param_real("edge_jump", 0.02, "m", 0.005, 0.2, "range jump between neighbour pixels that marks a depth discontinuity (method: ~2 cm)"),
              param_real("plane_threshold", 0.01, "m", 0.001, 0.05, "RANSAC inlier distance for the dominant plane"),
              param_real("min_bin_height", 0.04, "m", 0.01, 1.0, "lowest rim height above the dominant plane"),
@@ -97,19 +225,30 @@ class BinSegmenter final : public Stage {
              param_real("min_side", 0.20, "m", 0.05, 3.0, "shortest accepted bin side"),
              param_real("max_side", 1.20, "m", 0.1, 5.0, "longest accepted bin side"),
              param_real("ring_band", 0.04, "m", 0.005, 0.2, "rim points must lie this close to the rectangle border"),
-             param_real("min_ring_fraction", 0.8, "", 0.1, 1.0, "fraction of rim points that must lie in the band (a ring, not a blob)"),
+             param_real("min_ring_fraction", 0.6, "", 0.1, 1.0, "fraction of rim points that must lie in the band (a ring, not a blob; cloth over the rim lowers it)"),
+             param_int("min_sides_seen", 2, 1, 4, "rim sides that must be seen (a quarter of their length or more)"),
+             param_real("bin_length", 0.0, "m", 0.0, 5.0, "outer rim length when known (0 = unknown): places a side that is not seen"),
+             param_real("bin_width", 0.0, "m", 0.0, 5.0, "outer rim width when known (0 = unknown)"),
+             param_real("bin_depth", 0.0, "m", 0.0, 2.0, "rim top to floor when known (0 = unknown): the floor when cloth covers it"),
+             param_real("floor_tolerance", 0.015, "m", 0.002, 0.1, "a floor found this much higher than rim minus bin_depth is cloth"),
+             param_real("wall_thickness", 0.025, "m", 0.0, 0.2, "from the rim's outer edge to the inner wall face: the floor is looked for inside it"),
              param_real("wall_margin", 0.05, "m", 0.0, 0.3, "padding from the rim's outer edge to the kept interior (method: 5 cm)"),
              param_real("rim_clearance", 0.01, "m", 0.0, 0.1, "kept points lie at least this far below the rim"),
-             param_real("floor_percentile", 0.02, "", 0.0, 0.5, "interior height percentile taken as the floor level"),
-             param_real("floor_band", 0.012, "m", 0.002, 0.05, "interior points this close to the floor level fit the floor plane"),
+             param_real("floor_percentile", 0.02, "", 0.0, 0.5, "height percentile, inside the walls, taken as the floor level"),
+             param_real("floor_band", 0.012, "m", 0.002, 0.05, "points this close to the floor level fit the floor plane"),
              param_real("min_cloth_height", 0.03, "m", 0.0, 0.3, "cloth must rise this far above the floor to be worth grasping (method: 3 cm)"),
-             param_int("min_cloth_points", 150, 1, std::nullopt, "fewer cloth points than this = empty bin")}};
+             param_int("min_cloth_points", 150, 1, std::nullopt, "fewer cloth points than this: look for a thin cloth"),
+             param_real("thin_cloth_height", 0.004, "m", 0.0, 0.1, "a thin cloth's locally averaged height above the floor (0 = never look)"),
+             param_int("min_thin_cloth_points", 800, 1, std::nullopt, "fewer thin-cloth points than this = empty bin")}};
   }
 
   void configure(const ParamValues& p) override {
     p_ = p;
     if (p.real("min_side") >= p.real("max_side")) throw Error("min_side must be smaller than max_side");
     if (p.real("min_bin_height") >= p.real("max_bin_height")) throw Error("min_bin_height must be smaller than max_bin_height");
+    if (p.real("wall_thickness") > p.real("wall_margin")) throw Error("wall_thickness must not exceed wall_margin");
+    prior_.length = std::max(p.real("bin_length"), p.real("bin_width"));
+    prior_.width = std::min(p.real("bin_length"), p.real("bin_width"));
   }
 
   void process(StageContext& ctx) override {
@@ -118,13 +257,16 @@ class BinSegmenter final : public Stage {
     const int W = static_cast<int>(c.width), H = static_cast<int>(c.height);
     const std::size_t n = c.size();
     const float nan = std::numeric_limits<float>::quiet_NaN();
+    Report report;
 
-    Plane ground = ransac_plane(c, p_.real("plane_threshold"), 2);
+    // 1. Ground. RANSAC on every 3rd pixel of both axes (~4k points of a 224x171 frame; the
+    // plane only gives "up" and the heights' zero).
+    Plane ground = ransac_plane(c, p_.real("plane_threshold"), std::max(2, W / 75));
     std::vector<float> h(n, nan);
     for (std::size_t i = 0; i < n; ++i)
       if (c.valid(i)) h[i] = static_cast<float>(ground.signed_distance(c.points[i].cast<double>()));
 
-    // Near side of occluding edges, high above the dominant plane, vote for the rim height.
+    // 2. Near side of occluding edges, high above the dominant plane, vote for the rim height.
     const double jump = p_.real("edge_jump"), hmin = p_.real("min_bin_height"), hmax = p_.real("max_bin_height");
     const double bin_w = 0.005;
     std::vector<int> hist(static_cast<std::size_t>(hmax / bin_w) + 2, 0);
@@ -151,6 +293,8 @@ class BinSegmenter final : public Stage {
         for (std::size_t i = 0; i < n; ++i) m[i] = rim_mask.at<uchar>(static_cast<int>(i / W), static_cast<int>(i % W)) != 0;
         vis::save_png(ctx.debug_path("segmentation.png"), vis::mask_image(c, m, {40, 40, 230}));
       }
+      report.set_text("reason", why);
+      ctx.output("bin", report);
       ctx.end_frame("no_bin", "no bin found: " + why);
     };
     if (best < 0 || best_count < 50) return no_bin("no rim-like depth edges high above the dominant plane");
@@ -159,18 +303,15 @@ class BinSegmenter final : public Stage {
     for (int b = best - 1; b <= best + 1; ++b) rim_sum += hist[b] * (b + 0.5) * bin_w, rim_n += hist[b];
     const double h_rim = rim_sum / rim_n;
 
-    // Rim ring = largest connected image component of points at rim height.
+    // 3. Rim points: connected image components at rim height.
     const double tol = p_.real("rim_tolerance");
     for (std::size_t i = 0; i < n; ++i)
       if (std::isfinite(h[i]) && std::abs(h[i] - h_rim) < tol) rim_mask.at<uchar>(static_cast<int>(i / W), static_cast<int>(i % W)) = 255;
     // The rim is a thin band in the image, broken at corners and by flying pixels: close small
-    // gaps before labelling, then keep only true rim pixels of the chosen component.
+    // gaps before labelling, then keep only true rim pixels of the chosen components.
     cv::Mat closed, labels, stats, centroids;
     cv::dilate(rim_mask, closed, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * gap_px + 1, 2 * gap_px + 1}));
     int nl = cv::connectedComponentsWithStats(closed, labels, stats, centroids, 8, CV_32S);
-    // Components at rim height, largest first; the ring may be broken into several pieces
-    // (corners, occlusion by cloth), so pieces are merged greedily while the union still looks
-    // like a ring of plausible size.
     std::vector<int> order;
     for (int l = 1; l < nl; ++l)
       if (stats.at<int>(l, cv::CC_STAT_AREA) >= 30) order.push_back(l);
@@ -180,86 +321,125 @@ class BinSegmenter final : public Stage {
     Eigen::Vector3d u, v;
     ground.basis(u, v);
     std::vector<std::vector<cv::Point2f>> pieces(nl);
+    std::vector<std::vector<std::size_t>> piece_index(nl);
     for (std::size_t i = 0; i < n; ++i) {
       int r = static_cast<int>(i / W), k = static_cast<int>(i % W);
       if (!rim_mask.at<uchar>(r, k)) continue;
       Eigen::Vector3d q = c.points[i].cast<double>();
       pieces[labels.at<int>(r, k)].emplace_back(static_cast<float>(q.dot(u)), static_cast<float>(q.dot(v)));
+      piece_index[labels.at<int>(r, k)].push_back(i);
     }
+
+    // 4. Rim rectangle. The ring may be broken into pieces (corners, cloth over it): pieces are
+    // merged, largest first, while the union still fits a rim of plausible size.
     const double band = p_.real("ring_band");
-    struct RectFit {
-      cv::RotatedRect rect;
-      double ring_fraction = 0, long_side = 0, short_side = 0;
-    };
-    auto fit = [&](const std::vector<cv::Point2f>& pts) {
-      RectFit f;
-      f.rect = cv::minAreaRect(pts);
-      f.long_side = std::max(f.rect.size.width, f.rect.size.height);
-      f.short_side = std::min(f.rect.size.width, f.rect.size.height);
-      const double ca = std::cos(f.rect.angle * M_PI / 180.0), sa = std::sin(f.rect.angle * M_PI / 180.0);
-      const double hw = 0.5 * f.rect.size.width, hh = 0.5 * f.rect.size.height;
-      int on = 0;
-      for (const auto& q : pts) {
-        double dx = q.x - f.rect.center.x, dy = q.y - f.rect.center.y;
-        double rx = ca * dx + sa * dy, ry = -sa * dx + ca * dy;
-        on += std::min(hw - std::abs(rx), hh - std::abs(ry)) < band;
-      }
-      f.ring_fraction = static_cast<double>(on) / std::max<std::size_t>(1, pts.size());
-      return f;
-    };
-    auto plausible = [&](const RectFit& f) {
-      return f.ring_fraction >= p_.real("min_ring_fraction") && f.long_side <= p_.real("max_side");
-    };
+    auto plausible = [&](const RimFit& f) { return f.ring_fraction >= p_.real("min_ring_fraction") && f.long_side() <= p_.real("max_side"); };
     std::vector<cv::Point2f> rim2d = pieces[order[0]];
-    RectFit best_fit = fit(rim2d);
+    std::vector<std::size_t> rim_index = piece_index[order[0]];
+    RimFit fit = fit_rim(rim2d, band, prior_);
     for (std::size_t k = 1; k < order.size(); ++k) {
       std::vector<cv::Point2f> merged = rim2d;
       merged.insert(merged.end(), pieces[order[k]].begin(), pieces[order[k]].end());
-      RectFit f = fit(merged);
-      if (plausible(f) && f.short_side >= best_fit.short_side - 1e-3) {
+      RimFit f = fit_rim(merged, band, prior_);
+      if (plausible(f) && f.short_side() >= fit.short_side() - 1e-3) {
         rim2d = std::move(merged);
-        best_fit = f;
+        rim_index.insert(rim_index.end(), piece_index[order[k]].begin(), piece_index[order[k]].end());
+        fit = f;
       }
     }
-    const cv::RotatedRect rect = best_fit.rect;
-    if (best_fit.short_side < p_.real("min_side") || best_fit.long_side > p_.real("max_side"))
-      return no_bin("rim rectangle " + std::to_string(best_fit.long_side) + " x " + std::to_string(best_fit.short_side) +
+    int from_prior = 0;
+    for (bool b : fit.from_prior) from_prior += b;
+    report.set("rim_seen", fit.rim_seen);
+    report.set("sides_seen", fit.sides_seen);
+    report.set("sides_from_prior", from_prior);
+    report.set("bin_length_m", fit.long_side());
+    report.set("bin_width_m", fit.short_side());
+    report.set("ring_fraction", fit.ring_fraction);
+    if (fit.short_side() < p_.real("min_side") || fit.long_side() > p_.real("max_side"))
+      return no_bin("rim rectangle " + std::to_string(fit.long_side()) + " x " + std::to_string(fit.short_side()) +
                     " m is outside the accepted sizes");
-    if (best_fit.ring_fraction < p_.real("min_ring_fraction"))
-      return no_bin("points at rim height form a blob, not a ring (" + std::to_string(int(100 * best_fit.ring_fraction)) +
+    if (fit.ring_fraction < p_.real("min_ring_fraction"))
+      return no_bin("points at rim height form a blob, not a ring (" + std::to_string(int(100 * fit.ring_fraction)) +
                     "% on the border)");
-    const double ca = std::cos(rect.angle * M_PI / 180.0), sa = std::sin(rect.angle * M_PI / 180.0);
-    auto to_rect = [&](double x, double y) {  // coordinates in the rectangle's own axes
-      double dx = x - rect.center.x, dy = y - rect.center.y;
-      return Eigen::Vector2d(ca * dx + sa * dy, -sa * dx + ca * dy);
+    if (fit.sides_seen < p_.integer("min_sides_seen"))
+      return no_bin("only " + std::to_string(fit.sides_seen) + " side(s) of the rim seen (" + std::to_string(int(100 * fit.rim_seen)) +
+                    "% of it)");
+    auto rect_coords = [&](std::size_t i) {
+      const Eigen::Vector3d q = c.points[i].cast<double>();
+      return fit.to_rect(q.dot(u), q.dot(v));
     };
-    const double hw = 0.5 * rect.size.width, hh = 0.5 * rect.size.height;
+    // The rim plane: through the rim points on the border (tilt of the rim, not of the ground).
+    Plane rim_plane = ground;
+    rim_plane.offset = ground.offset - h_rim;
+    {
+      std::vector<Eigen::Vector3d> on_border;
+      for (std::size_t i : rim_index) {
+        const Eigen::Vector2d r = rect_coords(i);
+        if (std::abs(std::min(fit.half[0] - std::abs(r.x()), fit.half[1] - std::abs(r.y()))) < 0.5 * band)
+          on_border.push_back(c.points[i].cast<double>());
+      }
+      Plane fitted;
+      if (on_border.size() > 200 && fit_plane(on_border, ground, fitted)) rim_plane = fitted;
+    }
 
-    // Interior: inside the rectangle shrunk by the wall margin, below the rim.
-    const double margin = p_.real("wall_margin");
-    const double clearance = p_.real("rim_clearance");
-    std::vector<std::size_t> interior;
+    // 5. Floor, looked for inside the walls (its margins along them count), below the rim.
+    const double clearance = p_.real("rim_clearance"), wall = p_.real("wall_thickness");
+    std::vector<std::size_t> inner;
     for (std::size_t i = 0; i < n; ++i) {
       if (!std::isfinite(h[i]) || h[i] > h_rim - tol - clearance) continue;
-      Eigen::Vector3d q = c.points[i].cast<double>();
-      Eigen::Vector2d r = to_rect(q.dot(u), q.dot(v));
-      if (std::abs(r.x()) < hw - margin && std::abs(r.y()) < hh - margin) interior.push_back(i);
+      const Eigen::Vector2d r = rect_coords(i);
+      if (std::abs(r.x()) < fit.half[0] - wall && std::abs(r.y()) < fit.half[1] - wall) inner.push_back(i);
     }
-    if (interior.size() < 100) return no_bin("the rim encloses almost no visible points");
+    if (inner.size() < 100) return no_bin("the rim encloses almost no visible points");
     std::vector<float> hi;
-    for (auto i : interior) hi.push_back(h[i]);
-    std::sort(hi.begin(), hi.end());
-    const double floor_level = hi[static_cast<std::size_t>(p_.real("floor_percentile") * (hi.size() - 1))];
+    hi.reserve(inner.size());
+    for (auto i : inner) hi.push_back(h[i]);
+    const std::size_t q = static_cast<std::size_t>(p_.real("floor_percentile") * (hi.size() - 1));
+    std::nth_element(hi.begin(), hi.begin() + q, hi.end());
+    const double floor_level = hi[q];
     if (h_rim - floor_level < hmin) return no_bin("the inside is not lower than the rim (" + std::to_string(h_rim - floor_level) + " m)");
-    std::vector<Eigen::Vector3d> floor_pts;
-    for (auto i : interior)
-      if (std::abs(h[i] - floor_level) < p_.real("floor_band")) floor_pts.push_back(c.points[i].cast<double>());
     Plane floor = ground;
     floor.offset = ground.offset - floor_level;  // parallel fallback
-    Plane fitted;
-    if (floor_pts.size() > 200 && fit_plane(floor_pts, ground, fitted)) floor = fitted;
+    {
+      std::vector<Eigen::Vector3d> floor_pts;
+      for (auto i : inner)
+        if (std::abs(h[i] - floor_level) < p_.real("floor_band")) floor_pts.push_back(c.points[i].cast<double>());
+      Plane fitted;
+      if (floor_pts.size() > 200 && fit_plane(floor_pts, ground, fitted)) {
+        // Trimmed refits: what lies more than 2 mm above the last fit leaves it (twice), so a
+        // thin cloth beside the floor margins does not lift the floor (the fit ends ~1 mm low on
+        // a bare floor, which only makes cloth look that much higher).
+        floor = fitted;
+        for (int pass = 0; pass < 2; ++pass) {
+          std::vector<Eigen::Vector3d> low;
+          for (const auto& p : floor_pts)
+            if (floor.signed_distance(p) < 0.002) low.push_back(p);
+          Plane refit;
+          if (low.size() > 200 && fit_plane(low, ground, refit)) floor = refit;
+        }
+      }
+    }
+    std::string floor_source = "fitted";
+    // Depth of a floor below the rim, at the bin centre.
+    const Eigen::Vector3d rim_centre = rim_plane.project(fit.centre.x * u + fit.centre.y * v - ground.offset * ground.normal);
+    const double depth = p_.real("bin_depth");
+    report.set("floor_found_depth_m", floor.signed_distance(rim_centre));
+    if (depth > 0 && floor.signed_distance(rim_centre) < depth - p_.real("floor_tolerance")) {
+      floor = rim_plane;  // the floor found is too high: it is cloth covering the floor
+      floor.offset = rim_plane.offset + depth;
+      floor_source = "rim_depth";
+    }
+    report.set("floor_depth_m", floor.signed_distance(rim_centre));
+    report.set_text("floor_source", floor_source);
 
-    // Outputs.
+    // 6. Kept interior, heights above the floor, cloth.
+    const double margin = p_.real("wall_margin");
+    std::vector<std::size_t> interior;
+    for (auto i : inner) {
+      const Eigen::Vector2d r = rect_coords(i);
+      if (std::abs(r.x()) < fit.half[0] - margin && std::abs(r.y()) < fit.half[1] - margin) interior.push_back(i);
+    }
+    if (interior.size() < 100) return no_bin("the rim encloses almost no visible points");
     PointMask inside, cloth;
     inside.values.assign(n, 0);
     cloth.values.assign(n, 0);
@@ -275,20 +455,55 @@ class BinSegmenter final : public Stage {
       height.values[i] = static_cast<float>(hf);
       if (hf >= min_cloth) cloth.values[i] = 1, ++cloth_count;
     }
+    bool thin = false;
+    const double thin_h = p_.real("thin_cloth_height");
+    if (cloth_count < static_cast<std::size_t>(p_.integer("min_cloth_points")) && thin_h > 0) {
+      // A thin cloth lying flat rises a few mm: the height averaged over 5 x 5 pixels (noise
+      // down ~5x) against the floor. Its largest connected region must be big enough.
+      cv::Mat hv(H, W, CV_32F, cv::Scalar(0)), wv(H, W, CV_32F, cv::Scalar(0));
+      for (auto i : interior)
+        if (inside.values[i]) hv.at<float>(static_cast<int>(i / W), static_cast<int>(i % W)) = height.values[i], wv.at<float>(static_cast<int>(i / W), static_cast<int>(i % W)) = 1;
+      cv::Mat hs, ws;
+      cv::boxFilter(hv, hs, CV_32F, {5, 5}, {-1, -1}, false);
+      cv::boxFilter(wv, ws, CV_32F, {5, 5}, {-1, -1}, false);
+      cv::Mat thin_mask(H, W, CV_8U, cv::Scalar(0));
+      for (auto i : interior) {
+        const int r = static_cast<int>(i / W), k = static_cast<int>(i % W);
+        if (inside.values[i] && ws.at<float>(r, k) >= 12 && hs.at<float>(r, k) / ws.at<float>(r, k) >= thin_h) thin_mask.at<uchar>(r, k) = 255;
+      }
+      cv::Mat tl, ts, tc;
+      const int ntl = cv::connectedComponentsWithStats(thin_mask, tl, ts, tc, 8, CV_32S);
+      int biggest = 0, area = 0;
+      for (int l = 1; l < ntl; ++l)
+        if (ts.at<int>(l, cv::CC_STAT_AREA) > area) area = ts.at<int>(l, cv::CC_STAT_AREA), biggest = l;
+      report.set("thin_cloth_points", area);
+      if (area >= p_.integer("min_thin_cloth_points")) {
+        thin = true;
+        cloth.values.assign(n, 0);
+        cloth_count = 0;
+        for (auto i : interior)
+          if (tl.at<int>(static_cast<int>(i / W), static_cast<int>(i % W)) == biggest) cloth.values[i] = 1, ++cloth_count;
+      }
+    }
+    report.set("thin_cloth", thin ? 1 : 0);
+    report.set("cloth_points", static_cast<double>(cloth_count));
     Polygon contour;
-    cv::Point2f corners[4];
-    rect.points(corners);
-    for (const auto& k : corners) {
-      Eigen::Vector3d q = k.x * u + k.y * v;                    // on the plane through the origin
-      q += (-ground.offset + h_rim) * ground.normal;             // lifted onto the rim
-      contour.vertices.push_back(q);
+    for (auto [sx, sy] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
+      const cv::Point2f k = fit.corner(sx, sy);
+      Eigen::Vector3d p = k.x * u + k.y * v;               // on the plane through the origin
+      p += (-ground.offset + h_rim) * ground.normal;       // lifted onto the rim
+      contour.vertices.push_back(p);
     }
     if (ctx.debug()) {
       cv::Mat img = vis::mask_image(c, inside.values, {60, 200, 60});
       for (int r = 0; r < H; ++r)
         for (int k = 0; k < W; ++k)
           if (rim_mask.at<uchar>(r, k)) cv::rectangle(img, {3 * k, 3 * r}, {3 * k + 2, 3 * r + 2}, {40, 40, 230}, cv::FILLED);
+      for (std::size_t i = 0; i < n; ++i)
+        if (thin && cloth.values[i]) cv::rectangle(img, {3 * static_cast<int>(i % W), 3 * static_cast<int>(i / W)}, {3 * static_cast<int>(i % W) + 1, 3 * static_cast<int>(i / W) + 1}, {230, 160, 40}, cv::FILLED);
       if (auto K = estimate_pinhole(c)) vis::draw_polyline(img, *K, contour.vertices, {0, 230, 255}, 3, true, 2);
+      cv::putText(img, "rim seen " + std::to_string(static_cast<int>(std::lround(100 * fit.rim_seen))) + "%, floor " + floor_source + (thin ? ", thin cloth" : ""),
+                  {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {255, 255, 255}, 2);
       vis::save_png(ctx.debug_path("segmentation.png"), img);
     }
     ctx.output("inside", std::move(inside));
@@ -296,13 +511,15 @@ class BinSegmenter final : public Stage {
     ctx.output("contour", std::move(contour));
     ctx.output("height", std::move(height));
     ctx.output("cloth", std::move(cloth));
-    if (cloth_count < static_cast<std::size_t>(p_.integer("min_cloth_points")))
+    ctx.output("bin", report);
+    if (cloth_count < static_cast<std::size_t>(thin ? 1 : p_.integer("min_cloth_points")))
       ctx.end_frame("nothing_to_grasp", "the bin is empty: " + std::to_string(cloth_count) + " points rise more than " +
-                                            std::to_string(static_cast<int>(min_cloth * 100)) + " cm above its floor");
+                                            std::to_string(static_cast<int>(min_cloth * 100)) + " cm above its floor, and no thin cloth lies on it");
   }
 
  private:
   ParamValues p_;
+  RimPrior prior_;
 };
 
 CREASE_PLUGIN(BinSegmenter)

@@ -21,7 +21,7 @@ namespace {
 
 const char* kUsage =
     "usage: crease sim [options]\n"
-    "  --scene bin|drum|drum_empty   scene kind (default bin)\n"
+    "  --scene KIND                  bin (default), bin_over_rim, bin_flat, drum or drum_empty\n"
     "  --cloth K[,K...]              cloth kinds: towel, small_towel, shirt, jeans, sweater (default towel)\n"
     "  --stiffness default|soft|stiff\n"
     "  --seed N                      first seed (default 7)\n"
@@ -114,7 +114,7 @@ int run(int argc, char** argv) {
     if (!compare.empty()) {
       const crease::Cloud real = crease::io::read_cloud(compare);
       // Bins: relief above the floor (0-15 cm); machines: range from the camera (0.2-0.9 m), one scale for both.
-      const bool machine = spec.kind != crease::sim::SceneKind::bin;
+      const bool machine = !crease::sim::is_bin_scene(spec.kind);
       auto picture = [&](const crease::Cloud& c) {
         return machine ? crease::vis::field_image(c, range(c), 0.2f, 0.9f) : crease::vis::field_image(c, relief(c), 0.0f, 0.15f);
       };

@@ -59,14 +59,18 @@ const char* scene_kind_name(SceneKind k) {
     case SceneKind::bin: return "bin";
     case SceneKind::drum: return "drum";
     case SceneKind::drum_empty: return "drum_empty";
+    case SceneKind::bin_over_rim: return "bin_over_rim";
+    case SceneKind::bin_flat: return "bin_flat";
   }
   return "?";
 }
 
+bool is_bin_scene(SceneKind k) { return k == SceneKind::bin || k == SceneKind::bin_over_rim || k == SceneKind::bin_flat; }
+
 SceneKind scene_kind_from_name(const std::string& name) {
-  for (auto k : {SceneKind::bin, SceneKind::drum, SceneKind::drum_empty})
+  for (auto k : {SceneKind::bin, SceneKind::drum, SceneKind::drum_empty, SceneKind::bin_over_rim, SceneKind::bin_flat})
     if (name == scene_kind_name(k)) return k;
-  throw Error("unknown scene kind '" + name + "'; known: bin, drum, drum_empty");
+  throw Error("unknown scene kind '" + name + "'; known: bin, bin_over_rim, bin_flat, drum, drum_empty");
 }
 
 std::string SceneSpec::id() const {
@@ -595,6 +599,77 @@ bool drop_into_bin(World::Impl& w, const ClothKind& kind, const BinGeometry& bin
   return fraction_outside_bin(bin, nodes_of(b)) <= 0.01;
 }
 
+// A cloth laid flat across one wall of the bin, above the pile, with 30-50% of its length beyond
+// the wall's outer face, then let go: the inside part falls onto the pile, the rest drapes over
+// the rim and hangs outside (down to the ground for long clothes). True when it stays across the
+// rim: at least 8% of its nodes outside the bin and at least 40% inside.
+bool drape_over_rim(World::Impl& w, const ClothKind& kind, const BinGeometry& bin, Rng& rng) {
+  const int side = rng.integer(0, 3);
+  const double half_l = bin.inner_length_m / 2, half_w = bin.inner_width_m / 2;
+  // Outward wall normal and the wall's half length, in the bin frame.
+  const Eigen::Vector3d out = (side < 2 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()) * (side % 2 == 0 ? 1.0 : -1.0);
+  const double to_wall = side < 2 ? half_l : half_w, along_half = side < 2 ? half_w : half_l;
+  const Eigen::Vector3d along = Eigen::Vector3d::UnitZ().cross(out);
+  double top = bin.rim_z;
+  for (const auto& c : w.cloths)
+    for (const auto& p : nodes_of(c.body)) top = std::max(top, p.z());
+  const double outside = rng.uniform(0.30, 0.50) * kind.length_m;
+  const double wall_outer = to_wall + bin.wall_m;
+  const Eigen::Vector3d centre_B = out * (wall_outer + outside - kind.length_m / 2) +
+                                   along * rng.uniform(-1, 1) * std::max(0.0, along_half - kind.width_m / 2 - 0.02);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear().col(0) = bin.X_WB.linear() * out;
+  X.linear().col(1) = bin.X_WB.linear() * along;
+  X.linear().col(2) = Eigen::Vector3d::UnitZ();
+  X.translation() = bin.X_WB * centre_B;
+  X.translation().z() = top + 0.03;
+  btSoftBody* b = w.add_cloth(kind, X).body;
+  w.set_damping(0.08);
+  for (int s = 0; s < steps_for(1.2); ++s) w.step();
+  w.set_damping(0.01);
+  for (int s = 0; s < steps_for(1.5); ++s) w.step();
+  const double f = fraction_outside_bin(bin, nodes_of(b));
+  return f >= 0.08 && f <= 0.60;
+}
+
+// One cloth spread flat just above the floor, centred with a random offset and yaw, its two short
+// edges pushed toward each other by 0-2 cm so that it settles with low waves, as a last cloth
+// left lying in a bin does. True when it stays inside the bin.
+bool spread_in_bin(World::Impl& w, const ClothKind& kind, const BinGeometry& bin, Rng& rng) {
+  const int rx = static_cast<int>(std::lround(kind.length_m / 0.01)) + 1, ry = static_cast<int>(std::lround(kind.width_m / 0.01)) + 1;
+  // Yaw: along the bin's long side, +-20 deg, so the cloth fits the floor.
+  const double yaw = rng.uniform(-0.35, 0.35) + (kind.length_m < kind.width_m ? M_PI / 2 : 0.0);
+  Eigen::Isometry3d X = bin.X_WB;
+  X.linear() = bin.X_WB.linear() * Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  X.translation() = bin.X_WB * Eigen::Vector3d(rng.uniform(-0.03, 0.03), rng.uniform(-0.03, 0.03), 0);
+  X.translation().z() = bin.floor_top_z + 0.012;
+  btSoftBody* b = w.add_cloth(kind, X).body;
+  const btScalar node_mass = b->getMass(0);
+  const double push = rng.uniform(0.0, 0.01);
+  std::vector<std::pair<int, Eigen::Vector3d>> edge;
+  for (int iy = 0; iy < ry; ++iy)
+    for (int ix : {0, rx - 1}) {
+      const int n = iy * rx + ix;
+      edge.emplace_back(n, eig(b->m_nodes[n].m_x));
+      hold_node(b, n);
+    }
+  const Eigen::Vector3d axis = X.linear().col(0);
+  w.set_damping(0.08);
+  const int steps = steps_for(0.6);
+  for (int s = 0; s < steps; ++s) {
+    const double u = static_cast<double>(s + 1) / steps;
+    for (const auto& [n, from] : edge) {
+      const double sign = (X.inverse() * from).x() < 0 ? 1.0 : -1.0;
+      pin(b, n, from + sign * push * u * axis - Eigen::Vector3d(0, 0, 0.006 * u));
+    }
+    w.step();
+  }
+  for (const auto& [n, from] : edge) release_node(b, n, node_mass);
+  w.set_damping(0.01);
+  for (int s = 0; s < steps_for(1.5); ++s) w.step();
+  return fraction_outside_bin(bin, nodes_of(b)) <= 0.01;
+}
+
 // Load a cloth into the drum the way a robot might leave it: held by a short edge or a corner,
 // carried through the door ring to a random depth, released; the rest hangs over the ring's lip.
 bool load_into_drum(World::Impl& w, const ClothKind& kind, const MachineGeometry& m, Rng& rng, double& depth_bias, std::string* why) {
@@ -703,7 +778,7 @@ std::unique_ptr<World::Impl> build_static(const SceneSpec& spec, Rng& rng) {
   auto w = std::make_unique<World::Impl>();
   w->truth.spec = spec;
   build_ground(*w);
-  if (spec.kind == SceneKind::bin) {
+  if (is_bin_scene(spec.kind)) {
     const auto bin = build_bin(*w, rng.uniform(-0.5, 0.5));
     w->truth.bin = bin;
     w->truth.reference_plane.normal = Eigen::Vector3d::UnitZ();
@@ -749,19 +824,27 @@ std::unique_ptr<World> World::generate(const SceneSpec& spec) {
   int attempts = 0;
   if (spec.kind != SceneKind::drum_empty) {
     if (spec.cloths.empty()) throw Error("scene " + spec.id() + ": a " + scene_kind_name(spec.kind) + " scene needs at least one cloth");
-    if (spec.kind == SceneKind::drum && spec.cloths.size() != 1)
-      throw Error("scene " + spec.id() + ": a drum scene has exactly one cloth");
-    for (const auto& name : spec.cloths) {
+    if ((spec.kind == SceneKind::drum || spec.kind == SceneKind::bin_flat) && spec.cloths.size() != 1)
+      throw Error("scene " + spec.id() + ": a " + scene_kind_name(spec.kind) + " scene has exactly one cloth");
+    for (std::size_t ci = 0; ci < spec.cloths.size(); ++ci) {
+      const std::string& name = spec.cloths[ci];
+      const bool last = ci + 1 == spec.cloths.size();
       const ClothKind kind = cloth_kind(name, spec.stiffness);
       bool ok = false;
       // Drum loads fail more often (the cloth slides back out or goes in whole): more tries, each deeper.
-      const int max_attempts = spec.kind == SceneKind::bin ? 6 : 10;
+      const int max_attempts = is_bin_scene(spec.kind) ? 6 : 10;
       std::string last_try;
       double depth_bias = 0;
       for (int attempt = 0; attempt < max_attempts && !ok; ++attempt) {
         ++attempts;
-        ok = spec.kind == SceneKind::bin ? drop_into_bin(*w, kind, *w->truth.bin, rng)
-                                         : load_into_drum(*w, kind, *w->truth.machine, rng, depth_bias, &last_try);
+        if (spec.kind == SceneKind::bin_over_rim && last)
+          ok = drape_over_rim(*w, kind, *w->truth.bin, rng);
+        else if (spec.kind == SceneKind::bin_flat)
+          ok = spread_in_bin(*w, kind, *w->truth.bin, rng);
+        else if (is_bin_scene(spec.kind))
+          ok = drop_into_bin(*w, kind, *w->truth.bin, rng);
+        else
+          ok = load_into_drum(*w, kind, *w->truth.machine, rng, depth_bias, &last_try);
         if (!ok) w->remove_cloth(w->cloths.size() - 1);
       }
       if (!ok) throw Error("scene " + spec.id() + ": the " + name + " did not settle in place after " + std::to_string(max_attempts) + " drops" +

@@ -28,7 +28,7 @@ class PicoFlexxSource final : public crease::Source {
             {port<Cloud>("cloud", "organised 224x171 cloud, pico_flexx_optical_frame, fields x y z noise intensity gray")},
             {param_text("replay", std::string(""), {},
                         "a recorded .pcd/.ply, a folder of them, or a `crease sim` dataset folder; empty = simulate"),
-             param_text("scene", std::string("bin"), {"bin", "drum", "drum_empty"}, "simulated scene kind"),
+             param_text("scene", std::string("bin"), {"bin", "bin_over_rim", "bin_flat", "drum", "drum_empty"}, "simulated scene kind"),
              param_text("cloth", std::string("towel"), {}, "cloth kinds, comma-separated: towel, small_towel, shirt, jeans, sweater"),
              param_text("stiffness", std::string("default"), {"default", "soft", "stiff"}, "cloth bending stiffness"),
              param_int("seed", 7, 0, std::nullopt, "first scene seed; frame k uses seed + k"),

@@ -31,8 +31,14 @@ std::vector<std::string> cloth_kind_names();
 /// Throws Error listing the known kinds.
 ClothKind cloth_kind(const std::string& name, const std::string& stiffness = "default");
 
-enum class SceneKind { bin, drum, drum_empty };
+/// bin: clothes dropped crumpled into a bin. bin_over_rim: the same, and the last cloth laid
+/// across a wall so that part of it hangs over the rim (the rim hidden there). bin_flat: one
+/// cloth spread flat over most of the bin floor, with low waves (the last, thin cloth of a bin).
+/// drum: one cloth left hanging out of a washing machine's door; drum_empty: the machine alone.
+enum class SceneKind { bin, drum, drum_empty, bin_over_rim, bin_flat };
 const char* scene_kind_name(SceneKind k);
+/// True for the kinds with a bin (bin, bin_over_rim, bin_flat).
+bool is_bin_scene(SceneKind k);
 SceneKind scene_kind_from_name(const std::string& name);  // throws Error listing the kinds
 
 struct SceneSpec {
