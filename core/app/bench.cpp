@@ -36,7 +36,7 @@ void run_bench(const BenchOptions& o, std::ostream& out) {
   std::vector<Result> results;
   for (const auto& path : o.pipelines) {
     LoadOptions lo;
-    lo.input_override = o.input;
+    if (!o.input.empty()) lo.input_override = o.input;  // else each descriptor's own source
     auto spec = load_pipeline(path, Registry::instance(), lo);
     Pipeline p(spec);
     std::vector<Frame> frames;

@@ -6,7 +6,7 @@
 namespace crease {
 struct BenchOptions {
   std::vector<std::string> pipelines;  // the first is the baseline
-  std::string input;
+  std::string input;  // "" = each descriptor's own source
   int repeat = 5;
   std::string output_dir;  // "" = no bench.json / bench.png
 };

@@ -7,6 +7,7 @@
 #include <crease/result.hpp>
 
 #include <cerrno>
+#include <malloc.h>
 #include <cstring>
 #include <filesystem>
 #include <unistd.h>
@@ -76,9 +77,9 @@ units, ranges and docs.
 Writes DIR/plugins.md (default DIR: docs/reference), the plugin reference generated from the
 plugins' declarations.
 )"},
-    {"bench", R"(usage: crease bench PIPELINE [PIPELINE...] --input FILE|DIR [--repeat N] [--output DIR]
+    {"bench", R"(usage: crease bench PIPELINE [PIPELINE...] [--input FILE|DIR] [--repeat N] [--output DIR]
 
-Runs each pipeline on every frame of --input N times (default 5) and prints, per pipeline, the
+Runs each pipeline on every frame of --input (without it, of each descriptor's own source) N times (default 5) and prints, per pipeline, the
 median wall time of every stage and of the whole frame, and the ratio of each pipeline's total
 to the first (the baseline, measured in the same run). With --output, also writes
 DIR/bench.json and DIR/bench.png (a bar chart of per-stage medians).
@@ -278,10 +279,9 @@ int cmd_bench(const Args& a) {
       a.options.count("clothes"))
     throw UsageError("--trials, --task, --clothes, --jobs and --shard go with --suite");
   if (a.positional.empty()) throw UsageError("bench needs at least one PIPELINE (or --suite NAME)");
-  if (!a.options.count("input")) throw UsageError("bench needs --input FILE|DIR");
   BenchOptions o;
   o.pipelines = a.positional;
-  o.input = a.options.at("input");
+  if (a.options.count("input")) o.input = a.options.at("input");
   if (a.options.count("repeat")) o.repeat = whole_number(a, "repeat", 1);
   if (a.options.count("output")) o.output_dir = a.options.at("output");
   if (o.repeat < 1) throw UsageError("--repeat must be >= 1");
@@ -292,6 +292,12 @@ int cmd_bench(const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A 640x480 frame allocates and frees tens of MB per stage (clouds, fields, moment images).
+  // glibc hands blocks over 128 kB back to the kernel at free() and page-faults them in again
+  // on the next frame, which cost more than the computation in a VM here. Keep blocks up to
+  // 32 MB (glibc's ceiling) in the heap and never trim it.
+  mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" ||
       std::string(argv[1]) == "help") {
     std::cout << kMainHelp;

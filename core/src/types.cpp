@@ -118,8 +118,10 @@ std::optional<Pinhole> estimate_pinhole(const Cloud& cloud) {
   Eigen::Matrix2d Ax = Eigen::Matrix2d::Zero(), Ay = Eigen::Matrix2d::Zero();
   Eigen::Vector2d bx = Eigen::Vector2d::Zero(), by = Eigen::Vector2d::Zero();
   std::size_t n = 0;
-  for (std::uint32_t r = 0; r < cloud.height; r += 2)
-    for (std::uint32_t c = 0; c < cloud.width; c += 2) {
+  // Every 4th pixel of every 4th row: a line fit per axis needs few points (~2.4k of 224x171).
+  const std::uint32_t step = cloud.size() >= 32000 ? 4 : 2;
+  for (std::uint32_t r = 0; r < cloud.height; r += step)
+    for (std::uint32_t c = 0; c < cloud.width; c += step) {
       const auto& p = cloud.points[r * cloud.width + c];
       if (!std::isfinite(p.z()) || p.z() <= 0) continue;
       Eigen::Vector2d ax(p.x() / p.z(), 1.0), ay(p.y() / p.z(), 1.0);

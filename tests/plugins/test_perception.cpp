@@ -466,13 +466,18 @@ TEST(RealRecordings, HangingStripGraspLiesOnItAlongIt) {
 }
 
 // The two task descriptors share every stage after segmentation: same ids, same plugins, in the
-// same order; only the segmenter and the selector differ.
+// same order; only the segmenter and the selector differ (and bin picking's fallback selector,
+// which stands in for its selector on a cloth with no wrinkle).
 TEST(Descriptors, RecoveryAndBinPickingShareEveryStageAfterSegmentation) {
   const auto bin = load_pipeline(pipeline("bin_picking.yaml"), registry());
   const auto wm = load_pipeline(pipeline("wm_recovery.yaml"), registry());
+  int fallbacks = 0;
+  for (const auto& st : bin.stages) fallbacks += st.fallback_for == "select";
+  EXPECT_EQ(fallbacks, 1);
   auto plugins = [](const PipelineSpec& s) {
     std::vector<std::pair<std::string, std::string>> v;
-    for (const auto& st : s.stages) v.emplace_back(st.id, st.plugin);
+    for (const auto& st : s.stages)
+      if (st.fallback_for.empty()) v.emplace_back(st.id, st.plugin);
     return v;
   };
   const auto a = plugins(bin), b = plugins(wm);

@@ -16,15 +16,17 @@ class Curvature final : public Stage {
              port<SurfaceMoments>("moments", "moment images of the cloud (the normals stage's); computed here when unconnected", true)},
             {port<ScalarField>("curvature", "surface variation in [0, 1/3]; NaN outside the mask")},
             {param_real("radius", 0.03, "m", 0.002, 0.1, "half-size of the covariance window at the median depth (the method's MLS radius, 3 cm)"),
-             param_real("max_depth_change", 0.02, "", 0.001, 0.2, "relative depth change that breaks a neighbourhood")}};
+             param_real("max_depth_change", 0.02, "", 0.001, 0.2, "relative depth change that breaks a neighbourhood"),
+             param_real("sample_spacing", 0.003, "m", 0.0, 0.05, "windows evaluated every this far (rounded down to whole pixels, at least 1), filled in between; 0 = every pixel")}};
   }
   void configure(const ParamValues& p) override { p_ = p; }
   void process(StageContext& ctx) override {
     const Cloud& c = ctx.input<Cloud>("cloud");
     const PointMask* mask = ctx.optional_input<PointMask>("inside");
     if (!c.organized()) throw InputError("curvature needs an organised cloud");
-    int r = organized::pixel_radius(p_.real("radius"), organized::median_depth(c, mask ? mask->values : std::vector<std::uint8_t>{}),
-                                    organized::focal_px(c));
+    const double depth = organized::median_depth(c, mask ? mask->values : std::vector<std::uint8_t>{}), focal = organized::focal_px(c);
+    int r = organized::pixel_radius(p_.real("radius"), depth, focal);
+    const int lattice = p_.real("sample_spacing") > 0 ? surface::lattice_for(p_.real("sample_spacing"), depth, focal) : 1;
     const float factor = static_cast<float>(p_.real("max_depth_change"));
     const SurfaceMoments* shared = ctx.optional_input<SurfaceMoments>("moments");
     SurfaceMoments own;
@@ -36,7 +38,7 @@ class Curvature final : public Stage {
     }
     const SurfaceMoments& m = shared && shared->depth_change_factor == factor ? *shared : own;
     ScalarField f{{}, ""};
-    surface::estimate(c, m, 2 * r + 1, nullptr, &f.values, mask ? &mask->values : nullptr);
+    surface::estimate(c, m, 2 * r + 1, nullptr, &f.values, mask ? &mask->values : nullptr, lattice);
     if (ctx.debug()) vis::save_png(ctx.debug_path("curvature.png"), vis::field_image(c, f.values, 0.f, 0.05f));
     ctx.output("curvature", std::move(f));
   }

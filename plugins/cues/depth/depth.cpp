@@ -30,16 +30,19 @@ class DepthEdges final : public Stage {
     const int W = static_cast<int>(c.width), H = static_cast<int>(c.height);
     const float jump = static_cast<float>(p_.real("edge_jump"));
     cv::Mat edge(H, W, CV_8U, cv::Scalar(0));
+    std::vector<float> range(c.size());  // once per pixel, not once per neighbour test
+    for (std::size_t i = 0; i < c.size(); ++i) range[i] = c.valid(i) ? c.points[i].norm() : std::numeric_limits<float>::quiet_NaN();
+    // A NaN range fails every comparison, so invalid neighbours never make an edge.
     for (int r = 0; r < H; ++r)
       for (int k = 0; k < W; ++k) {
         std::size_t i = static_cast<std::size_t>(r) * W + k;
-        if (!c.valid(i)) continue;
-        float ri = c.points[i].norm();
+        const float ri = range[i];
+        if (!std::isfinite(ri)) continue;
         bool e = false;
-        if (k + 1 < W && c.valid(i + 1)) e |= std::abs(c.points[i + 1].norm() - ri) > jump;
-        if (k > 0 && c.valid(i - 1)) e |= std::abs(c.points[i - 1].norm() - ri) > jump;
-        if (r + 1 < H && c.valid(i + W)) e |= std::abs(c.points[i + W].norm() - ri) > jump;
-        if (r > 0 && c.valid(i - W)) e |= std::abs(c.points[i - W].norm() - ri) > jump;
+        if (k + 1 < W) e |= std::abs(range[i + 1] - ri) > jump;
+        if (k > 0) e |= std::abs(range[i - 1] - ri) > jump;
+        if (r + 1 < H) e |= std::abs(range[i + W] - ri) > jump;
+        if (r > 0) e |= std::abs(range[i - W] - ri) > jump;
         if (e) edge.at<uchar>(r, k) = 255;
       }
     int d = static_cast<int>(p_.integer("edge_dilation_px"));
@@ -50,8 +53,9 @@ class DepthEdges final : public Stage {
     PointMask edges;
     edges.values.assign(c.size(), 0);
     const double scale = p_.real("scale");
+    const std::uint8_t* ed = edge.ptr<std::uint8_t>(0);  // continuous H x W
     for (std::size_t i = 0; i < c.size(); ++i) {
-      edges.values[i] = edge.at<uchar>(static_cast<int>(i / W), static_cast<int>(i % W)) != 0;
+      edges.values[i] = ed[i] != 0;
       if (!c.valid(i) || (mask && !mask->values[i])) continue;
       double h = std::max(0.0, pl.signed_distance(c.points[i].cast<double>()));
       f.values[i] = edges.values[i] ? 0.f : static_cast<float>(h * scale);

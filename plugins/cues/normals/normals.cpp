@@ -19,13 +19,16 @@ class Normals final : public Stage {
             {port<NormalField>("normals", "unit normal per point, NaN where undefined"),
              port<SurfaceMoments>("moments", "integral images of the point moments, for cues with other windows (curvature)")},
             {param_real("radius", 0.015, "m", 0.002, 0.1, "half-size of the smoothing window at the scene's median depth"),
-             param_real("max_depth_change", 0.02, "", 0.001, 0.2, "relative depth change that breaks a neighbourhood (depth edges)")}};
+             param_real("max_depth_change", 0.02, "", 0.001, 0.2, "relative depth change that breaks a neighbourhood (depth edges)"),
+             param_real("sample_spacing", 0.003, "m", 0.0, 0.05, "windows evaluated every this far (rounded down to whole pixels, at least 1), filled in between; 0 = every pixel")}};
   }
   void configure(const ParamValues& p) override { p_ = p; }
   void process(StageContext& ctx) override {
     const Cloud& c = ctx.input<Cloud>("cloud");
     if (!c.organized()) throw InputError("normals needs an organised cloud");
-    int r = organized::pixel_radius(p_.real("radius"), organized::median_depth(c), organized::focal_px(c));
+    const double depth = organized::median_depth(c), focal = organized::focal_px(c);
+    int r = organized::pixel_radius(p_.real("radius"), depth, focal);
+    const int lattice = p_.real("sample_spacing") > 0 ? surface::lattice_for(p_.real("sample_spacing"), depth, focal) : 1;
     SurfaceMoments m;
     surface::compute_moments(c, static_cast<float>(p_.real("max_depth_change")), m);
     NormalField f;
@@ -37,7 +40,7 @@ class Normals final : public Stage {
       cv::dilate(in, out, cv::getStructuringElement(cv::MORPH_RECT, {2 * r + 1, 2 * r + 1}));
       near_mask.assign(out.data, out.data + c.size());
     }
-    surface::estimate(c, m, 2 * r + 1, &f.normals, nullptr, near_mask.empty() ? nullptr : &near_mask);
+    surface::estimate(c, m, 2 * r + 1, &f.normals, nullptr, near_mask.empty() ? nullptr : &near_mask, lattice);
     if (ctx.debug()) {
       std::vector<float> tilt(c.size());
       for (std::size_t i = 0; i < c.size(); ++i) tilt[i] = std::acos(std::clamp(-f.normals[i].z(), -1.f, 1.f));

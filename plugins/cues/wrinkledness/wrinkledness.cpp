@@ -20,24 +20,30 @@ namespace {
 
 class SlidingHistogram {
  public:
-  SlidingHistogram(int bins, int max_count) : count_(bins, 0), count_of_count_(max_count + 2, 0), clog_(max_count + 2) {
+  SlidingHistogram(int bins, int max_count, bool track_max)
+      : count_(bins, 0), count_of_count_(max_count + 2, 0), clog_(max_count + 2), track_max_(track_max) {
     for (int c = 0; c <= max_count + 1; ++c) clog_[c] = c > 0 ? c * std::log2(static_cast<double>(c)) : 0.0;
     count_of_count_[0] = bins;
   }
+  // track_max: keep the largest bin (max normalisation); the sum normalisation needs only S and N.
   void add(int b) {
     int c = count_[b]++;
     s_ += clog_[c + 1] - clog_[c];
-    --count_of_count_[c];
-    ++count_of_count_[c + 1];
-    if (c + 1 > max_) max_ = c + 1;
+    if (track_max_) {
+      --count_of_count_[c];
+      ++count_of_count_[c + 1];
+      if (c + 1 > max_) max_ = c + 1;
+    }
     ++n_;
   }
   void remove(int b) {
     int c = count_[b]--;
     s_ += clog_[c - 1] - clog_[c];
-    --count_of_count_[c];
-    ++count_of_count_[c - 1];
-    while (max_ > 0 && count_of_count_[max_] == 0) --max_;
+    if (track_max_) {
+      --count_of_count_[c];
+      ++count_of_count_[c - 1];
+      while (max_ > 0 && count_of_count_[max_] == 0) --max_;
+    }
     --n_;
   }
   int size() const { return n_; }
@@ -60,6 +66,7 @@ class SlidingHistogram {
   std::vector<double> clog_;
   double s_ = 0;
   int max_ = 0, n_ = 0;
+  bool track_max_ = true;
 };
 
 }  // namespace
@@ -78,9 +85,13 @@ class Wrinkledness final : public Stage {
              param_int("azimuth_bins", 64, 2, 256, "histogram bins over azimuth [-pi, pi) (method: 64)"),
              param_int("neighbours", 500, 9, 20000, "neighbourhood size in points of a voxel_size grid (method: 500)"),
              param_real("voxel_size", 0.005, "m", 0.001, 0.05, "grid spacing the neighbourhood size refers to (method: 5 mm)"),
+             param_int("sample_stride", 0, 0, 64, "window sampled every N pixels; 0 = every voxel_size at the median depth (1 px at 224x171, 4 at 640x480)"),
              param_text("normalisation", std::string("sum"), {"sum", "max"}, "histogram normalisation: by its sum (Shannon entropy, as the method states) or by its largest bin (as the authors' 2019 code does)")}};
   }
-  void configure(const ParamValues& p) override { p_ = p; }
+  void configure(const ParamValues& p) override {
+    p_ = p;
+    stride_ = static_cast<int>(p.integer("sample_stride"));
+  }
   void process(StageContext& ctx) override {
     const Cloud& c = ctx.input<Cloud>("cloud");
     const auto& nf = ctx.input<NormalField>("normals").normals;
@@ -89,58 +100,67 @@ class Wrinkledness final : public Stage {
     const int W = static_cast<int>(c.width), H = static_cast<int>(c.height);
     const int bi = static_cast<int>(p_.integer("inclination_bins")), ba = static_cast<int>(p_.integer("azimuth_bins"));
     const double side_m = std::sqrt(static_cast<double>(p_.integer("neighbours"))) * p_.real("voxel_size");
-    const int r = organized::pixel_radius(0.5 * side_m, organized::median_depth(c, mask ? mask->values : std::vector<std::uint8_t>{}),
-                                          organized::focal_px(c));
+    const double median = organized::median_depth(c, mask ? mask->values : std::vector<std::uint8_t>{});
+    const double focal = organized::focal_px(c);
+    const int r = organized::pixel_radius(0.5 * side_m, median, focal);
     const bool by_max = p_.text("normalisation") == "max";
 
-    // Bin index of every usable pixel (-1 = not counted).
+    // The method's neighbourhood is points of a voxel_size grid: the window is sampled on a pixel
+    // lattice of that spacing (rounded down, at least 1 px). At 224x171 that is every pixel; at
+    // 640x480 every 4th, so a window holds about as many samples at any resolution.
+    const int s = stride_ > 0 ? stride_ : std::max(1, static_cast<int>(p_.real("voxel_size") * focal / std::max(0.05, median)));
+    // Bin index of every usable lattice pixel (-1 = not counted); `out` marks where an entropy is due.
     Eigen::Vector3d u, v;
     pl.basis(u, v);
     const Eigen::Vector3f up = pl.normal.cast<float>(), uf = u.cast<float>(), vf = v.cast<float>();
-    std::vector<int> bin(c.size(), -1);
-    for (std::size_t i = 0; i < c.size(); ++i) {
-      if (!std::isfinite(nf[i].x()) || (mask && !mask->values[i])) continue;
-      float inc, az;
-      surface::spherical(nf[i], up, uf, vf, inc, az);
-      int a = std::clamp(static_cast<int>(inc / (0.5 * M_PI) * bi), 0, bi - 1);
-      int b = std::clamp(static_cast<int>((az + M_PI) / (2 * M_PI) * ba), 0, ba - 1);
-      bin[i] = a * ba + b;
+    std::vector<std::uint8_t> out(c.size(), 0);
+    for (std::size_t i = 0; i < c.size(); ++i) out[i] = std::isfinite(nf[i].x()) && (!mask || mask->values[i]);
+    const int LW = (W + s - 1) / s, LH = (H + s - 1) / s;  // lattice size
+    // Column-major lattice bins, so that a window column is contiguous in memory, and per lattice
+    // column a prefix count of counted pixels, so that empty column slices cost O(1).
+    std::vector<std::int32_t> by_column(static_cast<std::size_t>(LW) * LH, -1);
+    std::vector<int> prefix(static_cast<std::size_t>(LW) * (LH + 1), 0);
+    for (int lc = 0; lc < LW; ++lc) {
+      int* pc = &prefix[static_cast<std::size_t>(lc) * (LH + 1)];
+      for (int lr = 0; lr < LH; ++lr) {
+        const std::size_t i = static_cast<std::size_t>(lr * s) * W + lc * s;
+        int b = -1;
+        if (out[i]) {
+          float inc, az;
+          surface::spherical(nf[i], up, uf, vf, inc, az);
+          const int a = std::clamp(static_cast<int>(inc / (0.5 * M_PI) * bi), 0, bi - 1);
+          const int z = std::clamp(static_cast<int>((az + M_PI) / (2 * M_PI) * ba), 0, ba - 1);
+          b = a * ba + z;
+        }
+        by_column[static_cast<std::size_t>(lc) * LH + lr] = b;
+        pc[lr + 1] = pc[lr] + (b >= 0);
+      }
     }
     ScalarField f;
     f.unit = "bit";
     f.values.assign(c.size(), std::numeric_limits<float>::quiet_NaN());
-    SlidingHistogram hist(bi * ba, (2 * r + 1) * (2 * r + 1));
-    // Column-major copy of the bins, so that a window column is contiguous in memory, and per
-    // column a prefix count of counted pixels, so that empty column slices cost O(1).
-    std::vector<std::int32_t> by_column(c.size());
-    std::vector<int> prefix(static_cast<std::size_t>(W) * (H + 1), 0);
-    for (int col = 0; col < W; ++col) {
-      int* pc = &prefix[static_cast<std::size_t>(col) * (H + 1)];
-      for (int row = 0; row < H; ++row) {
-        const int b = bin[static_cast<std::size_t>(row) * W + col];
-        by_column[static_cast<std::size_t>(col) * H + row] = b;
-        pc[row + 1] = pc[row] + (b >= 0);
-      }
-    }
+    SlidingHistogram hist(bi * ba, (2 * r / s + 1) * (2 * r / s + 1), by_max);
     auto column = [&](int row, int col, bool add) {
-      if (col < 0 || col >= W) return;
-      const int lo = std::max(0, row - r), hi = std::min(H - 1, row + r);
-      const int* pc = &prefix[static_cast<std::size_t>(col) * (H + 1)];
+      if (col < 0 || col >= W || col % s) return;
+      const int lo = (std::max(0, row - r) + s - 1) / s, hi = std::min(H - 1, row + r) / s;
+      if (hi < lo) return;
+      const int lc = col / s;
+      const int* pc = &prefix[static_cast<std::size_t>(lc) * (LH + 1)];
       if (pc[hi + 1] == pc[lo]) return;
-      const std::int32_t* b = &by_column[static_cast<std::size_t>(col) * H];
-      for (int rr = lo; rr <= hi; ++rr)
-        if (b[rr] >= 0) add ? hist.add(b[rr]) : hist.remove(b[rr]);
+      const std::int32_t* b = &by_column[static_cast<std::size_t>(lc) * LH];
+      for (int lr = lo; lr <= hi; ++lr)
+        if (b[lr] >= 0) add ? hist.add(b[lr]) : hist.remove(b[lr]);
     };
     for (int row = 0; row < H; ++row) {
-      bool any = false;  // a row without counted pixels has no output
-      for (int col = 0; col < W && !any; ++col) any = bin[static_cast<std::size_t>(row) * W + col] >= 0;
+      bool any = false;  // a row without output pixels is skipped
+      for (int col = 0; col < W && !any; ++col) any = out[static_cast<std::size_t>(row) * W + col];
       if (!any) continue;
       hist.clear();
       for (int col = -r; col < r; ++col) column(row, col, true);
       for (int col = 0; col < W; ++col) {
         column(row, col + r, true);
-        std::size_t i = static_cast<std::size_t>(row) * W + col;
-        if (bin[i] >= 0) f.values[i] = static_cast<float>(hist.entropy(by_max));
+        const std::size_t i = static_cast<std::size_t>(row) * W + col;
+        if (out[i] && hist.size() > 0) f.values[i] = static_cast<float>(hist.entropy(by_max));
         column(row, col - r, false);
       }
     }
@@ -150,5 +170,6 @@ class Wrinkledness final : public Stage {
 
  private:
   ParamValues p_;
+  int stride_ = 0;
 };
 CREASE_PLUGIN(Wrinkledness)

@@ -31,6 +31,7 @@
 
 #include <array>
 #include <map>
+#include <optional>
 
 using namespace crease;
 
@@ -95,8 +96,10 @@ struct RimFit {
   int sides_seen = 0;
   double long_side() const { return 2 * std::max(half[0], half[1]); }
   double short_side() const { return 2 * std::min(half[0], half[1]); }
+  double ca = 1, sa = 0;                // cos and sin of angle (set_angle)
+  void set_angle(double a) { angle = a, ca = std::cos(a), sa = std::sin(a); }
   Eigen::Vector2d to_rect(double x, double y) const {
-    const double ca = std::cos(angle), sa = std::sin(angle), dx = x - centre.x, dy = y - centre.y;
+    const double dx = x - centre.x, dy = y - centre.y;
     return {ca * dx + sa * dy, -sa * dx + ca * dy};
   }
   cv::Point2f corner(int sx, int sy) const {
@@ -112,7 +115,7 @@ struct RimPrior {
 constexpr double kCell = 0.02;        // m, cells along a side
 constexpr double kMinCoverage = 0.25;  // a side with fewer of its cells seen is "not seen"
 
-RimFit fit_rim(const std::vector<cv::Point2f>& pts, double band, const RimPrior& prior) {
+RimFit fit_rim(const std::vector<cv::Point2f>& pts, double band, const RimPrior& prior, std::optional<double> fixed_angle = std::nullopt) {
   RimFit f;
   const cv::RotatedRect r0 = cv::minAreaRect(pts);
   f.centre = r0.center;
@@ -121,7 +124,7 @@ RimFit fit_rim(const std::vector<cv::Point2f>& pts, double band, const RimPrior&
   // 1 cm histograms over +-2.5 m (far beyond max_side); vectors, not maps: 17 angles x the rim points.
   constexpr int kBins = 500;
   std::vector<int> ha(kBins), hb(kBins);
-  for (int k = -8; k <= 8; ++k) {
+  for (int k = fixed_angle ? 9 : -8; k <= 8; ++k) {
     const double a = r0.angle * M_PI / 180.0 + k * 0.5 * M_PI / 180.0, ca = std::cos(a), sa = std::sin(a);
     std::fill(ha.begin(), ha.end(), 0);
     std::fill(hb.begin(), hb.end(), 0);
@@ -134,7 +137,7 @@ RimFit fit_rim(const std::vector<cv::Point2f>& pts, double band, const RimPrior&
     for (int b = 0; b < kBins; ++b) s += static_cast<double>(ha[b]) * ha[b] + static_cast<double>(hb[b]) * hb[b];
     if (s > best_score) best_score = s, best_angle = a;
   }
-  f.angle = best_angle;
+  f.set_angle(fixed_angle ? *fixed_angle : best_angle);
   // Sides: per 2 cm cell along a side, the cell's outermost point on that side's half; the side
   // is the median of those, and its coverage the fraction of cells within the band of it.
   std::vector<Eigen::Vector2d> q(pts.size());
@@ -181,7 +184,7 @@ RimFit fit_rim(const std::vector<cv::Point2f>& pts, double band, const RimPrior&
       else side_pos[2 * d] = side_pos[2 * d + 1] + known, f.from_prior[2 * d] = true;
     }
   }
-  const double ca = std::cos(f.angle), sa = std::sin(f.angle);
+  const double ca = f.ca, sa = f.sa;
   const double ma = 0.5 * (side_pos[0] + side_pos[1]), mb = 0.5 * (side_pos[2] + side_pos[3]);
   f.centre = {static_cast<float>(f.centre.x + ca * ma - sa * mb), static_cast<float>(f.centre.y + sa * ma + ca * mb)};
   f.half[0] = 0.5 * (side_pos[0] - side_pos[1]);
@@ -261,7 +264,7 @@ class BinSegmenter final : public Stage {
 
     // 1. Ground. RANSAC on every 3rd pixel of both axes (~4k points of a 224x171 frame; the
     // plane only gives "up" and the heights' zero).
-    Plane ground = ransac_plane(c, p_.real("plane_threshold"), std::max(2, W / 75));
+    Plane ground = ransac_plane(c, p_.real("plane_threshold"), std::max(3, W / 75));
     std::vector<float> h(n, nan);
     for (std::size_t i = 0; i < n; ++i)
       if (c.valid(i)) h[i] = static_cast<float>(ground.signed_distance(c.points[i].cast<double>()));
@@ -270,14 +273,16 @@ class BinSegmenter final : public Stage {
     const double jump = p_.real("edge_jump"), hmin = p_.real("min_bin_height"), hmax = p_.real("max_bin_height");
     const double bin_w = 0.005;
     std::vector<int> hist(static_cast<std::size_t>(hmax / bin_w) + 2, 0);
+    std::vector<float> range(n);  // once per pixel, not once per neighbour test
+    for (std::size_t i = 0; i < n; ++i) range[i] = c.valid(i) ? c.points[i].norm() : std::numeric_limits<float>::quiet_NaN();
     for (int r = 1; r + 1 < H; ++r)
       for (int k = 1; k + 1 < W; ++k) {
         std::size_t i = static_cast<std::size_t>(r) * W + k;
         if (!std::isfinite(h[i]) || h[i] < hmin || h[i] > hmax) continue;
-        float ri = c.points[i].norm();
+        const float ri = range[i];
         bool edge = false;
         for (std::size_t j : {i - 1, i + 1, i - W, i + W})
-          edge |= !c.valid(j) || c.points[j].norm() - ri > jump;
+          edge |= !std::isfinite(range[j]) || range[j] - ri > jump;
         if (edge) ++hist[static_cast<std::size_t>(h[i] / bin_w)];
       }
     int best = -1, best_count = 0;
@@ -285,12 +290,15 @@ class BinSegmenter final : public Stage {
       int s = hist[b - 1] + hist[b] + hist[b + 1];
       if (s > best_count) best_count = s, best = static_cast<int>(b);
     }
-    cv::Mat rim_mask(H, W, CV_8U, cv::Scalar(0));
+    // The rim's image work (mask, components, fits) is done on every `sub`-th pixel of both axes:
+    // as many pixels at 640x480 as at 224x171 (sub = 1 there).
+    const int sub = std::max(1, W / 224), Ws = (W + sub - 1) / sub, Hs = (H + sub - 1) / sub;
+    cv::Mat rim_mask(Hs, Ws, CV_8U, cv::Scalar(0));
     const int gap_px = static_cast<int>(p_.integer("rim_gap_px"));
     auto no_bin = [&](const std::string& why) {
       if (ctx.debug()) {
         std::vector<std::uint8_t> m(n, 0);
-        for (std::size_t i = 0; i < n; ++i) m[i] = rim_mask.at<uchar>(static_cast<int>(i / W), static_cast<int>(i % W)) != 0;
+        for (std::size_t i = 0; i < n; ++i) m[i] = rim_mask.at<uchar>(static_cast<int>(i / W) / sub, static_cast<int>(i % W) / sub) != 0;
         vis::save_png(ctx.debug_path("segmentation.png"), vis::mask_image(c, m, {40, 40, 230}));
       }
       report.set_text("reason", why);
@@ -305,8 +313,13 @@ class BinSegmenter final : public Stage {
 
     // 3. Rim points: connected image components at rim height.
     const double tol = p_.real("rim_tolerance");
-    for (std::size_t i = 0; i < n; ++i)
-      if (std::isfinite(h[i]) && std::abs(h[i] - h_rim) < tol) rim_mask.at<uchar>(static_cast<int>(i / W), static_cast<int>(i % W)) = 255;
+    for (int lr = 0; lr < Hs; ++lr) {
+      std::uint8_t* row = rim_mask.ptr<std::uint8_t>(lr);
+      for (int lk = 0; lk < Ws; ++lk) {
+        const std::size_t i = static_cast<std::size_t>(lr * sub) * W + lk * sub;
+        if (std::isfinite(h[i]) && std::abs(h[i] - h_rim) < tol) row[lk] = 255;
+      }
+    }
     // The rim is a thin band in the image, broken at corners and by flying pixels: close small
     // gaps before labelling, then keep only true rim pixels of the chosen components.
     cv::Mat closed, labels, stats, centroids;
@@ -322,13 +335,14 @@ class BinSegmenter final : public Stage {
     ground.basis(u, v);
     std::vector<std::vector<cv::Point2f>> pieces(nl);
     std::vector<std::vector<std::size_t>> piece_index(nl);
-    for (std::size_t i = 0; i < n; ++i) {
-      int r = static_cast<int>(i / W), k = static_cast<int>(i % W);
-      if (!rim_mask.at<uchar>(r, k)) continue;
-      Eigen::Vector3d q = c.points[i].cast<double>();
-      pieces[labels.at<int>(r, k)].emplace_back(static_cast<float>(q.dot(u)), static_cast<float>(q.dot(v)));
-      piece_index[labels.at<int>(r, k)].push_back(i);
-    }
+    for (int lr = 0; lr < Hs; ++lr)
+      for (int lk = 0; lk < Ws; ++lk) {
+        if (!rim_mask.at<uchar>(lr, lk)) continue;
+        const std::size_t i = static_cast<std::size_t>(lr * sub) * W + lk * sub;
+        Eigen::Vector3d q = c.points[i].cast<double>();
+        pieces[labels.at<int>(lr, lk)].emplace_back(static_cast<float>(q.dot(u)), static_cast<float>(q.dot(v)));
+        piece_index[labels.at<int>(lr, lk)].push_back(i);
+      }
 
     // 4. Rim rectangle. The ring may be broken into pieces (corners, cloth over it): pieces are
     // merged, largest first, while the union still fits a rim of plausible size.
@@ -340,13 +354,14 @@ class BinSegmenter final : public Stage {
     for (std::size_t k = 1; k < order.size(); ++k) {
       std::vector<cv::Point2f> merged = rim2d;
       merged.insert(merged.end(), pieces[order[k]].begin(), pieces[order[k]].end());
-      RimFit f = fit_rim(merged, band, prior_);
+      RimFit f = fit_rim(merged, band, prior_, fit.angle);  // orientation refined once, at the end
       if (plausible(f) && f.short_side() >= fit.short_side() - 1e-3) {
         rim2d = std::move(merged);
         rim_index.insert(rim_index.end(), piece_index[order[k]].begin(), piece_index[order[k]].end());
         fit = f;
       }
     }
+    if (rim2d.size() != pieces[order[0]].size()) fit = fit_rim(rim2d, band, prior_);
     int from_prior = 0;
     for (bool b : fit.from_prior) from_prior += b;
     report.set("rim_seen", fit.rim_seen);
@@ -382,13 +397,16 @@ class BinSegmenter final : public Stage {
       if (on_border.size() > 200 && fit_plane(on_border, ground, fitted)) rim_plane = fitted;
     }
 
-    // 5. Floor, looked for inside the walls (its margins along them count), below the rim.
-    const double clearance = p_.real("rim_clearance"), wall = p_.real("wall_thickness");
-    std::vector<std::size_t> inner;
+    // 5. Floor, looked for inside the walls (its margins along them count), below the rim; one
+    // pass also collects the kept interior (step 6). Floor statistics use the `sub` lattice.
+    const double clearance = p_.real("rim_clearance"), wall = p_.real("wall_thickness"), margin = p_.real("wall_margin");
+    std::vector<std::size_t> inner, interior;
     for (std::size_t i = 0; i < n; ++i) {
       if (!std::isfinite(h[i]) || h[i] > h_rim - tol - clearance) continue;
       const Eigen::Vector2d r = rect_coords(i);
-      if (std::abs(r.x()) < fit.half[0] - wall && std::abs(r.y()) < fit.half[1] - wall) inner.push_back(i);
+      const double dx = fit.half[0] - std::abs(r.x()), dy = fit.half[1] - std::abs(r.y());
+      if (dx > margin && dy > margin) interior.push_back(i);
+      if (dx > wall && dy > wall && (i / W) % sub == 0 && (i % W) % sub == 0) inner.push_back(i);
     }
     if (inner.size() < 100) return no_bin("the rim encloses almost no visible points");
     std::vector<float> hi;
@@ -400,10 +418,11 @@ class BinSegmenter final : public Stage {
     if (h_rim - floor_level < hmin) return no_bin("the inside is not lower than the rim (" + std::to_string(h_rim - floor_level) + " m)");
     Plane floor = ground;
     floor.offset = ground.offset - floor_level;  // parallel fallback
+    const double floor_band = p_.real("floor_band");
     {
       std::vector<Eigen::Vector3d> floor_pts;
       for (auto i : inner)
-        if (std::abs(h[i] - floor_level) < p_.real("floor_band")) floor_pts.push_back(c.points[i].cast<double>());
+        if (std::abs(h[i] - floor_level) < floor_band) floor_pts.push_back(c.points[i].cast<double>());
       Plane fitted;
       if (floor_pts.size() > 200 && fit_plane(floor_pts, ground, fitted)) {
         // Trimmed refits: what lies more than 2 mm above the last fit leaves it (twice), so a
@@ -433,12 +452,6 @@ class BinSegmenter final : public Stage {
     report.set_text("floor_source", floor_source);
 
     // 6. Kept interior, heights above the floor, cloth.
-    const double margin = p_.real("wall_margin");
-    std::vector<std::size_t> interior;
-    for (auto i : inner) {
-      const Eigen::Vector2d r = rect_coords(i);
-      if (std::abs(r.x()) < fit.half[0] - margin && std::abs(r.y()) < fit.half[1] - margin) interior.push_back(i);
-    }
     if (interior.size() < 100) return no_bin("the rim encloses almost no visible points");
     PointMask inside, cloth;
     inside.values.assign(n, 0);
@@ -496,9 +509,9 @@ class BinSegmenter final : public Stage {
     }
     if (ctx.debug()) {
       cv::Mat img = vis::mask_image(c, inside.values, {60, 200, 60});
-      for (int r = 0; r < H; ++r)
-        for (int k = 0; k < W; ++k)
-          if (rim_mask.at<uchar>(r, k)) cv::rectangle(img, {3 * k, 3 * r}, {3 * k + 2, 3 * r + 2}, {40, 40, 230}, cv::FILLED);
+      for (int lr = 0; lr < Hs; ++lr)
+        for (int lk = 0; lk < Ws; ++lk)
+          if (rim_mask.at<uchar>(lr, lk)) cv::rectangle(img, {3 * sub * lk, 3 * sub * lr}, {3 * sub * lk + 2, 3 * sub * lr + 2}, {40, 40, 230}, cv::FILLED);
       for (std::size_t i = 0; i < n; ++i)
         if (thin && cloth.values[i]) cv::rectangle(img, {3 * static_cast<int>(i % W), 3 * static_cast<int>(i / W)}, {3 * static_cast<int>(i % W) + 1, 3 * static_cast<int>(i / W) + 1}, {230, 160, 40}, cv::FILLED);
       if (auto K = estimate_pinhole(c)) vis::draw_polyline(img, *K, contour.vertices, {0, 230, 255}, 3, true, 2);

@@ -10,7 +10,7 @@ class SyntheticBinSource final : public crease::Source {
             PluginKind::source,
             "Procedural bin-of-cloth scene (height field with ridges) rendered as a PicoFlexx-like cloud; no physics",
             {},
-            {port<Cloud>("cloud", "organised 224x171 cloud in the camera optical frame")},
+            {port<Cloud>("cloud", "organised cloud (224x171 by default) in the camera optical frame")},
             {param_int("seed", 7, 0, std::nullopt, "random seed; the same seed gives the same cloud"),
              param_int("frames", 1, 1, 100000, "number of frames (seed, seed+1, ...)"),
              param_int("ridges", 3, 0, 12, "number of random ridges (wrinkles) on the cloth"),
@@ -18,7 +18,9 @@ class SyntheticBinSource final : public crease::Source {
              param_real("camera_height", 0.85, "m", 0.3, 1.5, "camera height above the ground"),
              param_real("camera_tilt", 0.05, "rad", -0.4, 0.4, "camera tilt about its x axis"),
              param_bool("with_bin", true, "false: the cloth lies on a flat table (no bin)"),
-             param_bool("with_cloth", true, "false: an empty bin")}};
+             param_bool("with_cloth", true, "false: an empty bin"),
+             param_int("width", 224, 16, 4096, "image width (px); the focal length and centre scale with it, so the field of view stays the PicoFlexx's"),
+             param_int("height", 171, 16, 4096, "image height (px)")}};
   }
   void configure(const crease::ParamValues& v) override {
     p_.seed = static_cast<std::uint64_t>(v.integer("seed"));
@@ -29,6 +31,11 @@ class SyntheticBinSource final : public crease::Source {
     p_.camera_tilt_rad = v.real("camera_tilt");
     p_.with_bin = v.boolean("with_bin");
     p_.with_cloth = v.boolean("with_cloth");
+    // Same field of view at another resolution (a 640x480 sensor of the same scene).
+    const double sx = static_cast<double>(v.integer("width")) / p_.width, sy = static_cast<double>(v.integer("height")) / p_.height;
+    p_.fx *= sx, p_.cx *= sx, p_.fy *= sy, p_.cy *= sy;
+    p_.width = static_cast<int>(v.integer("width"));
+    p_.height = static_cast<int>(v.integer("height"));
   }
   bool next(crease::Cloud& cloud) override {
     if (index_ >= frames_) return false;

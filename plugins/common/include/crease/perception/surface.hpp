@@ -23,9 +23,16 @@ void compute_edge_distance(const Cloud& cloud, float depth_change_factor, Surfac
 /// Normal (unit, facing the camera at the origin) and/or surface variation l0 / (l0 + l1 + l2)
 /// of a window_px x window_px window around each pixel, shrunk at depth edges; NaN where
 /// undefined, within window_px of the image border, or outside `mask` (when given). Either
-/// output may be null. Outputs are resized to the cloud's size.
+/// output may be null. Outputs are resized to the cloud's size. `lattice` > 1 evaluates the
+/// windows on every lattice-th pixel of both axes only and fills the others bilinearly from the
+/// lattice pixels around them on the same surface: for sensors whose pixels are much finer than
+/// the window (640x480), at a fraction of the cost.
 void estimate(const Cloud& cloud, const SurfaceMoments& m, int window_px, std::vector<Eigen::Vector3f>* normals,
-              std::vector<float>* curvature, const std::vector<std::uint8_t>* mask = nullptr);
+              std::vector<float>* curvature, const std::vector<std::uint8_t>* mask = nullptr, int lattice = 1);
+
+/// The lattice (px, >= 1) that samples a surface every `spacing_m` at `depth_m` for `focal_px`,
+/// rounded down: 1 for a PicoFlexx at bin distance, 2 for a 640x480 sensor at 3 mm.
+int lattice_for(double spacing_m, double depth_m, double focal_px);
 
 struct Estimate {
   std::vector<Eigen::Vector3f> normals;  // unit, facing the camera; NaN where undefined
