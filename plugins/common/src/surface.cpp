@@ -55,14 +55,17 @@ bool smallest_eigenpair(const Eigen::Matrix3f& C, Eigen::Vector3f& v, float& l0)
 }}
 
 void compute_edge_distance(const Cloud& c, float factor, SurfaceMoments& m) {
-  const std::size_t W = c.width, H = c.height, n = c.size();
+  // On the lattice image (every L-th pixel of both axes; the cloud itself for L = 1).
+  const std::size_t L = static_cast<std::size_t>(std::max(1, m.lattice));
+  const std::size_t W = (c.width + L - 1) / L, H = (c.height + L - 1) / L, n = W * H;
+  auto z_at = [&](std::size_t r, std::size_t k) { return c.points[r * L * c.width + k * L].z(); };
   m.depth_change_factor = factor;
   // Depth-change map and two-pass chamfer distance (1, 1.4), exactly as PCL builds them.
   std::vector<std::uint8_t> change(n, 255);
   for (std::size_t r = 0; r + 1 < H; ++r)
     for (std::size_t k = 0; k + 1 < W; ++k) {
       const std::size_t i = r * W + k;
-      const float z = c.points[i].z(), zr = c.points[i + 1].z(), zd = c.points[i + W].z();
+      const float z = z_at(r, k), zr = z_at(r, k + 1), zd = z_at(r + 1, k);
       const float limit = factor * (std::abs(z) + 1.0f) * 2.0f;
       if (std::fabs(z - zr) > limit || !std::isfinite(z) || !std::isfinite(zr)) change[i] = change[i + 1] = 0;
       if (std::fabs(z - zd) > limit || !std::isfinite(z) || !std::isfinite(zd)) change[i] = change[i + W] = 0;
@@ -83,18 +86,20 @@ void compute_edge_distance(const Cloud& c, float factor, SurfaceMoments& m) {
     float* next = &d[(r + 1) * W];
     float* cur = &d[r * W];
     for (std::ptrdiff_t k = static_cast<std::ptrdiff_t>(W) - 2; k >= 0; --k) {
-      const float lower_left = k > 0 ? next[k - 1] + 1.4f : (r + 1 < static_cast<std::ptrdiff_t>(H) ? d[r * W + W - 1] + 1.4f : 1e9f);
+      const float lower_left = k > 0 ? next[k - 1] + 1.4f : d[r * W + W - 1] + 1.4f;  // PCL's next[-1]
       const float v = std::min(std::min(lower_left, next[k] + 1.0f), std::min(cur[k + 1] + 1.0f, next[k + 1] + 1.4f));
       if (v < cur[k]) cur[k] = v;
     }
   }
 }
 
-void compute_moments(const Cloud& c, float factor, SurfaceMoments& m) {
+void compute_moments(const Cloud& c, float factor, SurfaceMoments& m, int lattice) {
   if (!c.organized()) throw InputError("surface moments need an organised cloud");
-  const std::size_t W = c.width, H = c.height;
   m.width = c.width;
   m.height = c.height;
+  m.lattice = std::max(1, lattice);
+  const std::size_t L = static_cast<std::size_t>(m.lattice);
+  const std::size_t W = (c.width + L - 1) / L, H = (c.height + L - 1) / L;
   // Reference: the mean of a sparse sample of valid points (keeps x, xx, ... small).
   Eigen::Vector3d ref = Eigen::Vector3d::Zero();
   std::size_t nref = 0;
@@ -111,7 +116,7 @@ void compute_moments(const Cloud& c, float factor, SurfaceMoments& m) {
     const double* above = I + (r * stride + 1) * kChannels;
     double* out = I + ((r + 1) * stride + 1) * kChannels;
     for (std::size_t k = 0; k < W; ++k, above += kChannels, out += kChannels) {
-      const Eigen::Vector3f& p = c.points[r * W + k];
+      const Eigen::Vector3f& p = c.points[r * L * c.width + k * L];
       if (std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z())) {
         const double x = p.x() - m.reference.x(), y = p.y() - m.reference.y(), z = p.z() - m.reference.z();
         row[0] += 1;
@@ -125,8 +130,11 @@ void compute_moments(const Cloud& c, float factor, SurfaceMoments& m) {
 }
 
 void estimate(const Cloud& c, const SurfaceMoments& m, int window_px, std::vector<Eigen::Vector3f>* normals,
-              std::vector<float>* curvature, const std::vector<std::uint8_t>* mask, int lattice) {
-  if (m.width != c.width || m.height != c.height || m.integral.size() != (c.height + 1) * (c.width + 1.0) * kChannels)
+              std::vector<float>* curvature, const std::vector<std::uint8_t>* mask) {
+  const int L = std::max(1, m.lattice);
+  const int W = static_cast<int>(c.width), H = static_cast<int>(c.height);
+  const int Wl = (W + L - 1) / L, Hl = (H + L - 1) / L;  // lattice image
+  if (m.width != c.width || m.height != c.height || m.integral.size() != static_cast<std::size_t>(Hl + 1) * (Wl + 1) * kChannels)
     throw StageError("surface moments are " + std::to_string(m.width) + " x " + std::to_string(m.height) + ", the cloud " +
                      std::to_string(c.width) + " x " + std::to_string(c.height));
   const float nan = std::numeric_limits<float>::quiet_NaN();
@@ -134,13 +142,14 @@ void estimate(const Cloud& c, const SurfaceMoments& m, int window_px, std::vecto
   if (normals) normals->assign(n, Eigen::Vector3f::Constant(nan));
   if (curvature) curvature->assign(n, nan);
   if (mask && mask->size() != n) throw StageError("mask and cloud sizes differ");
-  const float size = static_cast<float>(std::max(2, window_px));
-  const int border = static_cast<int>(size), W = static_cast<int>(c.width), H = static_cast<int>(c.height);
-  const std::size_t stride = static_cast<std::size_t>(W) + 1;
+  // The window in lattice pixels; PCL's rules (border = window, shrink to the edge distance,
+  // nothing at 2 or below) hold on the lattice image.
+  const float size = static_cast<float>(std::max(2, static_cast<int>(std::lround(static_cast<double>(window_px) / L))));
+  const int border = static_cast<int>(size);
+  const std::size_t stride = static_cast<std::size_t>(Wl) + 1;
   const double* I = m.integral.data();
   auto cell = [&](int x, int y) { return I + (static_cast<std::size_t>(y) * stride + x) * kChannels; };
-  const int L = std::max(1, lattice);
-  // With a lattice, the windows are evaluated on lattice pixels near the mask, the rest filled in.
+  // With a lattice, windows are evaluated on lattice pixels near the mask, the rest filled in.
   std::vector<std::uint8_t> near;
   const std::vector<std::uint8_t>* eval_mask = mask;
   if (mask && L > 1) {
@@ -149,12 +158,11 @@ void estimate(const Cloud& c, const SurfaceMoments& m, int window_px, std::vecto
     near.assign(out.data, out.data + n);
     eval_mask = &near;
   }
-  const int first = (border + L - 1) / L * L;
-  for (int r = first; r < H - border; r += L)
-    for (int k = first; k < W - border; k += L) {
-      const std::size_t i = static_cast<std::size_t>(r) * W + k;
+  for (int r = border; r < Hl - border; ++r)
+    for (int k = border; k < Wl - border; ++k) {
+      const std::size_t i = static_cast<std::size_t>(r * L) * W + k * L;
       if (!c.valid(i) || (eval_mask && !(*eval_mask)[i])) continue;
-      const float smoothing = std::min(m.edge_distance[i], size);
+      const float smoothing = std::min(m.edge_distance[static_cast<std::size_t>(r) * Wl + k], size);
       if (!(smoothing > 2.0f)) continue;
       const int w = static_cast<int>(smoothing), x0 = k - w / 2, y0 = r - w / 2;
       const double *a = cell(x0, y0), *b = cell(x0 + w, y0), *cc = cell(x0, y0 + w), *d = cell(x0 + w, y0 + w);
@@ -169,11 +177,9 @@ void estimate(const Cloud& c, const SurfaceMoments& m, int window_px, std::vecto
       cov(1, 1) = static_cast<float>(s[7] - s[2] * s[2] * inv);
       cov(1, 2) = cov(2, 1) = static_cast<float>(s[8] - s[2] * s[3] * inv);
       cov(2, 2) = static_cast<float>(s[9] - s[3] * s[3] * inv);
-      // Smallest eigenpair by power iteration on adj(C) (eigenvalues l1 l2, l0 l2, l0 l1): its
-      // largest column (a cross product of two rows of C, as pcl::eigen33 starts from) and two
-      // more steps shrink the error by (l0 / l1)^3, and the Rayleigh quotient gives l0. No cube
-      // root, arctangent or sine per pixel: 3x faster than pcl::eigen33 here, same answer (the
-      // test holds it to PCL). Degenerate windows (a line of points) go to pcl::eigen33.
+      // Smallest eigenpair by Rayleigh-quotient iteration on adjugates (smallest_eigenpair): no
+      // cube root, arctangent or sine per pixel as in pcl::eigen33, the same answer where l0 is
+      // clearly the smallest (the test holds it to PCL); the other windows go to pcl::eigen33.
       Eigen::Vector3f v;
       float l0;
       if (!smallest_eigenpair(cov, v, l0)) {
@@ -194,13 +200,14 @@ void estimate(const Cloud& c, const SurfaceMoments& m, int window_px, std::vecto
     }
   if (L == 1) return;
   // Fill-in: bilinear from the four lattice pixels around, those on the same surface (no depth
-  // change between, PCL's rule) and defined; undefined where PCL's window would be (edges, border).
+  // change between, PCL's rule) and defined; undefined where the lattice says a depth edge is.
   const float factor = m.depth_change_factor;
-  for (int r = border; r < H - border; ++r)
-    for (int k = border; k < W - border; ++k) {
+  for (int r = border * L; r < H - border * L; ++r)
+    for (int k = border * L; k < W - border * L; ++k) {
       if (r % L == 0 && k % L == 0) continue;
       const std::size_t i = static_cast<std::size_t>(r) * W + k;
-      if (!c.valid(i) || (mask && !(*mask)[i]) || !(std::min(m.edge_distance[i], size) > 2.0f)) continue;
+      const std::size_t nearest = static_cast<std::size_t>(std::min(Hl - 1, (r + L / 2) / L)) * Wl + std::min(Wl - 1, (k + L / 2) / L);
+      if (!c.valid(i) || (mask && !(*mask)[i]) || !(std::min(m.edge_distance[nearest], size) > 2.0f)) continue;
       const int r0 = r / L * L, k0 = k / L * L;
       const float fr = static_cast<float>(r - r0) / L, fk = static_cast<float>(k - k0) / L;
       const float z = c.points[i].z(), limit = factor * (std::abs(z) + 1.0f) * 2.0f;

@@ -17,7 +17,7 @@ class Curvature final : public Stage {
             {port<ScalarField>("curvature", "surface variation in [0, 1/3]; NaN outside the mask")},
             {param_real("radius", 0.03, "m", 0.002, 0.1, "half-size of the covariance window at the median depth (the method's MLS radius, 3 cm)"),
              param_real("max_depth_change", 0.02, "", 0.001, 0.2, "relative depth change that breaks a neighbourhood"),
-             param_real("sample_spacing", 0.003, "m", 0.0, 0.05, "windows evaluated every this far (rounded down to whole pixels, at least 1), filled in between; 0 = every pixel")}};
+             param_real("sample_spacing", 0.003, "m", 0.0, 0.05, "windows evaluated every this far (rounded down to whole pixels, at least 1), filled in between; 0 = every pixel. Shared moments bring their own lattice")}};
   }
   void configure(const ParamValues& p) override { p_ = p; }
   void process(StageContext& ctx) override {
@@ -31,14 +31,14 @@ class Curvature final : public Stage {
     const SurfaceMoments* shared = ctx.optional_input<SurfaceMoments>("moments");
     SurfaceMoments own;
     if (!shared) {
-      surface::compute_moments(c, factor, own);
+      surface::compute_moments(c, factor, own, lattice);
     } else if (shared->depth_change_factor != factor) {  // same sums, other depth edges
       own = *shared;
       surface::compute_edge_distance(c, factor, own);
     }
     const SurfaceMoments& m = shared && shared->depth_change_factor == factor ? *shared : own;
     ScalarField f{{}, ""};
-    surface::estimate(c, m, 2 * r + 1, nullptr, &f.values, mask ? &mask->values : nullptr, lattice);
+    surface::estimate(c, m, 2 * r + 1, nullptr, &f.values, mask ? &mask->values : nullptr);
     if (ctx.debug()) vis::save_png(ctx.debug_path("curvature.png"), vis::field_image(c, f.values, 0.f, 0.05f));
     ctx.output("curvature", std::move(f));
   }

@@ -30,7 +30,7 @@ class Normals final : public Stage {
     int r = organized::pixel_radius(p_.real("radius"), depth, focal);
     const int lattice = p_.real("sample_spacing") > 0 ? surface::lattice_for(p_.real("sample_spacing"), depth, focal) : 1;
     SurfaceMoments m;
-    surface::compute_moments(c, static_cast<float>(p_.real("max_depth_change")), m);
+    surface::compute_moments(c, static_cast<float>(p_.real("max_depth_change")), m, lattice);
     NormalField f;
     std::vector<std::uint8_t> near_mask;
     if (const PointMask* mask = ctx.optional_input<PointMask>("inside")) {
@@ -40,7 +40,7 @@ class Normals final : public Stage {
       cv::dilate(in, out, cv::getStructuringElement(cv::MORPH_RECT, {2 * r + 1, 2 * r + 1}));
       near_mask.assign(out.data, out.data + c.size());
     }
-    surface::estimate(c, m, 2 * r + 1, &f.normals, nullptr, near_mask.empty() ? nullptr : &near_mask, lattice);
+    surface::estimate(c, m, 2 * r + 1, &f.normals, nullptr, near_mask.empty() ? nullptr : &near_mask);
     if (ctx.debug()) {
       std::vector<float> tilt(c.size());
       for (std::size_t i = 0; i < c.size(); ++i) tilt[i] = std::acos(std::clamp(-f.normals[i].z(), -1.f, 1.f));

@@ -14,8 +14,10 @@ namespace crease::surface {
 
 /// Fills `m` from `cloud` (its buffers are reused when the size is unchanged). Pixels whose
 /// depth differs from a neighbour's by more than factor * (|z| + 1) * 2 (PCL's rule) are depth
-/// changes; invalid pixels are too.
-void compute_moments(const Cloud& cloud, float depth_change_factor, SurfaceMoments& m);
+/// changes; invalid pixels are too. `lattice` > 1 takes every lattice-th pixel of both axes only
+/// (a surface sampled every few mm, for sensors with pixels much finer than the cue windows:
+/// 640x480), so every window costs what it costs at 224x171.
+void compute_moments(const Cloud& cloud, float depth_change_factor, SurfaceMoments& m, int lattice = 1);
 
 /// Recomputes only m.edge_distance for another depth-change factor.
 void compute_edge_distance(const Cloud& cloud, float depth_change_factor, SurfaceMoments& m);
@@ -23,12 +25,11 @@ void compute_edge_distance(const Cloud& cloud, float depth_change_factor, Surfac
 /// Normal (unit, facing the camera at the origin) and/or surface variation l0 / (l0 + l1 + l2)
 /// of a window_px x window_px window around each pixel, shrunk at depth edges; NaN where
 /// undefined, within window_px of the image border, or outside `mask` (when given). Either
-/// output may be null. Outputs are resized to the cloud's size. `lattice` > 1 evaluates the
-/// windows on every lattice-th pixel of both axes only and fills the others bilinearly from the
-/// lattice pixels around them on the same surface: for sensors whose pixels are much finer than
-/// the window (640x480), at a fraction of the cost.
+/// output may be null. Outputs are resized to the cloud's size. With a lattice (m.lattice > 1)
+/// the windows (window_px in cloud pixels) are evaluated on lattice pixels and the others are
+/// filled bilinearly from the lattice pixels around them on the same surface.
 void estimate(const Cloud& cloud, const SurfaceMoments& m, int window_px, std::vector<Eigen::Vector3f>* normals,
-              std::vector<float>* curvature, const std::vector<std::uint8_t>* mask = nullptr, int lattice = 1);
+              std::vector<float>* curvature, const std::vector<std::uint8_t>* mask = nullptr);
 
 /// The lattice (px, >= 1) that samples a surface every `spacing_m` at `depth_m` for `focal_px`,
 /// rounded down: 1 for a PicoFlexx at bin distance, 2 for a 640x480 sensor at 3 mm.
