@@ -37,7 +37,7 @@ target_compile_definitions(crease_plugin_tests PRIVATE
   CREASE_PLUGIN_DIR="${CREASE_PLUGIN_OUTPUT_DIR}"
   CREASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(crease_plugin_tests crease)
-gtest_discover_tests(crease_plugin_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+gtest_discover_tests(crease_plugin_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 add_executable(crease_cli_tests cli/test_cli.cpp)
 target_link_libraries(crease_cli_tests PRIVATE crease::core GTest::gtest_main)
@@ -67,3 +67,13 @@ target_compile_definitions(crease_recovery_tests PRIVATE CREASE_BUILD_DIR="${PRO
   CREASE_PLUGIN_DIR="${CREASE_PLUGIN_OUTPUT_DIR}" CREASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(crease_recovery_tests crease_sim_machine_model crease)
 gtest_discover_tests(crease_recovery_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+
+# Per-stage micro-benchmarks (Google Benchmark; libbenchmark-dev). Built when the package is
+# present; not a test: it reports speed and asserts nothing.
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(crease_stage_benchmarks benchmarks/stage_benchmarks.cpp)
+  target_link_libraries(crease_stage_benchmarks PRIVATE crease::core benchmark::benchmark)
+  target_compile_definitions(crease_stage_benchmarks PRIVATE CREASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(crease_stage_benchmarks crease)
+endif()

@@ -2,6 +2,7 @@
 // build (with known ridges), and on the real PicoFlexx recordings when they are available.
 #include "cloud_io.hpp"
 
+#include <crease/perception/organized.hpp>
 #include <crease/perception/surface.hpp>
 #include <crease/perception/synthetic_scene.hpp>
 #include <crease/pipeline.hpp>
@@ -256,6 +257,46 @@ TEST(Descriptors, FallbackForIsCheckedAtLoad) {
   const std::string mismatch = try_load("  - id: fb\n    plugin: centroid\n    fallback_for: segment\n");
   EXPECT_NE(mismatch.find("has no port of that name and type on 'segment'"), std::string::npos) << mismatch;
   EXPECT_EQ(try_load("  - id: select\n    plugin: highest_point\n  - id: fb\n    plugin: centroid\n    fallback_for: select\n"), "");
+}
+
+// On a 640x480 view, normals from the lattice (cells of 3 x 3 pixels whose moments are summed,
+// a window per cell, the rest filled in) agree with those from every pixel's own window where
+// both average the same pixels.
+TEST(Surface, LatticeNormalsAgreeWithFullResolutionOnes) {
+  auto p = ridge_scene(0.3);
+  p.random_ridges = 4;
+  const double sx = 640.0 / p.width, sy = 480.0 / p.height;
+  p.fx *= sx, p.cx *= sx, p.fy *= sy, p.cy *= sy;
+  p.width = 640, p.height = 480;
+  const Cloud c = synthetic::render(p).cloud;
+  // 33 px: 11 cells of 3, so that both estimates average the same pixels around each cell centre.
+  const int window = 33;
+  EXPECT_EQ(organized::resolution_lattice(organized::focal_px(c)), 3);
+  SurfaceMoments full, coarse;
+  surface::compute_moments(c, 0.02f, full, 1);
+  surface::compute_moments(c, 0.02f, coarse, 3);
+  std::vector<Eigen::Vector3f> a, b;
+  std::vector<float> ka, kb;
+  surface::estimate(c, full, window, &a, &ka);
+  surface::estimate(c, coarse, window, &b, &kb);
+  int both = 0, close = 0, only_full = 0, full_defined = 0, on_n = 0, off_n = 0, on_close = 0, off_close = 0;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const bool fa = std::isfinite(a[i].x()), fb = std::isfinite(b[i].x());
+    only_full += fa && !fb;
+    full_defined += fa;
+    // Where the full-resolution window shrank at a depth change or an invalid pixel, the two
+    // average different pixels (a cell with one invalid pixel still has a depth); compare the rest.
+    if (!fa || !fb || full.edge_distance[i] < window) continue;
+    ++both;
+    close += a[i].dot(b[i]) > std::cos(5.0 * M_PI / 180.0);
+    const bool on = (i / c.width) % 3 == 1 && (i % c.width) % 3 == 1;
+    (on ? on_n : off_n)++;
+    (on ? on_close : off_close) += a[i].dot(b[i]) > std::cos(5.0 * M_PI / 180.0);
+  }
+  std::cout << "within 5 deg: cell centres " << on_close << "/" << on_n << ", filled in " << off_close << "/" << off_n << "\n";
+  ASSERT_GT(both, 100000);
+  EXPECT_LT(only_full, full_defined / 20) << "the lattice leaves few pixels undefined that every pixel defines";
+  EXPECT_GE(close, 0.99 * both) << "normals within 5 deg where both average the same pixels";
 }
 
 // One flat cloth with no wrinkle (6 mm thick, below min_cloth_height): the segmenter sees a

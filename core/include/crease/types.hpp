@@ -74,8 +74,9 @@ struct NormalField {
 /// cloud. Channels per integral cell: n, x, y, z, xx, xy, xz, yy, yz, zz of the points minus
 /// `reference` (which keeps the second moments well conditioned). `edge_distance` is each
 /// pixel's chamfer distance (px) to the nearest depth change, for `depth_change_factor`; windows
-/// shrink to it so they do not straddle depth edges. Both are of the lattice image: every
-/// `lattice`-th pixel of both axes (1 = every pixel). Filled by crease::surface::compute_moments.
+/// shrink to it so they do not straddle depth edges. Both are of the lattice image: cells of
+/// `lattice` x `lattice` pixels whose moments are summed (1 = every pixel its own cell), so a
+/// window still averages every pixel it covers. Filled by crease::surface::compute_moments.
 struct SurfaceMoments {
   std::uint32_t width = 0;   // of the cloud
   std::uint32_t height = 0;
@@ -84,6 +85,7 @@ struct SurfaceMoments {
   float depth_change_factor = 0.02f;
   std::vector<double> integral;      // (lattice rows + 1) x (lattice columns + 1) x 10
   std::vector<float> edge_distance;  // lattice columns x lattice rows
+  std::vector<float> cell_depth;     // mean depth of each lattice cell's valid pixels
 };
 
 /// A 2D map in a plane: cell (r, c) has centre origin + (c + 0.5) res u + (r + 0.5) res v.

@@ -20,6 +20,8 @@ int pixel_radius(double radius_m, double depth_m, double focal_px) {
   return std::max(1, static_cast<int>(std::lround(radius_m * focal_px / std::max(0.05, depth_m))));
 }
 
+int resolution_lattice(double focal_px) { return std::max(1, static_cast<int>(std::lround(focal_px / 216.8))); }
+
 double focal_px(const Cloud& c) {
   auto k = estimate_pinhole(c);
   return k ? 0.5 * (k->fx + k->fy) : 216.0;

@@ -58,7 +58,10 @@ void compute_edge_distance(const Cloud& c, float factor, SurfaceMoments& m) {
   // On the lattice image (every L-th pixel of both axes; the cloud itself for L = 1).
   const std::size_t L = static_cast<std::size_t>(std::max(1, m.lattice));
   const std::size_t W = (c.width + L - 1) / L, H = (c.height + L - 1) / L, n = W * H;
-  auto z_at = [&](std::size_t r, std::size_t k) { return c.points[r * L * c.width + k * L].z(); };
+  // A cell's depth: the mean of its pixels (compute_moments), or the pixel itself at L = 1.
+  auto z_at = [&](std::size_t r, std::size_t k) {
+    return L == 1 || m.cell_depth.size() != n ? c.points[r * L * c.width + k * L].z() : m.cell_depth[r * W + k];
+  };
   m.depth_change_factor = factor;
   // Depth-change map and two-pass chamfer distance (1, 1.4), exactly as PCL builds them.
   std::vector<std::uint8_t> change(n, 255);
@@ -106,6 +109,27 @@ void compute_moments(const Cloud& c, float factor, SurfaceMoments& m, int lattic
   for (std::size_t i = 0; i < c.size(); i += 17)
     if (c.valid(i)) ref += c.points[i].cast<double>(), ++nref;
   m.reference = nref ? Eigen::Vector3d(ref / static_cast<double>(nref)) : Eigen::Vector3d::Zero();
+  // Block sums: every pixel's moments go to its lattice cell, so a window sums all the pixels it
+  // covers (at every pixel's noise averaging) while the integral image has the lattice's size.
+  std::vector<double> block(W * H * kChannels, 0.0);
+  for (std::size_t r = 0; r < c.height; ++r) {
+    double* brow = block.data() + (r / L) * W * kChannels;
+    for (std::size_t k = 0; k < c.width; ++k) {
+      const Eigen::Vector3f& p = c.points[r * c.width + k];
+      if (!(std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z()))) continue;
+      const double x = p.x() - m.reference.x(), y = p.y() - m.reference.y(), z = p.z() - m.reference.z();
+      double* b = brow + (k / L) * kChannels;
+      b[0] += 1;
+      b[1] += x, b[2] += y, b[3] += z;
+      b[4] += x * x, b[5] += x * y, b[6] += x * z, b[7] += y * y, b[8] += y * z, b[9] += z * z;
+    }
+  }
+  // The depth of a cell (for the depth-change map): the mean of its valid pixels.
+  m.cell_depth.resize(W * H);
+  for (std::size_t i = 0; i < W * H; ++i) {
+    const double* b = block.data() + i * kChannels;
+    m.cell_depth[i] = b[0] > 0 ? static_cast<float>(b[3] / b[0] + m.reference.z()) : std::numeric_limits<float>::quiet_NaN();
+  }
   const std::size_t stride = W + 1;
   m.integral.resize((H + 1) * stride * kChannels);  // every cell is written below: no zero fill
   double* I = m.integral.data();
@@ -115,16 +139,9 @@ void compute_moments(const Cloud& c, float factor, SurfaceMoments& m, int lattic
     double row[kChannels] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
     const double* above = I + (r * stride + 1) * kChannels;
     double* out = I + ((r + 1) * stride + 1) * kChannels;
-    for (std::size_t k = 0; k < W; ++k, above += kChannels, out += kChannels) {
-      const Eigen::Vector3f& p = c.points[r * L * c.width + k * L];
-      if (std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z())) {
-        const double x = p.x() - m.reference.x(), y = p.y() - m.reference.y(), z = p.z() - m.reference.z();
-        row[0] += 1;
-        row[1] += x, row[2] += y, row[3] += z;
-        row[4] += x * x, row[5] += x * y, row[6] += x * z, row[7] += y * y, row[8] += y * z, row[9] += z * z;
-      }
-      for (int q = 0; q < kChannels; ++q) out[q] = above[q] + row[q];
-    }
+    const double* b = block.data() + r * W * kChannels;
+    for (std::size_t k = 0; k < W; ++k, above += kChannels, out += kChannels, b += kChannels)
+      for (int q = 0; q < kChannels; ++q) out[q] = above[q] + (row[q] += b[q]);
   }
   compute_edge_distance(c, factor, m);
 }
@@ -144,7 +161,9 @@ void estimate(const Cloud& c, const SurfaceMoments& m, int window_px, std::vecto
   if (mask && mask->size() != n) throw StageError("mask and cloud sizes differ");
   // The window in lattice pixels; PCL's rules (border = window, shrink to the edge distance,
   // nothing at 2 or below) hold on the lattice image.
-  const float size = static_cast<float>(std::max(2, static_cast<int>(std::lround(static_cast<double>(window_px) / L))));
+  // On a lattice, an odd number of cells, so that the window is centred on the cell's centre pixel.
+  const int cells = L == 1 ? window_px : 2 * static_cast<int>(std::lround((static_cast<double>(window_px) / L - 1) / 2)) + 1;
+  const float size = static_cast<float>(std::max(2, cells));
   const int border = static_cast<int>(size);
   const std::size_t stride = static_cast<std::size_t>(Wl) + 1;
   const double* I = m.integral.data();
@@ -158,9 +177,11 @@ void estimate(const Cloud& c, const SurfaceMoments& m, int window_px, std::vecto
     near.assign(out.data, out.data + n);
     eval_mask = &near;
   }
+  const int c0 = L / 2;  // a cell's estimate belongs to its centre pixel
   for (int r = border; r < Hl - border; ++r)
     for (int k = border; k < Wl - border; ++k) {
-      const std::size_t i = static_cast<std::size_t>(r * L) * W + k * L;
+      if (r * L + c0 >= H || k * L + c0 >= W) continue;
+      const std::size_t i = static_cast<std::size_t>(r * L + c0) * W + k * L + c0;
       if (!c.valid(i) || (eval_mask && !(*eval_mask)[i])) continue;
       const float smoothing = std::min(m.edge_distance[static_cast<std::size_t>(r) * Wl + k], size);
       if (!(smoothing > 2.0f)) continue;
@@ -204,12 +225,13 @@ void estimate(const Cloud& c, const SurfaceMoments& m, int window_px, std::vecto
   const float factor = m.depth_change_factor;
   for (int r = border * L; r < H - border * L; ++r)
     for (int k = border * L; k < W - border * L; ++k) {
-      if (r % L == 0 && k % L == 0) continue;
+      if (r % L == c0 && k % L == c0) continue;
       const std::size_t i = static_cast<std::size_t>(r) * W + k;
-      const std::size_t nearest = static_cast<std::size_t>(std::min(Hl - 1, (r + L / 2) / L)) * Wl + std::min(Wl - 1, (k + L / 2) / L);
-      if (!c.valid(i) || (mask && !(*mask)[i]) || !(std::min(m.edge_distance[nearest], size) > 2.0f)) continue;
-      const int r0 = r / L * L, k0 = k / L * L;
-      const float fr = static_cast<float>(r - r0) / L, fk = static_cast<float>(k - k0) / L;
+      const std::size_t own_cell = static_cast<std::size_t>(std::min(Hl - 1, r / L)) * Wl + std::min(Wl - 1, k / L);
+      if (!c.valid(i) || (mask && !(*mask)[i]) || !(std::min(m.edge_distance[own_cell], size) > 2.0f)) continue;
+      // The four cell centres around (r, k).
+      const int r0 = std::max(0, (r - c0) / L) * L + c0, k0 = std::max(0, (k - c0) / L) * L + c0;
+      const float fr = std::clamp(static_cast<float>(r - r0) / L, 0.0f, 1.0f), fk = std::clamp(static_cast<float>(k - k0) / L, 0.0f, 1.0f);
       const float z = c.points[i].z(), limit = factor * (std::abs(z) + 1.0f) * 2.0f;
       Eigen::Vector3f nsum = Eigen::Vector3f::Zero();
       float ksum = 0, wsum = 0;
@@ -232,10 +254,6 @@ void estimate(const Cloud& c, const SurfaceMoments& m, int window_px, std::vecto
       }
       if (curvature) (*curvature)[i] = ksum / wsum;
     }
-}
-
-int lattice_for(double spacing_m, double depth_m, double focal_px) {
-  return std::max(1, static_cast<int>(spacing_m * focal_px / std::max(0.05, depth_m)));
 }
 
 Estimate integral_image(const Cloud& c, int window_px, float max_depth_change_factor) {

@@ -17,7 +17,7 @@ class Curvature final : public Stage {
             {port<ScalarField>("curvature", "surface variation in [0, 1/3]; NaN outside the mask")},
             {param_real("radius", 0.03, "m", 0.002, 0.1, "half-size of the covariance window at the median depth (the method's MLS radius, 3 cm)"),
              param_real("max_depth_change", 0.02, "", 0.001, 0.2, "relative depth change that breaks a neighbourhood"),
-             param_real("sample_spacing", 0.003, "m", 0.0, 0.05, "windows evaluated every this far (rounded down to whole pixels, at least 1), filled in between; 0 = every pixel. Shared moments bring their own lattice")}};
+             param_int("lattice", 0, 0, 16, "windows evaluated every N pixels of both axes, filled in between; 0 = as densely as the PicoFlexx samples the view (1 at 224x171, 3 at 640x480). Shared moments bring their own")}};
   }
   void configure(const ParamValues& p) override { p_ = p; }
   void process(StageContext& ctx) override {
@@ -26,7 +26,7 @@ class Curvature final : public Stage {
     if (!c.organized()) throw InputError("curvature needs an organised cloud");
     const double depth = organized::median_depth(c, mask ? mask->values : std::vector<std::uint8_t>{}), focal = organized::focal_px(c);
     int r = organized::pixel_radius(p_.real("radius"), depth, focal);
-    const int lattice = p_.real("sample_spacing") > 0 ? surface::lattice_for(p_.real("sample_spacing"), depth, focal) : 1;
+    const int lattice = p_.integer("lattice") > 0 ? static_cast<int>(p_.integer("lattice")) : organized::resolution_lattice(focal);
     const float factor = static_cast<float>(p_.real("max_depth_change"));
     const SurfaceMoments* shared = ctx.optional_input<SurfaceMoments>("moments");
     SurfaceMoments own;

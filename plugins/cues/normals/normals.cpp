@@ -20,7 +20,7 @@ class Normals final : public Stage {
              port<SurfaceMoments>("moments", "integral images of the point moments, for cues with other windows (curvature)")},
             {param_real("radius", 0.015, "m", 0.002, 0.1, "half-size of the smoothing window at the scene's median depth"),
              param_real("max_depth_change", 0.02, "", 0.001, 0.2, "relative depth change that breaks a neighbourhood (depth edges)"),
-             param_real("sample_spacing", 0.003, "m", 0.0, 0.05, "windows evaluated every this far (rounded down to whole pixels, at least 1), filled in between; 0 = every pixel")}};
+             param_int("lattice", 0, 0, 16, "windows evaluated every N pixels of both axes, filled in between; 0 = as densely as the PicoFlexx samples the view (1 at 224x171, 3 at 640x480)")}};
   }
   void configure(const ParamValues& p) override { p_ = p; }
   void process(StageContext& ctx) override {
@@ -28,7 +28,7 @@ class Normals final : public Stage {
     if (!c.organized()) throw InputError("normals needs an organised cloud");
     const double depth = organized::median_depth(c), focal = organized::focal_px(c);
     int r = organized::pixel_radius(p_.real("radius"), depth, focal);
-    const int lattice = p_.real("sample_spacing") > 0 ? surface::lattice_for(p_.real("sample_spacing"), depth, focal) : 1;
+    const int lattice = p_.integer("lattice") > 0 ? static_cast<int>(p_.integer("lattice")) : organized::resolution_lattice(focal);
     SurfaceMoments m;
     surface::compute_moments(c, static_cast<float>(p_.real("max_depth_change")), m, lattice);
     NormalField f;

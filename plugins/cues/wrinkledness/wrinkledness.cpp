@@ -85,7 +85,7 @@ class Wrinkledness final : public Stage {
              param_int("azimuth_bins", 64, 2, 256, "histogram bins over azimuth [-pi, pi) (method: 64)"),
              param_int("neighbours", 500, 9, 20000, "neighbourhood size in points of a voxel_size grid (method: 500)"),
              param_real("voxel_size", 0.005, "m", 0.001, 0.05, "grid spacing the neighbourhood size refers to (method: 5 mm)"),
-             param_int("sample_stride", 0, 0, 64, "window sampled every N pixels; 0 = every voxel_size at the median depth (1 px at 224x171, 4 at 640x480)"),
+             param_int("sample_stride", 0, 0, 64, "window sampled every N pixels of both axes; 0 = as densely as the PicoFlexx samples the view (1 at 224x171, 3 at 640x480)"),
              param_text("normalisation", std::string("sum"), {"sum", "max"}, "histogram normalisation: by its sum (Shannon entropy, as the method states) or by its largest bin (as the authors' 2019 code does)")}};
   }
   void configure(const ParamValues& p) override {
@@ -105,10 +105,9 @@ class Wrinkledness final : public Stage {
     const int r = organized::pixel_radius(0.5 * side_m, median, focal);
     const bool by_max = p_.text("normalisation") == "max";
 
-    // The method's neighbourhood is points of a voxel_size grid: the window is sampled on a pixel
-    // lattice of that spacing (rounded down, at least 1 px). At 224x171 that is every pixel; at
-    // 640x480 every 4th, so a window holds about as many samples at any resolution.
-    const int s = stride_ > 0 ? stride_ : std::max(1, static_cast<int>(p_.real("voxel_size") * focal / std::max(0.05, median)));
+    // The window is sampled on a pixel lattice as dense as the PicoFlexx's view (every pixel at
+    // 224x171, every 3rd at 640x480), so that it holds about as many samples at any resolution.
+    const int s = stride_ > 0 ? stride_ : organized::resolution_lattice(focal);
     // Bin index of every usable lattice pixel (-1 = not counted); `out` marks where an entropy is due.
     Eigen::Vector3d u, v;
     pl.basis(u, v);

@@ -233,7 +233,7 @@ class BinSegmenter final : public Stage {
              param_real("bin_length", 0.0, "m", 0.0, 5.0, "outer rim length when known (0 = unknown): places a side that is not seen"),
              param_real("bin_width", 0.0, "m", 0.0, 5.0, "outer rim width when known (0 = unknown)"),
              param_real("bin_depth", 0.0, "m", 0.0, 2.0, "rim top to floor when known (0 = unknown): the floor when cloth covers it"),
-             param_real("floor_tolerance", 0.015, "m", 0.002, 0.1, "a floor found this much higher than rim minus bin_depth is cloth"),
+             param_real("floor_tolerance", 0.003, "m", 0.001, 0.1, "a floor found this much higher than rim minus bin_depth is cloth covering it (a thin cloth is 3-6 mm)"),
              param_real("wall_thickness", 0.025, "m", 0.0, 0.2, "from the rim's outer edge to the inner wall face: the floor is looked for inside it"),
              param_real("wall_margin", 0.05, "m", 0.0, 0.3, "padding from the rim's outer edge to the kept interior (method: 5 cm)"),
              param_real("rim_clearance", 0.01, "m", 0.0, 0.1, "kept points lie at least this far below the rim"),

@@ -12,5 +12,9 @@ double median_depth(const Cloud& cloud, const std::vector<std::uint8_t>& mask = 
 int pixel_radius(double radius_m, double depth_m, double focal_px);
 /// Focal length estimate in pixels (pinhole fit; 216 px = PicoFlexx when the fit fails).
 double focal_px(const Cloud& cloud);
+/// The pixel lattice that samples this cloud about as densely as the PicoFlexx (224x171, focal
+/// 216.8 px) samples the same field of view: round(focal / 216.8), at least 1. 1 for the
+/// PicoFlexx, 3 for a 640x480 sensor. Cues whose windows span many pixels evaluate them on it.
+int resolution_lattice(double focal_px);
 
 }  // namespace crease::organized

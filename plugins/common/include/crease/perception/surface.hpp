@@ -14,9 +14,10 @@ namespace crease::surface {
 
 /// Fills `m` from `cloud` (its buffers are reused when the size is unchanged). Pixels whose
 /// depth differs from a neighbour's by more than factor * (|z| + 1) * 2 (PCL's rule) are depth
-/// changes; invalid pixels are too. `lattice` > 1 takes every lattice-th pixel of both axes only
-/// (a surface sampled every few mm, for sensors with pixels much finer than the cue windows:
-/// 640x480), so every window costs what it costs at 224x171.
+/// changes; invalid pixels are too. `lattice` > 1 sums the moments of lattice x lattice pixel
+/// cells (for sensors with pixels much finer than the cue windows: 640x480): windows are then
+/// evaluated per cell, at its centre pixel, at the cost they have at 224x171, and still average
+/// every pixel they cover.
 void compute_moments(const Cloud& cloud, float depth_change_factor, SurfaceMoments& m, int lattice = 1);
 
 /// Recomputes only m.edge_distance for another depth-change factor.
@@ -31,9 +32,6 @@ void compute_edge_distance(const Cloud& cloud, float depth_change_factor, Surfac
 void estimate(const Cloud& cloud, const SurfaceMoments& m, int window_px, std::vector<Eigen::Vector3f>* normals,
               std::vector<float>* curvature, const std::vector<std::uint8_t>* mask = nullptr);
 
-/// The lattice (px, >= 1) that samples a surface every `spacing_m` at `depth_m` for `focal_px`,
-/// rounded down: 1 for a PicoFlexx at bin distance, 2 for a 640x480 sensor at 3 mm.
-int lattice_for(double spacing_m, double depth_m, double focal_px);
 
 struct Estimate {
   std::vector<Eigen::Vector3f> normals;  // unit, facing the camera; NaN where undefined
