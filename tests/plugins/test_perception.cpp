@@ -25,7 +25,7 @@ Registry& registry() {
   static Registry r({CREASE_PLUGIN_DIR});
   return r;
 }
-std::string pipeline(const std::string& n) { return std::string(CREASE_SOURCE_DIR) + "/pipelines/" + n; }
+std::string pipeline(const std::string& n) { return n.front() == '/' ? n : std::string(CREASE_SOURCE_DIR) + "/pipelines/" + n; }
 
 struct Outcome {
   PipelineSpec spec;
@@ -297,6 +297,34 @@ TEST(Surface, LatticeNormalsAgreeWithFullResolutionOnes) {
   ASSERT_GT(both, 100000);
   EXPECT_LT(only_full, full_defined / 20) << "the lattice leaves few pixels undefined that every pixel defines";
   EXPECT_GE(close, 0.99 * both) << "normals within 5 deg where both average the same pixels";
+}
+
+// The rim cut by the view's edge, and seen at a steep angle: the camera moved and tilted so that
+// one wall leaves the image. With the bin's size known, the unseen side is placed from the
+// opposite one and the rectangle has the bin's size; the report says which sides were seen.
+TEST(BinSegmenter, RimCutByTheViewEdgeIsCompletedFromTheKnownSize) {
+  const fs::path d = fs::temp_directory_path() / ("crease_rim_prior_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  // The synthetic bin: 0.42 x 0.32 m inside, 1.5 cm walls -> 0.45 x 0.35 m over the rim.
+  std::ofstream(d / "bin.yaml") << "crease: 1\nname: t\ndescription: t\nsource:\n  plugin: synthetic_bin\nstages:\n"
+                                   "  - id: segment\n    plugin: bin\n    params: {bin_length: 0.45, bin_width: 0.35}\n";
+  int cut = 0;
+  for (double offset : {0.12, 0.15}) {
+    auto p = ridge_scene(0.1);
+    p.camera_offset = {offset, 0.0};
+    p.camera_tilt_rad = 0.25;
+    auto o = run_on(synthetic::render(p).cloud, (d / "bin.yaml").string());
+    ASSERT_TRUE(o.frame.has("segment.bin")) << o.frame.reason;
+    const auto& r = o.frame.get<Report>("segment.bin");
+    ASSERT_NE(o.frame.status, "no_bin") << "offset " << offset << ": " << o.frame.reason;
+    cut += *r.number("sides_from_prior") >= 1;
+    std::cout << "offset " << offset << ": rim seen " << *r.number("rim_seen") << ", sides seen " << *r.number("sides_seen") << ", from the size " << *r.number("sides_from_prior") << ", " << *r.number("bin_length_m") << " x " << *r.number("bin_width_m") << " m\n";
+    EXPECT_LT(*r.number("rim_seen"), 0.95) << "offset " << offset << ": part of the rim is out of view";
+    EXPECT_NEAR(*r.number("bin_length_m"), 0.45, 0.03) << "offset " << offset;
+    EXPECT_NEAR(*r.number("bin_width_m"), 0.35, 0.03) << "offset " << offset;
+  }
+  EXPECT_GE(cut, 1) << "at least one view needs the known size to place a side";
+  fs::remove_all(d);
 }
 
 // One flat cloth with no wrinkle (6 mm thick, below min_cloth_height): the segmenter sees a

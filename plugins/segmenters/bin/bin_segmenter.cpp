@@ -121,11 +121,13 @@ RimFit fit_rim(const std::vector<cv::Point2f>& pts, double band, const RimPrior&
   f.centre = r0.center;
   // Orientation: the hull's, refined within +-4 deg to where the walls project sharpest.
   double best_score = -1, best_angle = r0.angle * M_PI / 180.0;
-  // 1 cm histograms over +-2.5 m (far beyond max_side); vectors, not maps: 17 angles x the rim points.
-  constexpr int kBins = 500;
+  // Orientation: where the walls project sharpest (sum of squared 1 cm histogram counts along
+  // both axes). The hull's angle misleads when the view cuts the ring, so the search covers the
+  // whole quarter turn in 2 deg steps, then 0.5 deg steps around the best. Vectors, not maps.
+  constexpr int kBins = 500;  // +-2.5 m, far beyond max_side
   std::vector<int> ha(kBins), hb(kBins);
-  for (int k = fixed_angle ? 9 : -8; k <= 8; ++k) {
-    const double a = r0.angle * M_PI / 180.0 + k * 0.5 * M_PI / 180.0, ca = std::cos(a), sa = std::sin(a);
+  auto sharpness = [&](double a) {
+    const double ca = std::cos(a), sa = std::sin(a);
     std::fill(ha.begin(), ha.end(), 0);
     std::fill(hb.begin(), hb.end(), 0);
     for (const auto& p : pts) {
@@ -135,7 +137,15 @@ RimFit fit_rim(const std::vector<cv::Point2f>& pts, double band, const RimPrior&
     }
     double s = 0;
     for (int b = 0; b < kBins; ++b) s += static_cast<double>(ha[b]) * ha[b] + static_cast<double>(hb[b]) * hb[b];
-    if (s > best_score) best_score = s, best_angle = a;
+    return s;
+  };
+  if (!fixed_angle) {
+    const double deg = M_PI / 180.0;
+    for (int k = 0; k < 45; ++k)
+      if (double s = sharpness(k * 2 * deg); s > best_score) best_score = s, best_angle = k * 2 * deg;
+    const double coarse = best_angle;
+    for (int k = -3; k <= 3; ++k)
+      if (double s = sharpness(coarse + k * 0.5 * deg); s > best_score) best_score = s, best_angle = coarse + k * 0.5 * deg;
   }
   f.set_angle(fixed_angle ? *fixed_angle : best_angle);
   // Sides: per 2 cm cell along a side, the cell's outermost point on that side's half; the side
@@ -273,6 +283,7 @@ class BinSegmenter final : public Stage {
     const double jump = p_.real("edge_jump"), hmin = p_.real("min_bin_height"), hmax = p_.real("max_bin_height");
     const double bin_w = 0.005;
     std::vector<int> hist(static_cast<std::size_t>(hmax / bin_w) + 2, 0);
+    std::vector<std::size_t> edge_index;
     std::vector<float> range(n);  // once per pixel, not once per neighbour test
     for (std::size_t i = 0; i < n; ++i) range[i] = c.valid(i) ? c.points[i].norm() : std::numeric_limits<float>::quiet_NaN();
     for (int r = 1; r + 1 < H; ++r)
@@ -283,7 +294,7 @@ class BinSegmenter final : public Stage {
         bool edge = false;
         for (std::size_t j : {i - 1, i + 1, i - W, i + W})
           edge |= !std::isfinite(range[j]) || range[j] - ri > jump;
-        if (edge) ++hist[static_cast<std::size_t>(h[i] / bin_w)];
+        if (edge) ++hist[static_cast<std::size_t>(h[i] / bin_w)], edge_index.push_back(i);
       }
     int best = -1, best_count = 0;
     for (std::size_t b = 1; b + 1 < hist.size(); ++b) {
@@ -309,7 +320,40 @@ class BinSegmenter final : public Stage {
     double rim_sum = 0;
     int rim_n = 0;
     for (int b = best - 1; b <= best + 1; ++b) rim_sum += hist[b] * (b + 0.5) * bin_w, rim_n += hist[b];
-    const double h_rim = rim_sum / rim_n;
+    double h_rim = rim_sum / rim_n;
+    // 2b. "Up" from the rim itself. The dominant plane can tilt a few degrees (a floor covered by
+    // one flat cloth, a sloped table), and then the rim's height varies by centimetres along it.
+    // The occluding rim edges near the voted height give the rim plane; heights are re-measured
+    // along its normal, the rim at h_rim.
+    {
+      pcl::PointCloud<pcl::PointXYZ>::Ptr rim_edges(new pcl::PointCloud<pcl::PointXYZ>);
+      for (std::size_t i : edge_index)
+        if (std::abs(h[i] - h_rim) < 0.03) rim_edges->push_back({c.points[i].x(), c.points[i].y(), c.points[i].z()});
+      if (rim_edges->size() >= 100) {
+        pcl::SACSegmentation<pcl::PointXYZ> seg;
+        seg.setModelType(pcl::SACMODEL_PLANE);
+        seg.setMethodType(pcl::SAC_RANSAC);
+        seg.setDistanceThreshold(0.008);
+        seg.setMaxIterations(200);
+        seg.setInputCloud(rim_edges);
+        pcl::PointIndices inliers;
+        pcl::ModelCoefficients coef;
+        seg.segment(inliers, coef);
+        if (coef.values.size() == 4 && inliers.indices.size() >= 0.5 * rim_edges->size()) {
+          Eigen::Vector3d rn(coef.values[0], coef.values[1], coef.values[2]);
+          double rd = coef.values[3] / rn.norm();
+          rn.normalize();
+          if (rn.dot(ground.normal) < 0) rn = -rn, rd = -rd;
+          if (rn.dot(ground.normal) > std::cos(0.26)) {  // within 15 deg of the ground's up
+            ground.normal = rn;
+            ground.offset = rd + h_rim;
+            for (std::size_t i = 0; i < n; ++i)
+              if (c.valid(i)) h[i] = static_cast<float>(ground.signed_distance(c.points[i].cast<double>()));
+            report.set("up_from_rim", 1);
+          }
+        }
+      }
+    }
 
     // 3. Rim points: connected image components at rim height.
     const double tol = p_.real("rim_tolerance");
