@@ -367,7 +367,9 @@ TEST(BinSegmenter, EmptyBinStaysEmptyWithTheThinClothSearch) {
 TEST(BinPicking, ClothOverTheRimAndAThinFlatClothGiveAGraspOnTheCloth) {
   struct Case { std::string scene, cloths; int seed; };
   for (const auto& k : {Case{"bin_over_rim", "small_towel,towel", 31}, Case{"bin_over_rim", "towel,shirt", 32},
-                        Case{"bin_flat", "towel", 41}, Case{"bin_flat", "small_towel", 42}}) {
+                        Case{"bin_flat", "towel", 41}, Case{"bin_flat", "small_towel", 42},
+                        // A tall crumpled pile whose edges out-vote the rim's (was no_bin, "a blob").
+                        Case{"bin", "shirt,towel", 9007}}) {
     LoadOptions lo;
     lo.source_params = {{"scene", k.scene}, {"cloth", k.cloths}, {"seed", std::to_string(k.seed)}};
     Pipeline p(load_pipeline(pipeline("sim/bin_picking.yaml"), registry(), lo));
@@ -382,6 +384,7 @@ TEST(BinPicking, ClothOverTheRimAndAThinFlatClothGiveAGraspOnTheCloth) {
     const auto& judged = f.get<Report>("judge.outcome");
     EXPECT_EQ(*judged.number("target_on_cloth"), 1.0) << what << ": target " << *judged.number("target_to_cloth_m") << " m from the cloth";
     if (k.scene == "bin_flat") EXPECT_EQ(*bin.number("thin_cloth"), 1.0) << what;
+    if (k.seed == 9007) EXPECT_EQ(*bin.number("rim_height_not_best_voted"), 1.0) << what;
   }
 }
 

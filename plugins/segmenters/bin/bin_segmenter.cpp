@@ -317,6 +317,52 @@ class BinSegmenter final : public Stage {
       ctx.end_frame("no_bin", "no bin found: " + why);
     };
     if (best < 0 || best_count < 50) return no_bin("no rim-like depth edges high above the dominant plane");
+    // A tall crumpled pile has occluding edges too, and may out-vote the rim. Candidates: local
+    // maxima of the vote with at least 30% of the best count; the highest one whose points at that
+    // height form a ring (its largest image component fits a rim of plausible size) wins; else the
+    // best-voted one, as before.
+    {
+      const double band0 = p_.real("ring_band"), tol0 = p_.real("rim_tolerance");
+      Eigen::Vector3d u0, v0;
+      ground.basis(u0, v0);
+      auto ring_at = [&](int b) {
+        const double hr = (b + 0.5) * bin_w;
+        cv::Mat m(Hs, Ws, CV_8U, cv::Scalar(0)), closed0, lab, st, cen;
+        for (int lr = 0; lr < Hs; ++lr)
+          for (int lk = 0; lk < Ws; ++lk) {
+            const std::size_t i = static_cast<std::size_t>(lr * sub) * W + lk * sub;
+            if (std::isfinite(h[i]) && std::abs(h[i] - hr) < tol0) m.at<uchar>(lr, lk) = 255;
+          }
+        cv::dilate(m, closed0, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * gap_px + 1, 2 * gap_px + 1}));
+        const int nl0 = cv::connectedComponentsWithStats(closed0, lab, st, cen, 8, CV_32S);
+        int big = 0;
+        for (int l = 1; l < nl0; ++l)
+          if (st.at<int>(l, cv::CC_STAT_AREA) > (big ? st.at<int>(big, cv::CC_STAT_AREA) : 0)) big = l;
+        if (!big) return false;
+        std::vector<cv::Point2f> pts;
+        for (int lr = 0; lr < Hs; ++lr)
+          for (int lk = 0; lk < Ws; ++lk)
+            if (m.at<uchar>(lr, lk) && lab.at<int>(lr, lk) == big) {
+              const Eigen::Vector3d q = c.points[static_cast<std::size_t>(lr * sub) * W + lk * sub].cast<double>();
+              pts.emplace_back(static_cast<float>(q.dot(u0)), static_cast<float>(q.dot(v0)));
+            }
+        if (pts.size() < 30) return false;
+        const RimFit f = fit_rim(pts, band0, prior_);
+        return f.ring_fraction >= p_.real("min_ring_fraction") && f.long_side() <= p_.real("max_side") && f.long_side() >= p_.real("min_side");
+      };
+      const int limit = std::max(50, static_cast<int>(0.3 * best_count));
+      auto votes = [&](int b) { return hist[b - 1] + hist[b] + hist[b + 1]; };
+      for (int b = static_cast<int>(hist.size()) - 2; b >= 1; --b) {
+        const int s = votes(b);
+        if (s < limit || (b + 1 < static_cast<int>(hist.size()) - 1 && votes(b + 1) > s) || (b >= 2 && votes(b - 1) > s)) continue;  // not a local maximum
+        if (b == best) break;  // reached the best-voted height: keep it
+        if (ring_at(b)) {
+          report.set("rim_height_not_best_voted", 1);
+          best = b;
+          break;
+        }
+      }
+    }
     double rim_sum = 0;
     int rim_n = 0;
     for (int b = best - 1; b <= best + 1; ++b) rim_sum += hist[b] * (b + 0.5) * bin_w, rim_n += hist[b];
@@ -543,6 +589,23 @@ class BinSegmenter final : public Stage {
       }
     }
     report.set("thin_cloth", thin ? 1 : 0);
+    // How well the sensor's gray and intensity channels tell cloth from the bin floor: the share
+    // of cloth pixels outside the floor's 5-95% range (0 = not at all). Reported, not used yet.
+    for (const auto& [name, channel] : {std::pair<const char*, const std::vector<float>*>{"gray", &c.gray}, {"intensity", &c.intensity}}) {
+      if (channel->size() != n) continue;
+      std::vector<float> on_floor, on_cloth;
+      for (auto i : interior) {
+        if (!inside.values[i] || !std::isfinite((*channel)[i])) continue;
+        if (cloth.values[i]) on_cloth.push_back((*channel)[i]);
+        else if (std::abs(height.values[i]) < 0.005) on_floor.push_back((*channel)[i]);
+      }
+      if (on_floor.size() < 100 || on_cloth.size() < 100) continue;
+      std::sort(on_floor.begin(), on_floor.end());
+      const float lo = on_floor[on_floor.size() / 20], hi = on_floor[on_floor.size() * 19 / 20];
+      std::size_t out = 0;
+      for (float g : on_cloth) out += g < lo || g > hi;
+      report.set(std::string(name) + "_separation", static_cast<double>(out) / on_cloth.size());
+    }
     report.set("cloth_points", static_cast<double>(cloth_count));
     Polygon contour;
     for (auto [sx, sy] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
