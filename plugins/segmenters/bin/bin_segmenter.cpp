@@ -350,6 +350,7 @@ class BinSegmenter final : public Stage {
         const RimFit f = fit_rim(pts, band0, prior_);
         return f.ring_fraction >= p_.real("min_ring_fraction") && f.long_side() <= p_.real("max_side") && f.long_side() >= p_.real("min_side");
       };
+      report.set("rim_height_not_best_voted", 0);
       const int limit = std::max(50, static_cast<int>(0.3 * best_count));
       auto votes = [&](int b) { return hist[b - 1] + hist[b] + hist[b + 1]; };
       for (int b = static_cast<int>(hist.size()) - 2; b >= 1; --b) {
