@@ -37,6 +37,26 @@ using namespace crease;
 
 namespace {
 
+// PCL RANSAC plane through `pts`, unit normal; false when none. `inliers` gets their count.
+bool sac_plane(const pcl::PointCloud<pcl::PointXYZ>::Ptr& pts, double threshold, Plane& out, std::size_t* inliers = nullptr) {
+  pcl::SACSegmentation<pcl::PointXYZ> seg;
+  seg.setModelType(pcl::SACMODEL_PLANE);
+  seg.setMethodType(pcl::SAC_RANSAC);
+  seg.setDistanceThreshold(threshold);
+  seg.setMaxIterations(200);
+  seg.setInputCloud(pts);
+  pcl::PointIndices in;
+  pcl::ModelCoefficients coef;
+  seg.segment(in, coef);
+  if (coef.values.size() != 4) return false;
+  out.normal = Eigen::Vector3d(coef.values[0], coef.values[1], coef.values[2]);
+  const double n = out.normal.norm();
+  out.normal /= n;
+  out.offset = coef.values[3] / n;
+  if (inliers) *inliers = in.indices.size();
+  return true;
+}
+
 Plane ransac_plane(const Cloud& c, double threshold, int stride) {
   pcl::PointCloud<pcl::PointXYZ>::Ptr pts(new pcl::PointCloud<pcl::PointXYZ>);
   for (std::uint32_t r = 0; r < c.height; r += stride)
@@ -45,21 +65,8 @@ Plane ransac_plane(const Cloud& c, double threshold, int stride) {
       if (std::isfinite(p.z())) pts->push_back({p.x(), p.y(), p.z()});
     }
   if (pts->size() < 100) throw InputError("too few valid points (" + std::to_string(pts->size()) + ") to find a plane");
-  pcl::SACSegmentation<pcl::PointXYZ> seg;
-  seg.setModelType(pcl::SACMODEL_PLANE);
-  seg.setMethodType(pcl::SAC_RANSAC);
-  seg.setDistanceThreshold(threshold);
-  seg.setMaxIterations(200);
-  seg.setInputCloud(pts);
-  pcl::PointIndices inliers;
-  pcl::ModelCoefficients coef;
-  seg.segment(inliers, coef);
-  if (coef.values.size() != 4) throw InputError("no dominant plane found");
   Plane pl;
-  pl.normal = Eigen::Vector3d(coef.values[0], coef.values[1], coef.values[2]);
-  double n = pl.normal.norm();
-  pl.normal /= n;
-  pl.offset = coef.values[3] / n;
+  if (!sac_plane(pts, threshold, pl)) throw InputError("no dominant plane found");
   if (pl.offset < 0) {  // camera (origin) on the positive side: the normal points up, toward it
     pl.normal = -pl.normal;
     pl.offset = -pl.offset;
@@ -376,20 +383,12 @@ class BinSegmenter final : public Stage {
       pcl::PointCloud<pcl::PointXYZ>::Ptr rim_edges(new pcl::PointCloud<pcl::PointXYZ>);
       for (std::size_t i : edge_index)
         if (std::abs(h[i] - h_rim) < 0.03) rim_edges->push_back({c.points[i].x(), c.points[i].y(), c.points[i].z()});
-      if (rim_edges->size() >= 100) {
-        pcl::SACSegmentation<pcl::PointXYZ> seg;
-        seg.setModelType(pcl::SACMODEL_PLANE);
-        seg.setMethodType(pcl::SAC_RANSAC);
-        seg.setDistanceThreshold(0.008);
-        seg.setMaxIterations(200);
-        seg.setInputCloud(rim_edges);
-        pcl::PointIndices inliers;
-        pcl::ModelCoefficients coef;
-        seg.segment(inliers, coef);
-        if (coef.values.size() == 4 && inliers.indices.size() >= 0.5 * rim_edges->size()) {
-          Eigen::Vector3d rn(coef.values[0], coef.values[1], coef.values[2]);
-          double rd = coef.values[3] / rn.norm();
-          rn.normalize();
+      Plane rp;
+      std::size_t inliers = 0;
+      if (rim_edges->size() >= 100 && sac_plane(rim_edges, 0.008, rp, &inliers) && inliers >= 0.5 * rim_edges->size()) {
+        {
+          Eigen::Vector3d rn = rp.normal;
+          double rd = rp.offset;
           if (rn.dot(ground.normal) < 0) rn = -rn, rd = -rd;
           if (rn.dot(ground.normal) > std::cos(0.26)) {  // within 15 deg of the ground's up
             ground.normal = rn;
