@@ -2,7 +2,7 @@ configure_file(version.hpp.in "${PROJECT_BINARY_DIR}/generated/crease/version.hp
 
 add_library(crease_core SHARED
   src/error.cpp src/types.cpp src/params.cpp src/frame.cpp src/plugin.cpp src/registry.cpp
-  src/pipeline.cpp src/result.cpp src/reference.cpp src/stats.cpp src/processes.cpp)
+  src/pipeline.cpp src/yaml.cpp src/result.cpp src/reference.cpp src/stats.cpp src/processes.cpp)
 add_library(crease::core ALIAS crease_core)
 set_target_properties(crease_core PROPERTIES OUTPUT_NAME crease_core EXPORT_NAME core
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <set>
 
 namespace fs = std::filesystem;
 using namespace crease;
@@ -135,6 +136,12 @@ void write_json(const fs::path& p, const nlohmann::json& j) {
   f << j.dump(2) << "\n";
 }
 
+// A frame that could not be read or failed in a stage: recorded, and the run goes on.
+nlohmann::json failed_frame_json(const std::string& pipeline, const std::string& frame, const std::string& why) {
+  return {{"pipeline", pipeline}, {"frame", frame}, {"status", "error"}, {"reason", why},
+          {"grasp", nullptr}, {"candidates", nlohmann::json::array()}};
+}
+
 int cmd_run(const Args& a) {
   if (a.positional.size() != 1) throw UsageError("run needs exactly one PIPELINE");
   LoadOptions lo;
@@ -144,42 +151,97 @@ int cmd_run(const Args& a) {
   std::string out = a.options.count("output") ? a.options.at("output") : "";
   bool quiet = a.options.count("quiet") != 0;
   std::vector<nlohmann::json> results;
-  std::vector<std::pair<Frame, std::string>> done;
+  std::set<std::string> used_names;  // lower-cased: scan.pcd and scan.PCD must not share a folder
   Frame frame;
-  int n = 0, ok = 0;
-  // Frames are written to a temporary per-frame folder first; a single-frame run is then moved
-  // up so that DIR/result.json sits at the top, as users expect.
-  while (pipeline.next(frame)) {
+  int n = 0, ok = 0, grasped = 0, failed = 0;
+  std::string last_error;
+  auto unique_name = [&](std::string name) {
+    auto lower = [](std::string s) {
+      for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      return s;
+    };
+    if (name.empty()) name = "frame";
+    std::string u = name;
+    for (int k = 2; used_names.count(lower(u)); ++k) u = name + "_" + std::to_string(k);
+    used_names.insert(lower(u));
+    return u;
+  };
+  // Written after every frame of a sequence, so a run cut short keeps what it did.
+  auto write_summary = [&]() {
+    if (out.empty() || results.size() < 2) return;
+    nlohmann::json s = {{"pipeline", spec.name}, {"frames", results.size()}, {"ok", ok}, {"grasps", grasped},
+                        {"failed", failed}, {"results", results}};
+    write_json(fs::path(out) / "summary.json", s);
+  };
+  auto report = [&](const nlohmann::json& j, double ms) {
+    if (quiet) return;
+    std::cerr << "[" << n << "] " << j["frame"].get<std::string>() << ": " << j["status"].get<std::string>()
+              << (j["reason"].get<std::string>().empty() ? "" : " (" + j["reason"].get<std::string>() + ")");
+    if (ms >= 0) std::cerr << ", " << ms << " ms";
+    std::cerr << "\n";
+  };
+  // Frames are written to a per-frame folder first; a single-frame run is then moved up so
+  // that DIR/result.json sits at the top, as users expect.
+  while (true) {
+    bool got = false;
+    try {
+      got = pipeline.next(frame);
+    } catch (const InputError& e) {
+      const std::string name = pipeline.source_frame_name();
+      if (name.empty() || e.what() == last_error) throw;  // a source that cannot move on
+      last_error = e.what();
+      ++n;
+      ++failed;
+      const std::string dir_name = unique_name(name);
+      auto j = failed_frame_json(spec.name, dir_name, e.what());
+      if (!out.empty()) {
+        fs::create_directories(fs::path(out) / dir_name);
+        write_json(fs::path(out) / dir_name / "result.json", j);
+      }
+      results.push_back(j);
+      report(j, -1);
+      write_summary();
+      continue;
+    }
+    if (!got) break;
+    frame.name = unique_name(frame.name);
     std::string dir;
     if (!out.empty()) {
       dir = (fs::path(out) / frame.name).string();
       fs::create_directories(dir);
     }
-    pipeline.process(frame, dir);
-    auto j = frame_result_json(frame, spec);
-    if (!dir.empty()) write_json(fs::path(dir) / "result.json", j);
-    ok += frame.status == "ok";
     ++n;
-    if (!quiet)
-      std::cerr << "[" << n << "] " << frame.name << ": " << frame.status
-                << (frame.reason.empty() ? "" : " (" + frame.reason + ")") << ", "
-                << j["timings_ms"]["total"].get<double>() << " ms\n";
+    nlohmann::json j;
+    try {
+      pipeline.process(frame, dir);
+      j = frame_result_json(frame, spec);
+      ok += frame.status == "ok";
+      grasped += !j["grasp"].is_null();
+    } catch (const Error& e) {  // a stage failed on this frame: keep its pictures, go on
+      ++failed;
+      j = failed_frame_json(spec.name, frame.name, e.what());
+    }
+    if (!dir.empty()) write_json(fs::path(dir) / "result.json", j);
+    report(j, j.contains("timings_ms") ? j["timings_ms"]["total"].get<double>() : -1.0);
     results.push_back(j);
+    write_summary();
   }
   if (n == 0) throw InputError("the source produced no frame");
-  if (!out.empty()) {
-    if (n == 1) {  // flatten: DIR/result.json and artefacts directly in DIR
-      fs::path sub = fs::path(out) / results[0]["frame"].get<std::string>();
-      for (const auto& e : fs::directory_iterator(sub)) fs::rename(e.path(), fs::path(out) / e.path().filename());
-      fs::remove(sub);
-    } else {
-      nlohmann::json s = {{"pipeline", spec.name}, {"frames", results.size()}, {"ok", ok}, {"results", results}};
-      write_json(fs::path(out) / "summary.json", s);
-    }
-  } else {
+  if (!out.empty() && n == 1) {  // flatten: DIR/result.json and artefacts directly in DIR
+    fs::path sub = fs::path(out) / results[0]["frame"].get<std::string>();
+    for (const auto& e : fs::directory_iterator(sub)) fs::rename(e.path(), fs::path(out) / e.path().filename());
+    fs::remove(sub);
+  } else if (out.empty()) {
     std::cout << (n == 1 ? results[0].dump(2) : nlohmann::json(results).dump(2)) << "\n";
   }
-  return ok > 0 ? kOk : kNothing;
+  if (failed > 0) {
+    if (n == 1) throw Error(results[0]["reason"].get<std::string>());
+    std::cerr << "crease run: " << failed << " of " << n << " frames failed" << (out.empty() ? "" : " (see " + (fs::path(out) / "summary.json").string() + ")") << "\n";
+    return kRuntime;
+  }
+  if (spec.grasp_key.empty() && !quiet)
+    std::cerr << "crease run: " << spec.name << " has no stage that outputs a grasp: exit 1 (nothing to grasp)\n";
+  return grasped > 0 ? kOk : kNothing;
 }
 
 int cmd_validate(const Args& a) {
@@ -195,15 +257,28 @@ int cmd_validate(const Args& a) {
 
 int cmd_plugins(const Args&) {
   auto& r = Registry::instance();
+  int problems = 0;
   if (r.names().empty()) {
     std::cout << "no plugins found; searched:";
     for (const auto& p : r.search_path()) std::cout << " " << p;
     std::cout << "\n";
-    return kOk;
   }
   for (const auto& n : r.names()) {
-    const auto& p = r.load(n);
-    std::printf("%-24s %-10s %s\n", n.c_str(), plugin_kind_name(p.info.kind), p.info.description.c_str());
+    try {
+      const auto& p = r.load(n);
+      std::printf("%-24s %-10s %s\n", n.c_str(), plugin_kind_name(p.info.kind), p.info.description.c_str());
+    } catch (const Error& e) {  // one broken plugin does not hide the others
+      ++problems;
+      std::printf("%-24s %-10s cannot be loaded: %s\n", n.c_str(), "?", e.what());
+    }
+  }
+  std::fflush(stdout);
+  for (const auto& p : r.problems()) std::cerr << "crease plugins: " << p << "\n";
+  // Duplicates are already counted as unloadable above.
+  for (const auto& p : r.problems()) problems += p.rfind("skipped", 0) == 0;
+  if (problems > 0) {
+    std::cerr << "crease plugins: " << problems << " problem" << (problems == 1 ? "" : "s") << " found\n";
+    return kRuntime;
   }
   return kOk;
 }

@@ -28,7 +28,9 @@ std::string Diagnostic::str() const {
 namespace {
 std::string join_diagnostics(const std::vector<Diagnostic>& ds) {
   std::ostringstream s;
-  s << ds.size() << (ds.size() == 1 ? " problem" : " problems") << " in the pipeline:";
+  bool one_file = !ds.empty();
+  for (const auto& d : ds) one_file = one_file && d.file == ds.front().file && !d.file.empty();
+  s << ds.size() << (ds.size() == 1 ? " problem" : " problems") << " in " << (one_file ? ds.front().file : std::string("the configuration")) << ":";
   for (const auto& d : ds) s << "\n  " << d.str();
   return s.str();
 }

@@ -1,6 +1,7 @@
 #include <crease/error.hpp>
 #include <crease/params.hpp>
 
+#include <cmath>
 #include <sstream>
 
 namespace crease {
@@ -109,6 +110,7 @@ std::string check_param_value(const ParamSpec& spec, const ParamValue& v) {
     case ParamType::real:
       if (std::holds_alternative<long long>(v)) return range(static_cast<double>(std::get<long long>(v)));
       if (!std::holds_alternative<double>(v)) return "expected a real number";
+      if (!std::isfinite(std::get<double>(v))) return "expected a finite real number, got " + std::to_string(std::get<double>(v));
       return range(std::get<double>(v));
     case ParamType::text: {
       if (!std::holds_alternative<std::string>(v)) return "expected a string";

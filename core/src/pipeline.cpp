@@ -2,9 +2,14 @@
 // missing key are errors. Every problem is collected with its file:line:column, then thrown
 // together (MoveIt Task Constructor style) so one run shows them all.
 #include <crease/pipeline.hpp>
+#include <crease/yaml.hpp>
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <filesystem>
+#include <cmath>
+#include <optional>
 #include <set>
 #include <yaml-cpp/yaml.h>
 
@@ -39,7 +44,11 @@ struct Parser {
                   const std::set<std::string>& required, const std::string& stage, const std::string& plugin,
                   const std::string& what) {
     for (auto it = map.begin(); it != map.end(); ++it) {
-      auto k = it->first.as<std::string>();
+      if (!it->first.IsScalar()) {
+        add(file, it->first.Mark(), stage, plugin, "", "a key in " + what + " must be a plain name, not a map or a list");
+        continue;
+      }
+      const std::string k = it->first.Scalar();
       if (!allowed.count(k)) {
         std::string known;
         for (const auto& a : allowed) known += (known.empty() ? "" : ", ") + a;
@@ -50,28 +59,28 @@ struct Parser {
       if (!map[r]) add(file, map.Mark(), stage, plugin, r, "missing required key in " + what);
   }
 
-  static bool parse_bool(const std::string& s, bool& out) {
-    if (s == "true") return out = true, true;
-    if (s == "false") return out = false, true;
-    return false;
-  }
-  static bool parse_int(const std::string& s, long long& out) {
-    try {
-      size_t pos = 0;
-      out = std::stoll(s, &pos);
-      return pos == s.size();
-    } catch (...) {
-      return false;
+  static bool parse_bool(const std::string& s, bool& out) { return yaml::parse_bool(s, out); }
+  static bool parse_int(const std::string& s, long long& out) { return yaml::parse_integer(s, out); }
+  static bool parse_real(const std::string& s, double& out) { return yaml::parse_real(s, out); }
+
+  // A string-valued key (plugin, id, include, wiring): present, a scalar, not empty.
+  std::optional<std::string> text(const std::string& file, const YAML::Node& map, const std::string& key,
+                                  const std::string& stage, const std::string& plugin) {
+    const YAML::Node n = map[key];
+    if (!n) return std::nullopt;
+    if (!n.IsScalar() || n.Scalar().empty()) {
+      add(file, n.Mark(), stage, plugin, key, std::string("expected a non-empty string, got ") +
+          (n.IsMap() ? "a map" : n.IsSequence() ? "a list" : n.IsNull() ? "nothing (null)" : "an empty string"));
+      return std::nullopt;
     }
+    return n.Scalar();
   }
-  static bool parse_real(const std::string& s, double& out) {
-    try {
-      size_t pos = 0;
-      out = std::stod(s, &pos);
-      return pos == s.size();
-    } catch (...) {
-      return false;
-    }
+  // A map key as text, or a diagnostic when it is a map or a list.
+  std::optional<std::string> key_text(const std::string& file, const YAML::Node& k, const std::string& stage,
+                                      const std::string& plugin) {
+    if (k.IsScalar()) return k.Scalar();
+    add(file, k.Mark(), stage, plugin, "", "a key must be a plain name, not a map or a list");
+    return std::nullopt;
   }
 
   // YAML -> typed value per the spec; "" on success, else what is wrong.
@@ -81,7 +90,7 @@ struct Parser {
       std::vector<double> v;
       for (const auto& e : n) {
         double d;
-        if (!e.IsScalar() || !parse_real(e.Scalar(), d)) return "expected a list of real numbers";
+        if (!e.IsScalar() || !parse_real(e.Scalar(), d)) return "expected a list of finite real numbers";
         v.push_back(d);
       }
       out = v;
@@ -98,13 +107,17 @@ struct Parser {
       }
       case ParamType::integer: {
         long long i;
-        if (!parse_int(s, i)) return "expected an integer, got '" + s + "'";
+        if (!parse_int(s, i)) {
+          double d;
+          if (parse_real(s, d) && d == std::floor(d)) return "the integer '" + s + "' is out of the 64-bit range";
+          return "expected an integer, got '" + s + "'";
+        }
         out = i;
         return "";
       }
       case ParamType::real: {
         double d;
-        if (!parse_real(s, d)) return "expected a real number, got '" + s + "'";
+        if (!parse_real(s, d)) return "expected a finite real number, got '" + s + "'";
         out = d;
         return "";
       }
@@ -119,6 +132,7 @@ struct Parser {
   ParamValues parse_params(const std::string& file, const YAML::Node& params, const YAML::Node& overrides,
                            const std::string& overrides_file, const LoadedPlugin& p, const std::string& stage) {
     ParamValues values;
+    std::set<std::string> reported;  // a parameter with a bad value is not "missing" too
     std::map<std::string, const ParamSpec*> specs;
     for (const auto& s : p.info.params) specs[s.name] = &s;
     auto take = [&](const std::string& f, const YAML::Node& map) {
@@ -128,7 +142,9 @@ struct Parser {
         return;
       }
       for (auto it = map.begin(); it != map.end(); ++it) {
-        auto k = it->first.as<std::string>();
+        auto key = key_text(f, it->first, stage, p.info.name);
+        if (!key) continue;
+        const std::string k = *key;
         auto sp = specs.find(k);
         if (sp == specs.end()) {
           std::vector<std::string> known;
@@ -147,6 +163,7 @@ struct Parser {
         if (err.empty()) err = check_param_value(*sp->second, v);
         if (!err.empty()) {
           add(f, it->second.Mark(), stage, p.info.name, k, err);
+          reported.insert(k);
           continue;
         }
         if (sp->second->type == ParamType::real && std::holds_alternative<long long>(v))
@@ -157,7 +174,7 @@ struct Parser {
     take(file, params);
     take(overrides_file, overrides);
     for (const auto& s : p.info.params) {
-      if (values.has(s.name)) continue;
+      if (values.has(s.name) || reported.count(s.name)) continue;
       if (s.default_value) values.set(s.name, *s.default_value);
       else add(file, params ? params.Mark() : YAML::Mark::null_mark(), stage, p.info.name, s.name,
                "missing required parameter (" + std::string(param_type_name(s.type)) + "): " + s.doc);
@@ -169,6 +186,15 @@ struct Parser {
                                   const std::string& name) {
     try {
       return &registry.load(name);
+    } catch (const UnknownPluginError& e) {
+      some_plugin_failed = true;
+      std::string msg = e.what();
+      if (!registry.problems().empty()) {
+        msg += "; and some manifests could not be used:";
+        for (const auto& p : registry.problems()) msg += "\n    " + p;
+      }
+      add(file, node.Mark(), stage, name, "plugin", msg);
+      return nullptr;
     } catch (const Error& e) {
       some_plugin_failed = true;
       add(file, node.Mark(), stage, name, "plugin", e.what());
@@ -184,8 +210,20 @@ struct RawStage {
   std::string overrides_file;
 };
 
+// Bounds on includes: a chain may nest 8 deep, and a descriptor may expand to at most 256
+// includes in all (a file that includes another several times, which includes another several
+// times, grows exponentially long before any depth limit).
+constexpr int kMaxIncludeDepth = 8;
+constexpr int kMaxIncludes = 256;
+
+struct IncludeState {
+  std::vector<std::string> chain;  // canonical paths, outermost first
+  int total = 0;
+  bool cap_reported = false;
+};
+
 void collect_stages(Parser& P, const std::string& file, const YAML::Node& list, std::vector<RawStage>& out,
-                    int depth, std::map<std::string, std::pair<std::string, YAML::Node>>& overrides) {
+                    IncludeState& inc_state, std::map<std::string, std::pair<std::string, YAML::Node>>& overrides) {
   if (!list || !list.IsSequence()) {
     P.add(file, list ? list.Mark() : YAML::Mark::null_mark(), "", "", "stages", "expected a list of stages");
     return;
@@ -197,20 +235,33 @@ void collect_stages(Parser& P, const std::string& file, const YAML::Node& list, 
     }
     if (item["include"]) {
       P.check_keys(file, item, {"include", "params"}, {"include"}, "", "", "an include");
-      auto rel = item["include"].as<std::string>();
-      fs::path inc = fs::path(file).parent_path() / rel;
-      if (depth > 8) {
-        P.add(file, item["include"].Mark(), "", "", "include", "includes nested deeper than 8 (a cycle?)");
+      auto rel = P.text(file, item, "include", "", "");
+      if (!rel) continue;
+      fs::path inc = fs::path(file).parent_path() / *rel;
+      std::error_code ec;
+      std::string canon = fs::weakly_canonical(inc, ec).string();
+      if (ec) canon = inc.lexically_normal().string();
+      if (std::find(inc_state.chain.begin(), inc_state.chain.end(), canon) != inc_state.chain.end()) {
+        std::string cycle;
+        for (const auto& c : inc_state.chain) cycle += fs::path(c).filename().string() + " -> ";
+        P.add(file, item["include"].Mark(), "", "", "include", "include cycle: " + cycle + fs::path(canon).filename().string());
         continue;
       }
-      YAML::Node doc;
-      try {
-        doc = YAML::LoadFile(inc.string());
-      } catch (const YAML::BadFile&) {
-        P.add(file, item["include"].Mark(), "", "", "include", "cannot read included file " + inc.string());
+      if (static_cast<int>(inc_state.chain.size()) > kMaxIncludeDepth) {
+        P.add(file, item["include"].Mark(), "", "", "include", "includes nested deeper than " + std::to_string(kMaxIncludeDepth));
         continue;
-      } catch (const YAML::ParserException& e) {
-        P.add(inc.string(), e.mark, "", "", "", "YAML syntax error: " + e.msg);
+      }
+      if (++inc_state.total > kMaxIncludes) {
+        if (!inc_state.cap_reported)
+          P.add(file, item["include"].Mark(), "", "", "include", "more than " + std::to_string(kMaxIncludes) +
+                " includes in all (files included many times over)");
+        inc_state.cap_reported = true;
+        continue;
+      }
+      yaml::Checker loader(file);
+      YAML::Node doc = loader.load(inc.string(), file, item["include"].Mark());
+      if (!loader.ok()) {
+        for (auto d : loader.diagnostics()) P.diags.push_back(d);
         continue;
       }
       if (item["params"]) {
@@ -218,49 +269,56 @@ void collect_stages(Parser& P, const std::string& file, const YAML::Node& list, 
           P.add(file, item["params"].Mark(), "", "", "params", "expected a map of stage id: {param: value}");
         else
           for (auto it = item["params"].begin(); it != item["params"].end(); ++it)
-            overrides[it->first.as<std::string>()] = {file, it->second};
+            if (auto k = P.key_text(file, it->first, "", "")) overrides[*k] = {file, it->second};
       }
       if (!doc.IsMap()) {
         P.add(inc.string(), doc.Mark(), "", "", "", "an included file must be a map with 'stages'");
         continue;
       }
       P.check_keys(inc.string(), doc, {"stages", "description"}, {"stages"}, "", "", "an included stage list");
-      collect_stages(P, inc.string(), doc["stages"], out, depth + 1, overrides);
+      inc_state.chain.push_back(canon);
+      collect_stages(P, inc.string(), doc["stages"], out, inc_state, overrides);
+      inc_state.chain.pop_back();
       continue;
     }
     out.push_back(RawStage{file, item, {}, {}});
   }
 }
 
+PipelineSpec load_checked(const std::string& path, Registry& registry, const LoadOptions& options);
 }  // namespace
 
 PipelineSpec load_pipeline(const std::string& path, Registry& registry, const LoadOptions& options) {
+  try {
+    return load_checked(path, registry, options);
+  } catch (const YAML::Exception& e) {  // a yaml-cpp check missed above: still a ConfigError with a position
+    Diagnostic d;
+    d.file = path;
+    if (!e.mark.is_null()) d.line = e.mark.line + 1, d.column = e.mark.column + 1;
+    d.message = "invalid descriptor: " + e.msg;
+    throw ConfigError({d});
+  }
+}
+
+namespace {
+PipelineSpec load_checked(const std::string& path, Registry& registry, const LoadOptions& options) {
   Parser P{registry, {}, false};
   PipelineSpec spec;
   spec.file = path;
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    Diagnostic d;
-    d.file = path;
-    d.message = "cannot read the pipeline descriptor (no such file or not readable)";
-    throw ConfigError({d});
-  } catch (const YAML::ParserException& e) {
-    P.add(path, e.mark, "", "", "", "YAML syntax error: " + e.msg);
-    throw ConfigError(P.diags);
-  }
+  yaml::Checker loader(path);
+  YAML::Node root = loader.load(path);
+  loader.throw_if_any();
   if (!root.IsMap()) {
     P.add(path, root.Mark(), "", "", "", "a pipeline descriptor must be a YAML map");
     throw ConfigError(P.diags);
   }
   P.check_keys(path, root, {"crease", "name", "description", "source", "stages", "outputs"},
                {"crease", "name", "source", "stages"}, "", "", "the pipeline");
-  if (root["crease"] && root["crease"].Scalar() != "1")
-    P.add(path, root["crease"].Mark(), "", "", "crease", "unsupported descriptor format version '" +
-          root["crease"].Scalar() + "' (this crease reads version 1)");
-  if (root["name"]) spec.name = root["name"].Scalar();
-  if (root["description"]) spec.description = root["description"].Scalar();
+  if (auto v = P.text(path, root, "crease", "", ""); v && *v != "1")
+    P.add(path, root["crease"].Mark(), "", "", "crease", "unsupported descriptor format version '" + *v +
+          "' (this crease reads version 1)");
+  if (auto v = P.text(path, root, "name", "", "")) spec.name = *v;
+  if (root["description"] && root["description"].IsScalar()) spec.description = root["description"].Scalar();
 
   // Outputs produced so far: key -> type, and port name -> latest key (default wiring).
   std::map<std::string, PortType> produced;
@@ -291,12 +349,12 @@ PipelineSpec load_pipeline(const std::string& path, Registry& registry, const Lo
   }
   if (src && src.IsMap()) {
     P.check_keys(path, src, {"id", "plugin", "params"}, {"plugin"}, "source", "", "the source");
-    spec.source.id = src["id"] ? src["id"].Scalar() : "source";
+    spec.source.id = P.text(path, src, "id", "source", "").value_or("source");
     spec.source.file = path;
     spec.source.line = src.Mark().line + 1;
     spec.source.column = src.Mark().column + 1;
-    if (src["plugin"]) {
-      spec.source.plugin = src["plugin"].Scalar();
+    if (auto plugin = P.text(path, src, "plugin", spec.source.id, "")) {
+      spec.source.plugin = *plugin;
       spec.source.loaded = P.load_plugin(path, src["plugin"], spec.source.id, spec.source.plugin);
       if (spec.source.loaded) {
         if (spec.source.loaded->info.kind != PluginKind::source) {
@@ -320,7 +378,13 @@ PipelineSpec load_pipeline(const std::string& path, Registry& registry, const Lo
   // Stages, with includes expanded in place.
   std::vector<RawStage> raw;
   std::map<std::string, std::pair<std::string, YAML::Node>> overrides;
-  if (root["stages"]) collect_stages(P, path, root["stages"], raw, 0, overrides);
+  IncludeState includes;
+  {
+    std::error_code ec;
+    auto canon = fs::weakly_canonical(path, ec).string();
+    includes.chain.push_back(ec ? path : canon);
+  }
+  if (root["stages"]) collect_stages(P, path, root["stages"], raw, includes, overrides);
   std::set<std::string> used_overrides;
 
   for (auto& r : raw) {
@@ -329,12 +393,19 @@ PipelineSpec load_pipeline(const std::string& path, Registry& registry, const Lo
     st.file = r.file;
     st.line = n.Mark().line + 1;
     st.column = n.Mark().column + 1;
-    st.plugin = n["plugin"] ? n["plugin"].Scalar() : "";
-    st.id = n["id"] ? n["id"].Scalar() : st.plugin;
+    st.plugin = P.text(r.file, n, "plugin", "", "").value_or("");
+    const auto given_id = P.text(r.file, n, "id", "", st.plugin);
+    st.id = given_id.value_or(n["id"] ? "" : st.plugin);
     P.check_keys(r.file, n, {"id", "plugin", "params", "inputs", "fallback_for"}, {"plugin"}, st.id, st.plugin, "a stage");
-    if (st.plugin.empty()) continue;
-    if (st.id.find('.') != std::string::npos || st.id.empty()) {
-      P.add(r.file, n["id"].Mark(), st.id, st.plugin, "id", "a stage id must be non-empty and contain no '.'");
+    if (st.plugin.empty() || st.id.empty()) continue;  // reported above
+    // Stage ids name output keys (id.port) and debug-picture files: a plain name only.
+    const bool plain = std::all_of(st.id.begin(), st.id.end(), [](char c) {
+      return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+    });
+    if (!plain) {
+      P.add(r.file, n["id"] ? n["id"].Mark() : n["plugin"].Mark(), st.id, st.plugin, "id",
+            std::string("a stage id may hold letters, digits, '_' and '-' only") +
+                (given_id ? "" : "; this stage has no 'id', so its plugin name was used: give it an 'id'"));
       continue;
     }
     if (!ids.insert(st.id).second) {
@@ -369,7 +440,13 @@ PipelineSpec load_pipeline(const std::string& path, Registry& registry, const Lo
       if (!n["inputs"].IsMap()) P.add(r.file, n["inputs"].Mark(), st.id, st.plugin, "inputs", "expected a map of port: stage.port");
       else
         for (auto it = n["inputs"].begin(); it != n["inputs"].end(); ++it) {
-          auto port_name = it->first.as<std::string>();
+          auto port_key = P.key_text(r.file, it->first, st.id, st.plugin);
+          if (!port_key) continue;
+          const std::string port_name = *port_key;
+          if (!it->second.IsScalar() || it->second.Scalar().empty()) {
+            P.add(r.file, it->second.Mark(), st.id, st.plugin, "inputs." + port_name, "expected 'stage_id.port'");
+            continue;
+          }
           bool declared = false;
           for (const auto& i : st.loaded->info.inputs) declared |= i.name == port_name;
           if (!declared) {
@@ -425,7 +502,8 @@ PipelineSpec load_pipeline(const std::string& path, Registry& registry, const Lo
     }
     if (n["fallback_for"]) {
       // Stands in for an earlier stage: same output keys, each port of the same type.
-      st.fallback_for = n["fallback_for"].IsScalar() ? n["fallback_for"].Scalar() : "";
+      st.fallback_for = P.text(r.file, n, "fallback_for", st.id, st.plugin).value_or("");
+      if (st.fallback_for.empty()) continue;  // reported
       const StageSpec* target = nullptr;
       for (const auto& e : spec.stages)
         if (e.id == st.fallback_for) target = &e;
@@ -461,20 +539,34 @@ PipelineSpec load_pipeline(const std::string& path, Registry& registry, const Lo
     if (!used_overrides.count(id))
       P.add(ov.first, ov.second.Mark(), id, "", "params", "parameter override for a stage id that the include does not define");
 
-  // Which outputs are the result.
+  // Which outputs are the result: the grasp of the last stage that outputs one (the selector);
+  // the candidates are what that stage chose from (its pose-list input), else the last pose
+  // list made before it. Never a later stage's pose list (a planner's tool path).
+  const StageSpec* grasp_stage = nullptr;
   for (const auto& st : spec.stages)
     for (const auto& o : st.loaded->info.outputs) {
       if (!st.fallback_for.empty()) continue;  // writes its target's keys
-      if (o.type == PortType::grasp) spec.grasp_key = st.id + "." + o.name;
-      if (o.type == PortType::pose_list) spec.candidates_key = st.id + "." + o.name;
+      if (o.type == PortType::grasp) spec.grasp_key = st.id + "." + o.name, grasp_stage = &st;
     }
+  if (grasp_stage) {
+    for (const auto& [port, in] : grasp_stage->binding.inputs)
+      if (in.type == PortType::pose_list) spec.candidates_key = in.key;
+    if (spec.candidates_key.empty())
+      for (const auto& st : spec.stages) {
+        if (&st == grasp_stage) break;
+        for (const auto& o : st.loaded->info.outputs)
+          if (o.type == PortType::pose_list && st.fallback_for.empty()) spec.candidates_key = st.id + "." + o.name;
+      }
+  }
   if (auto out = root["outputs"]) {
     if (!out.IsMap()) P.add(path, out.Mark(), "", "", "outputs", "expected a map with 'grasp' and/or 'candidates'");
     else {
       P.check_keys(path, out, {"grasp", "candidates"}, {}, "", "", "outputs");
       auto pick = [&](const char* k, PortType t, std::string& dst) {
         if (!out[k]) return;
-        auto key = out[k].Scalar();
+        auto value = P.text(path, out, k, "", "");
+        if (!value) return;
+        const std::string key = *value;
         auto pr = produced.find(key);
         if (pr == produced.end()) P.add(path, out[k].Mark(), "", "", std::string("outputs.") + k, "'" + key + "' is not a stage output");
         else if (pr->second != t)
@@ -489,6 +581,7 @@ PipelineSpec load_pipeline(const std::string& path, Registry& registry, const Lo
   if (!P.diags.empty()) throw ConfigError(P.diags);
   return spec;
 }
+}  // namespace
 
 Pipeline::Pipeline(PipelineSpec spec) : spec_(std::move(spec)) {
   std::vector<Diagnostic> diags;
@@ -506,6 +599,9 @@ Pipeline::Pipeline(PipelineSpec spec) : spec_(std::move(spec)) {
   try {
     source_ = spec_.source.loaded->create_source();
     source_->configure(spec_.source.params);
+  } catch (const InputError& e) {
+    // The input (a file, a folder, a device) is wrong, not the descriptor: exit 3, not 2.
+    throw InputError("source '" + spec_.source.id + "' (" + spec_.source.plugin + "): " + e.what());
   } catch (const std::exception& e) {
     fail(spec_.source, std::string("configure failed: ") + e.what());
   }

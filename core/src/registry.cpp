@@ -3,7 +3,12 @@
 #include <boost/dll/runtime_symbol_info.hpp>
 #include <boost/dll/shared_library.hpp>
 #include <cstdlib>
+#include <crease/yaml.hpp>
+#include <cstring>
 #include <dlfcn.h>
+#include <elf.h>
+#include <fstream>
+#include <limits>
 #include <filesystem>
 #include <sstream>
 #include <yaml-cpp/yaml.h>
@@ -22,8 +27,13 @@ std::vector<std::string> Registry::default_search_path() {
   }
   boost::system::error_code ec;
   auto exe = boost::dll::program_location(ec);
-  if (!ec) path.push_back((fs::path(exe.string()).parent_path().parent_path() / "lib" / "crease" / "plugins").string());
-  path.push_back(CREASE_INSTALL_PLUGIN_DIR);
+  // Next to the executable (a build tree, or an installed crease: the same place as the
+  // install prefix then). The install prefix is searched only when that does not exist, so a
+  // build tree and an installed crease never both declare every plugin.
+  std::error_code exists_ec;
+  const fs::path beside = ec ? fs::path() : fs::path(exe.string()).parent_path().parent_path() / "lib" / "crease" / "plugins";
+  if (!beside.empty() && fs::is_directory(beside, exists_ec)) path.push_back(beside.string());
+  else path.push_back(CREASE_INSTALL_PLUGIN_DIR);
   std::vector<std::string> unique;
   for (auto& p : path) {
     std::error_code e;
@@ -33,6 +43,37 @@ std::vector<std::string> Registry::default_search_path() {
   }
   return unique;
 }
+
+namespace {
+// "" when `path` is an ELF shared object whose segments and section table lie inside the file.
+std::string check_elf(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::error_code ec;
+  const auto size = fs::file_size(path, ec);
+  if (!f || ec) return "cannot open it";
+  Elf64_Ehdr eh{};
+  if (size < sizeof eh || !f.read(reinterpret_cast<char*>(&eh), sizeof eh)) return "not an ELF library (too short)";
+  if (std::memcmp(eh.e_ident, ELFMAG, SELFMAG) != 0) return "not an ELF library";
+  if (eh.e_ident[EI_CLASS] != ELFCLASS64) return "not a 64-bit ELF library";
+  if (eh.e_type != ET_DYN) return "not a shared library (ELF type " + std::to_string(eh.e_type) + ")";
+  const auto end_of = [&](std::uint64_t off, std::uint64_t n, std::uint64_t each) {
+    return each != 0 && n <= (std::numeric_limits<std::uint64_t>::max() - off) / each ? off + n * each : std::numeric_limits<std::uint64_t>::max();
+  };
+  if (end_of(eh.e_phoff, eh.e_phnum, eh.e_phentsize) > size || eh.e_phentsize != sizeof(Elf64_Phdr))
+    return "truncated or damaged: its program headers lie past the end of the file (" + std::to_string(size) + " bytes)";
+  if (eh.e_shnum > 0 && end_of(eh.e_shoff, eh.e_shnum, eh.e_shentsize) > size)
+    return "truncated: its section table lies past the end of the file (" + std::to_string(size) + " bytes)";
+  for (unsigned k = 0; k < eh.e_phnum; ++k) {
+    Elf64_Phdr ph{};
+    f.seekg(static_cast<std::streamoff>(eh.e_phoff + k * sizeof ph));
+    if (!f.read(reinterpret_cast<char*>(&ph), sizeof ph)) return "cannot read its program headers";
+    if (ph.p_type == PT_LOAD && (ph.p_offset > size || ph.p_filesz > size - ph.p_offset))
+      return "truncated: a loadable segment ends at byte " + std::to_string(ph.p_offset + ph.p_filesz) + " of a " + std::to_string(size) +
+             "-byte file";
+  }
+  return "";
+}
+}  // namespace
 
 Registry& Registry::instance() {
   // Never destroyed: the libraries it holds must outlive every object they made.
@@ -53,28 +94,40 @@ void Registry::scan() {
         files.push_back(e.path());
     std::sort(files.begin(), files.end());
     for (const auto& f : files) {
-      YAML::Node doc;
-      try {
-        doc = YAML::LoadFile(f.string());
-      } catch (const YAML::Exception& e) {
-        throw PluginLoadError("bad plugin manifest " + f.string() + ": " + e.what());
-      }
+      // One bad manifest is reported and skipped; the others still load.
       PluginManifest m;
       m.manifest_path = f.string();
       try {
-        for (const char* key : {"name", "kind", "library"})
-          if (!doc[key]) throw PluginLoadError("bad plugin manifest " + f.string() + ": missing key '" + key + "'");
-        m.name = doc["name"].as<std::string>();
-        m.kind = plugin_kind_from_name(doc["kind"].as<std::string>());
-        m.library_path = (f.parent_path() / doc["library"].as<std::string>()).string();
-      } catch (const YAML::Exception& e) {
-        throw PluginLoadError("bad plugin manifest " + f.string() + ": " + e.what());
-      } catch (const PluginLoadError&) {
-        throw;
+        yaml::Checker check(f.string());
+        const YAML::Node doc = check.load(f.string());
+        if (check.ok() && check.keys(doc, {"name", "kind", "library"}, {"name", "kind", "library"}, "a plugin manifest")) {
+          m.name = check.text(doc, "name").value_or("");
+          const auto kind = check.text(doc, "kind");
+          const auto library = check.text(doc, "library");
+          if (kind) m.kind = plugin_kind_from_name(*kind);
+          if (library) m.library_path = (f.parent_path() / *library).string();
+        }
+        check.throw_if_any();
+        if (m.name.empty()) throw Error("the plugin name is empty");
+      } catch (const ConfigError& e) {
+        std::string why;
+        for (const auto& d : e.diagnostics()) why += (why.empty() ? "" : "; ") + d.str();
+        problems_.push_back("skipped plugin manifest " + f.string() + ": " + why);
+        continue;
       } catch (const Error& e) {
-        throw PluginLoadError("bad plugin manifest " + f.string() + ": " + e.what());
+        problems_.push_back("skipped plugin manifest " + f.string() + ": " + e.what());
+        continue;
       }
-      manifests_.emplace(m.name, m);  // the first on the search path wins
+      auto [it, inserted] = manifests_.emplace(m.name, m);
+      if (!inserted) {
+        // Names are global (descriptors use them): two plugins of one name is an error, never
+        // a silent shadowing.
+        const std::string why = "plugin '" + m.name + "' is declared twice: by " + it->second.manifest_path + " (library " +
+                                it->second.library_path + ") and by " + m.manifest_path + " (library " + m.library_path +
+                                "); rename one of them";
+        if (!duplicates_.count(m.name)) problems_.push_back(why);
+        duplicates_[m.name] = why;
+      }
     }
   }
 }
@@ -94,6 +147,9 @@ const PluginManifest& Registry::manifest(const std::string& name) const {
 LoadedPlugin Registry::load_library(const std::string& path) {
   namespace dll = boost::dll;
   if (!fs::exists(path)) throw PluginLoadError("cannot load plugin library " + path + ": no such file");
+  // dlopen maps the file's segments as its headers say: a truncated library would be mapped
+  // past its end and the first touch of a missing page kills the process with SIGBUS.
+  if (std::string why = check_elf(path); !why.empty()) throw PluginLoadError("cannot load plugin library " + path + ": " + why);
   auto lib = std::make_shared<dll::shared_library>();
   boost::system::error_code ec;
   // rtld_now: undefined symbols surface here, at load, with the dynamic loader's own message.
@@ -145,6 +201,7 @@ const LoadedPlugin& Registry::load(const std::string& name) {
   auto it = loaded_.find(name);
   if (it != loaded_.end()) return it->second;
   const PluginManifest& m = manifest(name);
+  if (auto d = duplicates_.find(name); d != duplicates_.end()) throw PluginLoadError(d->second);
   LoadedPlugin p = load_library(m.library_path);
   if (p.info.name != m.name || p.info.kind != m.kind)
     throw PluginLoadError("plugin library " + m.library_path + " declares '" + p.info.name + "' (" +

@@ -96,8 +96,9 @@ TEST(Cli, BadInputFilesAreRefusedWithTheirPath) {
   EXPECT_EQ(r.code, 3);
   EXPECT_NE(r.out.find("junk.pcd"), std::string::npos) << r.out;
   r = run("run " + pipeline("bin_picking.yaml") + " --input /no/such/file.pcd");
-  EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.out.find("/no/such/file.pcd"), std::string::npos) << r.out;
+  EXPECT_EQ(r.code, 3) << r.out;  // the input is wrong, not the pipeline
+  EXPECT_NE(r.out.find("input '/no/such/file.pcd' does not exist"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("problem in"), std::string::npos) << r.out;
 }
 
 TEST(Cli, MainJobWritesResultAndPictures) {
@@ -149,7 +150,11 @@ TEST(Cli, SimulatedSceneLooksLikeARecordingAndRunsUnchanged) {
   auto j = nlohmann::json::parse(std::ifstream(out / "result.json"));
   EXPECT_EQ(j["status"], "ok") << j.dump();
   EXPECT_TRUE(j["grasp"].is_object());
-  EXPECT_EQ(run("sim --scene pool --output " + dir.string()).code, 1);
+  r = run("sim --scene pool --output " + dir.string());
+  EXPECT_EQ(r.code, 2) << r.out;  // a usage error, as in every crease command
+  EXPECT_NE(r.out.find("unknown scene kind 'pool'"), std::string::npos) << r.out;
+  EXPECT_EQ(run("sim --seed -3 --output " + dir.string()).code, 2);
+  EXPECT_EQ(run("sim --count 2x --output " + dir.string()).code, 2);
 }
 
 // Simulated scene -> perception -> Baxter execution -> judge, in one descriptor.

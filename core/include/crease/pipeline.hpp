@@ -52,7 +52,11 @@ class Pipeline {
   Pipeline(PipelineSpec spec);
   const PipelineSpec& spec() const { return spec_; }
   /// Reads the next frame from the source into `frame` (cleared first); false at the end.
+  /// A frame the source cannot read throws InputError; the source has then moved past it, so
+  /// the caller may record it and read on (source_frame_name() names it).
   bool next(Frame& frame);
+  /// The name of the frame the source read last (or failed to read).
+  std::string source_frame_name() const { return source_->frame_name(); }
   /// Runs every stage on the frame, recording times; stops early if a stage ends the frame.
   /// `debug_dir` empty = no debug artefacts. A stage's exception becomes a StageError naming it.
   void process(Frame& frame, const std::string& debug_dir);

@@ -31,8 +31,8 @@ struct LoadedPlugin {
 
 class Registry {
  public:
-  /// Search path: $CREASE_PLUGIN_PATH (':'-separated), <exe>/../lib/crease/plugins, the
-  /// install prefix's plugin dir; duplicates keep the first.
+  /// Search path: $CREASE_PLUGIN_PATH (':'-separated), then <exe>/../lib/crease/plugins, or
+  /// when that does not exist the install prefix's plugin dir.
   static std::vector<std::string> default_search_path();
   /// The process-wide registry over the default search path.
   static Registry& instance();
@@ -47,12 +47,17 @@ class Registry {
   const LoadedPlugin& load(const std::string& name);
   /// Loads a library by path directly (tests, out-of-tree development).
   static LoadedPlugin load_library(const std::string& path);
+  /// Manifests that could not be used, each with the reason: unreadable or malformed ones
+  /// (skipped; the other plugins still load) and names declared twice (an error when loaded).
+  const std::vector<std::string>& problems() const { return problems_; }
 
  private:
   void scan();
   std::vector<std::string> search_path_;
   std::map<std::string, PluginManifest> manifests_;
   std::map<std::string, LoadedPlugin> loaded_;
+  std::map<std::string, std::string> duplicates_;  // name -> why it cannot be loaded
+  std::vector<std::string> problems_;
 };
 
 }  // namespace crease

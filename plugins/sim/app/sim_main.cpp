@@ -60,6 +60,24 @@ cv::Mat labelled(cv::Mat img, const std::string& text) {
   return img;
 }
 
+// A wrong command line: exit 2, as every crease command.
+struct UsageError : crease::Error {
+  using Error::Error;
+};
+
+std::uint64_t whole(const std::string& opt, const std::string& v, std::uint64_t min) {
+  std::uint64_t x = 0;
+  std::size_t used = 0;
+  try {
+    if (!v.empty() && v[0] != '-') x = std::stoull(v, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (v.empty() || used != v.size() || x < min)
+    throw UsageError(opt + " needs a whole number >= " + std::to_string(min) + ", got '" + v + "'");
+  return x;
+}
+
 int run(int argc, char** argv) {
   std::string scene = "bin", cloths = "towel", stiffness = "default", mode = "MODE_9_5FPS_2000", output, compare;
   std::uint64_t seed = 7;
@@ -68,31 +86,36 @@ int run(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw crease::Error("option " + a + " needs a value\n" + kUsage);
+      if (i + 1 >= argc) throw UsageError("option " + a + " needs a value\n" + kUsage);
       return argv[++i];
     };
     if (a == "--help" || a == "-h") { std::cout << kUsage; return 0; }
     else if (a == "--scene") scene = value();
     else if (a == "--cloth") cloths = value();
     else if (a == "--stiffness") stiffness = value();
-    else if (a == "--seed") seed = std::stoull(value());
-    else if (a == "--count") count = std::stoi(value());
+    else if (a == "--seed") seed = whole("--seed", value(), 0);
+    else if (a == "--count") count = static_cast<int>(std::min<std::uint64_t>(whole("--count", value(), 1), 100000));
     else if (a == "--mode") mode = value();
     else if (a == "--output") output = value();
     else if (a == "--binary") binary = true;
     else if (a == "--compare-real") compare = value();
-    else throw crease::Error("unknown option '" + a + "'\n" + kUsage);
+    else throw UsageError("unknown option '" + a + "'\n" + kUsage);
   }
-  if (output.empty()) throw crease::Error(std::string("--output is required\n") + kUsage);
-  if (count < 1) throw crease::Error("--count must be at least 1");
+  if (output.empty()) throw UsageError(std::string("--output is required\n") + kUsage);
   crease::sim::SceneSpec spec;
-  spec.kind = crease::sim::scene_kind_from_name(scene);
   spec.cloths.clear();
-  std::stringstream ss(cloths);
-  for (std::string c; std::getline(ss, c, ',');) {
-    crease::sim::cloth_kind(c, stiffness);
-    spec.cloths.push_back(c);
+  try {  // names from the command line: a wrong one is a usage error
+    spec.kind = crease::sim::scene_kind_from_name(scene);
+    std::stringstream ss(cloths);
+    for (std::string c; std::getline(ss, c, ',');) {
+      crease::sim::cloth_kind(c, stiffness);
+      spec.cloths.push_back(c);
+    }
+    crease::picoflexx::use_case(mode);
+  } catch (const crease::Error& e) {
+    throw UsageError(e.what());
   }
+  if (spec.cloths.empty()) throw UsageError("--cloth needs at least one cloth kind");
   spec.stiffness = stiffness;
   const crease::picoflexx::Sensor sensor({}, {}, crease::picoflexx::use_case(mode));
   for (int k = 0; k < count; ++k) {
@@ -139,11 +162,14 @@ int run(int argc, char** argv) {
 int main(int argc, char** argv) {
   try {
     return run(argc, argv);
+  } catch (const UsageError& e) {
+    std::cerr << "crease sim: " << e.what() << "\n";
+    return 2;
   } catch (const crease::InputError& e) {
     std::cerr << "crease sim: input error: " << e.what() << "\n";
     return 3;
   } catch (const std::exception& e) {
-    std::cerr << "crease sim: " << e.what() << "\n";
-    return 1;
+    std::cerr << "crease sim: error: " << e.what() << "\n";
+    return 3;
   }
 }
