@@ -15,6 +15,24 @@ option(CREASE_NATIVE "Optimise for this machine's CPU (-march=native); off for p
 if(CREASE_NATIVE)
   add_compile_options(-march=native)
 endif()
+# AddressSanitizer + UBSan (scripts/sanitize.sh). Eigen must be told that malloc is aligned, or
+# it picks another allocator than the packaged PCL and ASan reports a bad free when PCL's
+# supervoxel objects are destroyed.
+option(CREASE_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+# libFuzzer harnesses (tests/fuzz; clang only); every crease library is built with coverage
+# instrumentation for them, and with the sanitizers.
+option(CREASE_FUZZ "Build the libFuzzer harnesses (clang)" OFF)
+if(CREASE_SANITIZE OR CREASE_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
+if(CREASE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "CREASE_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 include(GNUInstallDirs)
 set(CREASE_PLUGIN_SUBDIR "${CMAKE_INSTALL_LIBDIR}/crease/plugins")

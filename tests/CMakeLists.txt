@@ -30,8 +30,9 @@ target_compile_definitions(crease_core_tests PRIVATE
   CREASE_TEST_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 gtest_discover_tests(crease_core_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(crease_plugin_tests plugins/test_wrinkle_path.cpp plugins/test_perception.cpp plugins/test_cloud_io.cpp)
-target_link_libraries(crease_plugin_tests PRIVATE crease::core crease::perception crease_wrinkle_path crease_cloud_io GTest::gtest_main pcl_common pcl_features)
+add_executable(crease_plugin_tests plugins/test_wrinkle_path.cpp plugins/test_perception.cpp plugins/test_cloud_io.cpp
+  plugins/test_cloud_formats.cpp)
+target_link_libraries(crease_plugin_tests PRIVATE crease::core crease::perception crease_wrinkle_path crease_cloud_io GTest::gtest_main pcl_common pcl_features pcl_io)
 target_include_directories(crease_plugin_tests PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(crease_plugin_tests PRIVATE
   CREASE_PLUGIN_DIR="${CREASE_PLUGIN_OUTPUT_DIR}"
@@ -76,4 +77,9 @@ if(benchmark_FOUND)
   target_link_libraries(crease_stage_benchmarks PRIVATE crease::core benchmark::benchmark)
   target_compile_definitions(crease_stage_benchmarks PRIVATE CREASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(crease_stage_benchmarks crease)
+endif()
+
+# libFuzzer harnesses, their seed corpora and the regression corpus (tests/fuzz/README.md).
+if(CREASE_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -507,6 +507,58 @@ PlyHeader parse_ply_header(std::string_view head, std::uint64_t file_size, const
   return h;
 }
 
+namespace {
+// Walks a PLY body element by element. Earlier elements are skipped; a list property's length
+// word is read and bounds-checked before its items are skipped.
+struct PlyBody {
+  const PlyHeader& h;
+  std::string_view body;
+  bool ascii, big;
+  LineReader lines{};
+  std::size_t pos = 0;  // binary
+  PlyBody(const PlyHeader& header, std::string_view b)
+      : h(header), body(b), ascii(header.encoding == PlyEncoding::ascii), big(header.encoding == PlyEncoding::binary_big_endian) {
+    lines.text = b;
+  }
+  [[noreturn]] void ends_inside(const PlyElement& e) const {
+    throw FormatError("element " + e.name, std::string("the ") + (ascii ? "ascii" : "binary") + " body ends inside element '" + shown(e.name) + "'");
+  }
+  void need(std::size_t n, const PlyElement& e) const {
+    if (n > body.size() - pos) ends_inside(e);
+  }
+  // The next non-empty ascii line's values.
+  std::vector<std::string_view> values(const PlyElement& e) {
+    std::string_view line;
+    while (lines.next(line)) {
+      auto t = split(line);
+      if (!t.empty()) return t;
+    }
+    ends_inside(e);
+  }
+  void skip(const PlyElement& e) {
+    if (e.properties.empty()) return;
+    for (std::uint64_t n = 0; n < e.count; ++n) {
+      if (ascii) {
+        values(e);
+        continue;
+      }
+      for (const auto& q : e.properties) {
+        if (!q.is_list) {
+          need(q.size, e);
+          pos += q.size;
+          continue;
+        }
+        need(q.count_size, e);
+        const double items = read_scalar(reinterpret_cast<const std::uint8_t*>(body.data()) + pos, q.count_type, q.count_size, big);
+        pos += q.count_size;
+        if (items < 0 || items * q.size > static_cast<double>(body.size() - pos)) ends_inside(e);
+        pos += static_cast<std::size_t>(items) * q.size;
+      }
+    }
+  }
+};
+}  // namespace
+
 RawCloud decode_ply_body(const PlyHeader& h, std::string_view body, const ReadLimits& limits) {
   const PlyElement& v = h.elements.at(h.vertex_element);
   RawCloud c;
@@ -522,76 +574,88 @@ RawCloud decode_ply_body(const PlyHeader& h, std::string_view body, const ReadLi
   }
   c.point_step = offset;
   check_totals(v.count, c.point_step, limits, "element vertex");
-  const bool organised = h.num_cols > 0 && static_cast<std::uint64_t>(h.num_cols) * h.num_rows == v.count;
-  c.width = organised ? h.num_cols : static_cast<std::uint32_t>(v.count);
-  c.height = organised ? h.num_rows : 1;
+  c.width = static_cast<std::uint32_t>(v.count);
+  c.height = 1;
   c.data.resize(v.count * c.point_step);
-  if (h.encoding == PlyEncoding::ascii) {
-    LineReader lines{body};
-    std::string_view line;
-    for (std::size_t k = 0; k < h.vertex_element; ++k)  // one line per instance of an earlier element
-      for (std::uint64_t n = 0; n < h.elements[k].count;) {
-        if (!lines.next(line))
-          throw FormatError("element " + h.elements[k].name, "the ascii body ends inside element '" + shown(h.elements[k].name) + "'");
-        if (!split(line).empty()) ++n;
-      }
-    std::uint64_t i = 0;
-    while (i < v.count && lines.next(line)) {
-      auto t = split(line);
-      if (t.empty()) continue;
+  PlyBody in(h, body);
+  for (std::size_t k = 0; k < h.vertex_element; ++k) in.skip(h.elements[k]);
+  if (in.ascii) {
+    for (std::uint64_t i = 0; i < v.count; ++i) {
+      if (in.lines.pos >= body.size())
+        throw FormatError("element vertex", "the ascii body is truncated: " + std::to_string(v.count) + " vertices declared, " +
+                                                std::to_string(i) + " present");
+      auto t = in.values(v);
       if (t.size() != v.properties.size())
-        throw FormatError("element vertex", "ascii body line " + std::to_string(lines.number) + " has " + std::to_string(t.size()) +
+        throw FormatError("element vertex", "ascii body line " + std::to_string(in.lines.number) + " has " + std::to_string(t.size()) +
                                                 " values, element vertex has " + std::to_string(v.properties.size()) + " properties");
       std::uint8_t* out = c.data.data() + i * c.point_step;
       for (std::size_t k = 0; k < t.size(); ++k) {
         double d;
         const auto& f = c.fields[k];
         if (!parse_double(t[k], d) || !store(d, f.type, f.size, out + f.offset))
-          throw FormatError("element vertex", "ascii body line " + std::to_string(lines.number) + ": '" + shown(t[k]) + "' is not a " +
+          throw FormatError("element vertex", "ascii body line " + std::to_string(in.lines.number) + ": '" + shown(t[k]) + "' is not a " +
                                                   type_name(f.type, f.size) + " value for property '" + shown(f.name) + "'");
       }
-      ++i;
     }
-    if (i < v.count)
-      throw FormatError("element vertex", "the ascii body is truncated: " + std::to_string(v.count) + " vertices declared, " +
-                                              std::to_string(i) + " present");
-    return c;
-  }
-  const bool big = h.encoding == PlyEncoding::binary_big_endian;
-  const auto* p = reinterpret_cast<const std::uint8_t*>(body.data());
-  std::size_t pos = 0;
-  auto need = [&](std::size_t n, const std::string& what) {
-    if (n > body.size() - pos) throw FormatError("element " + what, "the binary body ends inside element '" + shown(what) + "'");
-  };
-  for (std::size_t k = 0; k < h.vertex_element; ++k) {
-    const auto& e = h.elements[k];
-    if (e.properties.empty()) continue;
-    for (std::uint64_t n = 0; n < e.count; ++n)
-      for (const auto& q : e.properties) {
-        if (!q.is_list) {
-          need(q.size, e.name);
-          pos += q.size;
-          continue;
-        }
-        need(q.count_size, e.name);
-        const double items = read_scalar(p + pos, q.count_type, q.count_size, big);
-        pos += q.count_size;
-        if (items < 0) throw FormatError("element " + e.name, "a negative list length in element '" + shown(e.name) + "'");
-        const double bytes = items * q.size;
-        if (bytes > static_cast<double>(body.size() - pos)) need(body.size() - pos + 1, e.name);
-        pos += static_cast<std::size_t>(bytes);
+  } else {
+    const auto* p = reinterpret_cast<const std::uint8_t*>(body.data());
+    in.need(v.count * c.point_step, v);
+    for (std::uint64_t i = 0; i < v.count; ++i)
+      for (const auto& f : c.fields) {
+        std::uint8_t* out = c.data.data() + i * c.point_step + f.offset;
+        if (in.big)
+          for (unsigned k = 0; k < f.size; ++k) out[k] = p[in.pos + f.size - 1 - k];
+        else
+          std::memcpy(out, p + in.pos, f.size);
+        in.pos += f.size;
       }
   }
-  need(v.count * c.point_step, "vertex");
-  for (std::uint64_t i = 0; i < v.count; ++i)
-    for (const auto& f : c.fields) {
-      std::uint8_t* out = c.data.data() + i * c.point_step + f.offset;
-      if (big)
-        for (unsigned k = 0; k < f.size; ++k) out[k] = p[pos + f.size - 1 - k];
-      else
-        std::memcpy(out, p + pos, f.size);
-      pos += f.size;
+  // An organised cloud as PCL writes it: only the valid vertices, then a `range_grid` element
+  // with one list per pixel (row-major) holding the index of its vertex, or nothing.
+  const std::uint64_t cells = static_cast<std::uint64_t>(h.num_cols) * h.num_rows;
+  std::size_t grid = h.elements.size();
+  for (std::size_t k = h.vertex_element + 1; k < h.elements.size(); ++k)
+    if (h.elements[k].name == "range_grid") grid = k;
+  if (cells > 0 && grid < h.elements.size() && h.elements[grid].count == cells && h.elements[grid].properties.size() == 1 &&
+      h.elements[grid].properties[0].is_list) {
+    check_totals(cells, c.point_step, limits, "element range_grid");
+    for (std::size_t k = h.vertex_element + 1; k < grid; ++k) in.skip(h.elements[k]);
+    const PlyElement& g = h.elements[grid];
+    const PlyProperty& q = g.properties[0];
+    c.index.assign(cells, -1);
+    for (std::uint64_t cell = 0; cell < cells; ++cell) {
+      std::vector<double> items;
+      if (in.ascii) {
+        auto t = in.values(g);
+        double n;
+        if (!parse_double(t[0], n) || n < 0 || n + 1 != static_cast<double>(t.size()))
+          throw FormatError("element range_grid", "ascii body line " + std::to_string(in.lines.number) + ": a range_grid list whose length is wrong");
+        for (std::size_t k = 1; k < t.size(); ++k) {
+          double d;
+          if (!parse_double(t[k], d)) throw FormatError("element range_grid", "ascii body line " + std::to_string(in.lines.number) + ": not an index");
+          items.push_back(d);
+        }
+      } else {
+        in.need(q.count_size, g);
+        const auto* p = reinterpret_cast<const std::uint8_t*>(body.data());
+        const double n = read_scalar(p + in.pos, q.count_type, q.count_size, in.big);
+        in.pos += q.count_size;
+        if (n < 0 || n * q.size > static_cast<double>(body.size() - in.pos)) in.ends_inside(g);
+        for (std::size_t k = 0; k < static_cast<std::size_t>(n); ++k, in.pos += q.size) items.push_back(read_scalar(p + in.pos, q.type, q.size, in.big));
+      }
+      if (!items.empty()) {
+        if (!(items[0] >= 0 && items[0] < static_cast<double>(v.count)))
+          throw FormatError("element range_grid", "range_grid cell " + std::to_string(cell) + " names vertex " + std::to_string(items[0]) +
+                                                      " of " + std::to_string(v.count));
+        c.index[cell] = static_cast<std::int64_t>(items[0]);
+      }
     }
+    c.width = h.num_cols;
+    c.height = h.num_rows;
+  } else if (cells == v.count) {  // organised, every pixel written
+    c.width = h.num_cols;
+    c.height = h.num_rows;
+  }
   return c;
 }
 

@@ -51,6 +51,10 @@ struct RawCloud {
   std::size_t point_step = 0;
   std::uint32_t width = 0, height = 0;
   std::vector<std::uint8_t> data;
+  /// When not empty (an organised PLY that stores only its valid points): for each of the
+  /// width x height pixels, the row of `data` it holds, or -1 for an invalid pixel.
+  std::vector<std::int64_t> index;
+  std::size_t pixels() const { return static_cast<std::size_t>(width) * height; }
   const CloudField* field(const std::string& name) const;
   /// Element k of `f` of point i as a float (NaN for types that do not fit).
   float value(std::size_t i, const CloudField& f, unsigned k = 0) const;

@@ -75,14 +75,23 @@ Cloud to_cloud(const RawCloud& raw, const std::string& origin) {
   if (fn) c.noise.resize(n);
   if (fi) c.intensity.resize(n);
   if (fg) c.gray.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    c.points[i] = {raw.value(i, *fx), raw.value(i, *fy), raw.value(i, *fz)};
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (std::size_t pixel = 0; pixel < n; ++pixel) {
+    if (!raw.index.empty() && raw.index[pixel] < 0) {  // a pixel the file did not store
+      c.points[pixel].setConstant(nan);
+      if (fn) c.noise[pixel] = nan;
+      if (fi) c.intensity[pixel] = nan;
+      if (fg) c.gray[pixel] = nan;
+      continue;
+    }
+    const std::size_t i = raw.index.empty() ? pixel : static_cast<std::size_t>(raw.index[pixel]);
+    auto& point = c.points[pixel];
+    point = {raw.value(i, *fx), raw.value(i, *fy), raw.value(i, *fz)};
     // A point with any non-finite coordinate is invalid: normalise to all-NaN.
-    if (!std::isfinite(c.points[i].x()) || !std::isfinite(c.points[i].y()) || !std::isfinite(c.points[i].z()))
-      c.points[i].setConstant(std::numeric_limits<float>::quiet_NaN());
-    if (fn) c.noise[i] = raw.value(i, *fn);
-    if (fi) c.intensity[i] = raw.value(i, *fi);
-    if (fg) c.gray[i] = raw.value(i, *fg);
+    if (!std::isfinite(point.x()) || !std::isfinite(point.y()) || !std::isfinite(point.z())) point.setConstant(nan);
+    if (fn) c.noise[pixel] = raw.value(i, *fn);
+    if (fi) c.intensity[pixel] = raw.value(i, *fi);
+    if (fg) c.gray[pixel] = raw.value(i, *fg);
   }
   c.check();
   return c;

@@ -1,6 +1,7 @@
 #include <crease/error.hpp>
 #include <crease/robot/arm.hpp>
 
+#include <crease/yaml.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include <cstdlib>
@@ -82,27 +83,16 @@ Matrix ArmModel::elbow_jacobian(const Vector& q) const {
 
 // ------------------------------------------------------------------ description loading
 namespace {
-std::string where(const std::string& file, const YAML::Node& n) {
-  return file + ":" + std::to_string(n.Mark().line + 1) + ":" + std::to_string(n.Mark().column + 1);
-}
-void only_keys(const std::string& file, const YAML::Node& n, const std::set<std::string>& allowed, const std::string& what) {
-  if (!n.IsMap()) throw ConfigError({{file, n.Mark().line + 1, n.Mark().column + 1, "", "", what, "must be a mapping"}});
-  for (const auto& kv : n) {
-    const auto k = kv.first.as<std::string>();
-    if (!allowed.count(k))
-      throw ConfigError({{file, kv.first.Mark().line + 1, kv.first.Mark().column + 1, "", "", k, "unknown key in " + what}});
+Eigen::Isometry3d origin(yaml::Checker& c, const YAML::Node& parent, const std::string& key) {
+  const YAML::Node n = parent[key];
+  if (!n) {
+    c.add(parent, key, "missing");
+    return Eigen::Isometry3d::Identity();
   }
-  for (const auto& k : allowed)
-    if (!n[k]) throw ConfigError({{file, n.Mark().line + 1, n.Mark().column + 1, "", "", k, "missing in " + what}});
-}
-Eigen::Vector3d vec3(const std::string& file, const YAML::Node& n, const std::string& key) {
-  if (!n.IsSequence() || n.size() != 3)
-    throw ConfigError({{file, n.Mark().line + 1, n.Mark().column + 1, "", "", key, "needs 3 numbers"}});
-  return {n[0].as<double>(), n[1].as<double>(), n[2].as<double>()};
-}
-Eigen::Isometry3d origin(const std::string& file, const YAML::Node& n, const std::string& what) {
-  only_keys(file, n, {"xyz", "rpy"}, what);
-  return origin_xyz_rpy(vec3(file, n["xyz"], "xyz"), vec3(file, n["rpy"], "rpy"));
+  if (!c.keys(n, {"xyz", "rpy"}, {"xyz", "rpy"}, key)) return Eigen::Isometry3d::Identity();
+  const auto xyz = c.reals(n, "xyz", 3), rpy = c.reals(n, "rpy", 3);
+  if (!xyz || !rpy) return Eigen::Isometry3d::Identity();
+  return origin_xyz_rpy({(*xyz)[0], (*xyz)[1], (*xyz)[2]}, {(*rpy)[0], (*rpy)[1], (*rpy)[2]});
 }
 }  // namespace
 
@@ -131,44 +121,58 @@ std::string find_robot_description(const std::string& name) {
 
 ArmModel load_arm(const std::string& description, const std::string& arm_name) {
   const std::string file = find_robot_description(description);
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError({{file, e.mark.line + 1, e.mark.column + 1, "", "", "", e.msg}});
-  }
-  only_keys(file, root, {"name", "base_frame", "arms", "gripper"}, "the robot description");
-  const YAML::Node arms = root["arms"];
-  if (!arms[arm_name]) {
-    std::string known;
-    for (const auto& kv : arms) known += (known.empty() ? "" : ", ") + kv.first.as<std::string>();
-    throw ConfigError({{file, arms.Mark().line + 1, arms.Mark().column + 1, "", "", arm_name, "no such arm; known: " + known}});
-  }
-  const YAML::Node a = arms[arm_name];
-  only_keys(file, a, {"mount", "joints", "elbow_joint", "tool"}, "arm '" + arm_name + "'");
+  // Every problem of the file is collected and thrown at once (yaml::Checker), with file:line:col.
+  yaml::Checker c(file);
+  const YAML::Node root = c.load(file);
+  c.throw_if_any();
   ArmModel m;
-  m.robot = root["name"].as<std::string>();
   m.arm = arm_name;
-  m.mount = origin(file, a["mount"], "mount");
-  m.tool = origin(file, a["tool"], "tool");
-  for (const auto& j : a["joints"]) {
-    only_keys(file, j, {"name", "xyz", "rpy", "lower", "upper", "velocity"}, "a joint");
-    Joint joint;
-    joint.name = j["name"].as<std::string>();
-    joint.origin = origin_xyz_rpy(vec3(file, j["xyz"], "xyz"), vec3(file, j["rpy"], "rpy"));
-    joint.lower = j["lower"].as<double>();
-    joint.upper = j["upper"].as<double>();
-    joint.max_velocity = j["velocity"].as<double>();
-    if (!(joint.lower < joint.upper) || joint.max_velocity <= 0)
-      throw ConfigError({{file, j.Mark().line + 1, j.Mark().column + 1, "", "", joint.name, "needs lower < upper and velocity > 0"}});
-    m.joints.push_back(joint);
-  }
-  const std::string elbow = a["elbow_joint"].as<std::string>();
-  m.elbow_joint = -1;
-  for (int i = 0; i < m.dof(); ++i)
-    if (m.joints[static_cast<std::size_t>(i)].name == elbow) m.elbow_joint = i;
-  if (m.elbow_joint < 0) throw ConfigError({{file, a["elbow_joint"].Mark().line + 1, a["elbow_joint"].Mark().column + 1, "", "", "elbow_joint", "'" + elbow + "' is not a joint of this arm"}});
-  (void)where;
+  c.guard([&] {
+    if (!c.keys(root, {"name", "base_frame", "arms", "gripper"}, {"name", "base_frame", "arms", "gripper"}, "the robot description")) return;
+    m.robot = c.text(root, "name").value_or("");
+    c.text(root, "base_frame");
+    const YAML::Node arms = root["arms"];
+    if (!arms.IsMap()) {
+      c.add(arms, "arms", "must be a map of arm name: arm");
+      return;
+    }
+    if (!arms[arm_name]) {
+      std::string known;
+      for (const auto& kv : arms)
+        if (auto k = c.key_text(kv.first)) known += (known.empty() ? "" : ", ") + *k;
+      c.add(arms, arm_name, "no such arm; known: " + known);
+      return;
+    }
+    const YAML::Node a = arms[arm_name];
+    if (!c.keys(a, {"mount", "joints", "elbow_joint", "tool"}, {"mount", "joints", "elbow_joint", "tool"}, "arm '" + arm_name + "'")) return;
+    m.mount = origin(c, a, "mount");
+    m.tool = origin(c, a, "tool");
+    const YAML::Node joints = a["joints"];
+    if (!joints.IsSequence() || joints.size() == 0 || joints.size() > 64) {
+      c.add(joints, "joints", "must be a list of 1 to 64 joints");
+      return;
+    }
+    for (const auto& j : joints) {
+      if (!c.keys(j, {"name", "xyz", "rpy", "lower", "upper", "velocity"}, {"name", "xyz", "rpy", "lower", "upper", "velocity"}, "a joint")) continue;
+      Joint joint;
+      joint.name = c.text(j, "name").value_or("");
+      const auto xyz = c.reals(j, "xyz", 3), rpy = c.reals(j, "rpy", 3);
+      const auto lower = c.real(j, "lower"), upper = c.real(j, "upper"), velocity = c.real(j, "velocity");
+      if (!xyz || !rpy || !lower || !upper || !velocity) continue;
+      joint.origin = origin_xyz_rpy({(*xyz)[0], (*xyz)[1], (*xyz)[2]}, {(*rpy)[0], (*rpy)[1], (*rpy)[2]});
+      joint.lower = *lower;
+      joint.upper = *upper;
+      joint.max_velocity = *velocity;
+      if (!(joint.lower < joint.upper) || joint.max_velocity <= 0) c.add(j, joint.name, "needs lower < upper and velocity > 0");
+      m.joints.push_back(joint);
+    }
+    const auto elbow = c.text(a, "elbow_joint");
+    m.elbow_joint = -1;
+    for (int i = 0; i < m.dof(); ++i)
+      if (elbow && m.joints[static_cast<std::size_t>(i)].name == *elbow) m.elbow_joint = i;
+    if (elbow && m.elbow_joint < 0) c.add(a["elbow_joint"], "elbow_joint", "'" + *elbow + "' is not a joint of this arm");
+  });
+  c.throw_if_any();
   return m;
 }
 

@@ -2,6 +2,7 @@
 #include <crease/error.hpp>
 
 #include <Eigen/SVD>
+#include <crease/yaml.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -177,39 +178,64 @@ TaskPriorityController default_controller() {
 }
 
 TaskPriorityController load_controller(const std::string& file) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::BadFile&) {
-    throw InputError("cannot read controller file " + file);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError({{file, e.mark.line + 1, e.mark.column + 1, "", "", "", e.msg}});
-  }
-  auto fail = [&](const YAML::Node& n, const std::string& key, const std::string& msg) {
-    throw ConfigError({{file, n.Mark().line + 1, n.Mark().column + 1, "", "task_priority", key, msg}});
-  };
-  auto check_keys = [&](const YAML::Node& n, const std::set<std::string>& allowed) {
-    if (!n.IsMap()) fail(n, "", "must be a mapping");
-    for (const auto& kv : n)
-      if (!allowed.count(kv.first.as<std::string>())) fail(kv.first, kv.first.as<std::string>(), "unknown key");
-    for (const auto& k : allowed)
-      if (!n[k]) fail(n, k, "missing");
-  };
-  check_keys(root, {"solver", "tasks"});
-  check_keys(root["solver"], {"pinv_threshold", "pinv_lambda", "eta"});
-  SolverOptions o{root["solver"]["pinv_threshold"].as<double>(), root["solver"]["pinv_lambda"].as<double>(), root["solver"]["eta"].as<double>()};
+  // Every problem of the file at once (yaml::Checker), each with file:line:col and key.
+  yaml::Checker c(file);
+  const YAML::Node root = c.load(file);
+  c.throw_if_any();
+  SolverOptions o;
   std::vector<std::unique_ptr<Task>> tasks;
-  for (const auto& t : root["tasks"]) {
-    if (!t["type"]) fail(t, "type", "missing");
-    const auto type = t["type"].as<std::string>();
-    auto num = [&](const char* k) { return t[k].as<double>(); };
-    if (type == "joint_limits") { check_keys(t, {"type", "band", "gain"}); tasks.push_back(joint_limits_task(num("band"), num("gain"))); }
-    else if (type == "end_effector") { check_keys(t, {"type", "position_gain", "orientation_gain"}); tasks.push_back(end_effector_task(num("position_gain"), num("orientation_gain"))); }
-    else if (type == "elbow_height") { check_keys(t, {"type", "min_height", "band", "gain"}); tasks.push_back(elbow_height_task(num("min_height"), num("band"), num("gain"))); }
-    else if (type == "manipulability") { check_keys(t, {"type", "threshold", "band", "gain"}); tasks.push_back(manipulability_task(num("threshold"), num("band"), num("gain"))); }
-    else if (type == "velocity_minimisation") { check_keys(t, {"type"}); tasks.push_back(velocity_minimisation_task()); }
-    else fail(t["type"], "type", "unknown task '" + type + "'; known: joint_limits, end_effector, elbow_height, manipulability, velocity_minimisation");
-  }
+  c.guard([&] {
+    if (!c.keys(root, {"solver", "tasks"}, {"solver", "tasks"}, "the controller")) return;
+    const YAML::Node solver = root["solver"];
+    if (c.keys(solver, {"pinv_threshold", "pinv_lambda", "eta"}, {"pinv_threshold", "pinv_lambda", "eta"}, "solver")) {
+      const auto t = c.real(solver, "pinv_threshold"), l = c.real(solver, "pinv_lambda"), e = c.real(solver, "eta");
+      if (t && l && e) {
+        o = SolverOptions{*t, *l, *e};
+        if (*t <= 0 || *l < 0 || *e <= 0) c.add(solver, "solver", "needs pinv_threshold > 0, pinv_lambda >= 0 and eta > 0");
+      }
+    }
+    const YAML::Node list = root["tasks"];
+    if (!list.IsSequence() || list.size() == 0 || list.size() > 32) {
+      c.add(list, "tasks", "must be a list of 1 to 32 tasks");
+      return;
+    }
+    for (const auto& t : list) {
+      const auto type = t.IsMap() ? c.text(t, "type") : std::nullopt;
+      if (!t.IsMap()) c.add(t, "tasks", "each task must be a map with 'type'");
+      if (!type) continue;
+      auto task = [&](const std::set<std::string>& keys) {
+        std::set<std::string> all = keys;
+        all.insert("type");
+        if (!c.keys(t, all, all, "task '" + *type + "'")) return std::vector<double>{};
+        std::vector<double> v;
+        for (const auto& k : keys) {  // std::set: alphabetical
+          auto x = c.real(t, k);
+          if (!x) return std::vector<double>{};
+          if (*x < 0 || (k == "band" && *x == 0)) {
+            c.add(t[k], k, k == "band" ? "must be positive" : "must not be negative");
+            return std::vector<double>{};
+          }
+          v.push_back(*x);
+        }
+        return v;
+      };
+      if (*type == "joint_limits") {
+        if (auto v = task({"band", "gain"}); !v.empty()) tasks.push_back(joint_limits_task(v[0], v[1]));
+      } else if (*type == "end_effector") {
+        if (auto v = task({"orientation_gain", "position_gain"}); !v.empty()) tasks.push_back(end_effector_task(v[1], v[0]));
+      } else if (*type == "elbow_height") {
+        if (auto v = task({"band", "gain", "min_height"}); !v.empty()) tasks.push_back(elbow_height_task(v[2], v[0], v[1]));
+      } else if (*type == "manipulability") {
+        if (auto v = task({"band", "gain", "threshold"}); !v.empty()) tasks.push_back(manipulability_task(v[2], v[0], v[1]));
+      } else if (*type == "velocity_minimisation") {
+        if (c.keys(t, {"type"}, {"type"}, "task 'velocity_minimisation'")) tasks.push_back(velocity_minimisation_task());
+      } else {
+        c.add(t["type"], "type", "unknown task '" + *type + "'; known: joint_limits, end_effector, elbow_height, manipulability, velocity_minimisation");
+      }
+    }
+  });
+  for (auto& d : c.diagnostics()) d.plugin = "task_priority";
+  c.throw_if_any();
   return TaskPriorityController(std::move(tasks), o);
 }
 

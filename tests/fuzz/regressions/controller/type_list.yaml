@@ -1,0 +1,3 @@
+solver: {pinv_threshold: 0.0001, pinv_lambda: 0.0001, eta: 1.0}
+tasks:
+  - {type: [joint_limits], band: 1, gain: 1}

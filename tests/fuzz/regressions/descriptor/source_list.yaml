@@ -1,0 +1,4 @@
+crease: 1
+name: t
+source: [probe_source]
+stages: []
