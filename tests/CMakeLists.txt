@@ -40,7 +40,7 @@ target_compile_definitions(crease_plugin_tests PRIVATE
 add_dependencies(crease_plugin_tests crease)
 gtest_discover_tests(crease_plugin_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
-add_executable(crease_cli_tests cli/test_cli.cpp)
+add_executable(crease_cli_tests cli/test_cli.cpp cli/test_reliability.cpp)
 target_link_libraries(crease_cli_tests PRIVATE crease::core GTest::gtest_main)
 target_compile_definitions(crease_cli_tests PRIVATE
   CREASE_EXE="$<TARGET_FILE:crease>"

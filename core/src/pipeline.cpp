@@ -338,8 +338,13 @@ PipelineSpec load_checked(const std::string& path, Registry& registry, const Loa
   // Source.
   YAML::Node src = root["source"];
   if (options.input_override) {
+    // --input reads with the file source; a descriptor whose source is already `file` keeps its
+    // other parameters (max_points, frame_id, ...).
     YAML::Node n;
+    const bool own_file = src && src.IsMap() && src["plugin"] && src["plugin"].IsScalar() && src["plugin"].Scalar() == "file";
+    if (own_file) n = YAML::Clone(src);
     n["plugin"] = "file";
+    if (!n["params"] || !n["params"].IsMap()) n["params"] = YAML::Node(YAML::NodeType::Map);
     n["params"]["path"] = *options.input_override;
     src = n;
   }

@@ -54,6 +54,13 @@ nlohmann::json frame_result_json(const Frame& frame, const PipelineSpec& spec) {
     reports[key] = jr;
   }
   j["reports"] = reports;
+  nlohmann::json scalars = nlohmann::json::object();  // single numbers stages output (counts, scores)
+  for (const auto& key : frame.keys())
+    if (frame.type_of(key) == PortType::scalar) {
+      const auto& v = frame.get<Scalar>(key);
+      scalars[key] = {{"value", v.value}, {"unit", v.unit}};
+    }
+  j["scalars"] = scalars;
   // Transforms (registration results, the drum frame), all in the camera frame like the grasp;
   // the recovery task's registration and drum centre are lifted to the top level.
   nlohmann::json transforms = nlohmann::json::object();

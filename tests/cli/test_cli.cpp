@@ -169,6 +169,12 @@ TEST(Cli, SimulatedGraspIsPlannedAndJudged) {
   EXPECT_EQ(j["reports"]["judge.outcome"]["scene"], "sim:bin:towel:default:1");
   EXPECT_TRUE(j["reports"]["execute.execution"]["reachable"].is_number());
   EXPECT_FALSE(j["reports"]["execute.execution"]["reason"].get<std::string>().empty());
+  // Candidates are the selector's choices, not the planner's tool path (362 poses before #10).
+  ASSERT_GE(j["candidates"].size(), 1u);
+  EXPECT_LT(j["candidates"].size(), 100u) << j["candidates"].size();
+  bool among = false;
+  for (const auto& c : j["candidates"]) among |= c["position"] == j["grasp"]["position"];
+  EXPECT_TRUE(among) << "the executed grasp is one of the candidates";
   EXPECT_TRUE(fs::exists(dir / "execute_trajectory.csv"));
   EXPECT_TRUE(fs::exists(dir / "execute_joints.png"));
 }

@@ -2,6 +2,7 @@
 #include "cloud_io.hpp"
 
 #include <crease/plugin.hpp>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -19,6 +20,7 @@ class FileSource final : public crease::Source {
             {crease::param_text("path", std::nullopt, {}, "a .pcd or .ply file, or a directory of them or of `crease sim` scene folders (read in name order)"),
              crease::param_bool("loop", false, "start again at the first file after the last (for long-running demos)"),
              crease::param_text("frame_id", std::string(""), {}, "overrides the cloud's frame id when not empty"),
+             crease::param_int("max_points", 8388608, 1, 1LL << 32, "refuse a file declaring more points than this (bounds what a header can make crease allocate: about 60 bytes a point)"),
              crease::param_bool("camera_pose", true, "attach the camera pose stored with a `crease sim` scene (truth.json) as the cloud's X_WS, "
                                 "as a robot's forward kinematics + hand-eye would give it")}};
   }
@@ -27,6 +29,8 @@ class FileSource final : public crease::Source {
     loop_ = p.boolean("loop");
     frame_id_ = p.text("frame_id");
     camera_pose_ = p.boolean("camera_pose");
+    limits_.max_points = static_cast<std::uint64_t>(p.integer("max_points"));
+    limits_.max_body_bytes = std::max<std::uint64_t>(limits_.max_body_bytes, limits_.max_points * 64);
     std::error_code ec;
     if (!fs::exists(path_, ec)) throw crease::InputError("input '" + path_ + "' does not exist");
     if (fs::is_directory(path_, ec) && fs::exists(fs::path(path_) / "cloud.pcd") && fs::exists(fs::path(path_) / "truth.json")) {
@@ -52,7 +56,7 @@ class FileSource final : public crease::Source {
     }
     const fs::path file = files_[index_];
     name_ = file.filename() == "cloud.pcd" ? file.parent_path().filename().string() : file.stem().string();
-    cloud = crease::io::read_cloud(files_[index_++]);
+    cloud = crease::io::read_cloud(files_[index_++], limits_);
     if (!frame_id_.empty()) cloud.frame_id = frame_id_;
     if (camera_pose_ && file.filename() == "cloud.pcd" && fs::exists(file.parent_path() / "truth.json"))
       cloud.X_WS = camera_pose(file.parent_path() / "truth.json");
@@ -78,6 +82,7 @@ class FileSource final : public crease::Source {
     }
   }
   bool camera_pose_ = true;
+  crease::io::ReadLimits limits_;
   std::string path_, frame_id_, name_;
   bool loop_ = false;
   std::vector<std::string> files_;
