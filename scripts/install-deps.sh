@@ -2,7 +2,8 @@
 # Installs the Debian 12 packages crease builds with (idempotent; root or sudo).
 set -euo pipefail
 pkgs=(cmake g++ make pkg-config libpcl-dev libeigen3-dev libopencv-dev libyaml-cpp-dev libboost-dev
-      libboost-filesystem-dev nlohmann-json3-dev libgtest-dev libbullet-dev libnanoflann-dev libbenchmark-dev)
+      libboost-filesystem-dev nlohmann-json3-dev libgtest-dev libbullet-dev libnanoflann-dev libbenchmark-dev
+      clang libclang-rt-14-dev)
 missing=()
 for p in "${pkgs[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
 if [ ${#missing[@]} -eq 0 ]; then echo "install-deps: all ${#pkgs[@]} packages present"; exit 0; fi

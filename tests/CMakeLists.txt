@@ -30,8 +30,7 @@ target_compile_definitions(crease_core_tests PRIVATE
   CREASE_TEST_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 gtest_discover_tests(crease_core_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(crease_plugin_tests plugins/test_wrinkle_path.cpp plugins/test_perception.cpp plugins/test_cloud_io.cpp
-  plugins/test_cloud_formats.cpp)
+add_executable(crease_plugin_tests plugins/test_wrinkle_path.cpp plugins/test_perception.cpp plugins/test_cloud_io.cpp)
 target_link_libraries(crease_plugin_tests PRIVATE crease::core crease::perception crease_wrinkle_path crease_cloud_io GTest::gtest_main pcl_common pcl_features pcl_io)
 target_include_directories(crease_plugin_tests PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(crease_plugin_tests PRIVATE
@@ -40,7 +39,7 @@ target_compile_definitions(crease_plugin_tests PRIVATE
 add_dependencies(crease_plugin_tests crease)
 gtest_discover_tests(crease_plugin_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
-add_executable(crease_cli_tests cli/test_cli.cpp cli/test_reliability.cpp)
+add_executable(crease_cli_tests cli/test_cli.cpp)
 target_link_libraries(crease_cli_tests PRIVATE crease::core GTest::gtest_main)
 target_compile_definitions(crease_cli_tests PRIVATE
   CREASE_EXE="$<TARGET_FILE:crease>"
@@ -49,6 +48,24 @@ target_compile_definitions(crease_cli_tests PRIVATE
   CREASE_TEST_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 add_dependencies(crease_cli_tests crease crease-sim crease-judge crease_test_probe crease_test_probe_source)
 gtest_discover_tests(crease_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1500)
+
+# The strict cloud readers (mirror plugins/sources/file); light enough for the sanitized build.
+add_executable(crease_format_tests plugins/test_cloud_formats.cpp)
+target_link_libraries(crease_format_tests PRIVATE crease_cloud_io GTest::gtest_main pcl_common pcl_io)
+target_include_directories(crease_format_tests PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(crease_format_tests PRIVATE CREASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(crease_format_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# Issue #10 through the executable, with the file source and the test plugins only.
+add_executable(crease_reliability_tests cli/test_reliability.cpp)
+target_link_libraries(crease_reliability_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(crease_reliability_tests PRIVATE
+  CREASE_EXE="$<TARGET_FILE:crease>"
+  CREASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  CREASE_TEST_PLUGIN_DIR="${TEST_PLUGIN_DIR}"
+  CREASE_TEST_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
+add_dependencies(crease_reliability_tests crease crease_source_file crease_test_probe crease_test_probe_source crease_test_plane_maker)
+gtest_discover_tests(crease_reliability_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # The simulated world and the PicoFlexx model (tests mirror plugins/sim and robots/picoflexx).
 add_executable(crease_sim_tests plugins/test_sim.cpp robots/test_picoflexx.cpp)

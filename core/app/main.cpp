@@ -52,10 +52,13 @@ const std::map<std::string, std::string> kHelp = {
 Runs PIPELINE (a YAML descriptor) on its own source, or on --input (a .pcd/.ply file or a
 directory of them, read by the 'file' source). With --output, writes DIR/result.json (status,
 reason, chosen grasp, candidates, per-stage times in ms) and every stage's debug artefacts (PNG,
-PLY); a sequence of several frames gets one sub-directory per frame and DIR/summary.json.
-Without --output, prints the result JSON to standard output.
-exit: 0 a grasp was found in some frame, 1 nothing to grasp in any frame, 2 bad descriptor,
-3 runtime error (unreadable input, a stage failed)
+PLY); a sequence of several frames gets one sub-directory per frame and DIR/summary.json,
+rewritten after every frame. A frame that cannot be read or whose stage fails is recorded there
+(status "error" and the reason) and the run goes on with the next. Without --output, prints the
+result JSON to standard output.
+exit: 0 a grasp was found in some frame, 1 nothing to grasp in any frame (or the pipeline has no
+selector), 2 bad descriptor, 3 runtime error (unreadable input, a stage failed; in a sequence:
+some frame failed, the others were still run)
 )"},
     {"validate", R"(usage: crease validate PIPELINE [--input FILE|DIR]
 

@@ -30,6 +30,7 @@ Run run(const std::string& args) {
 }
 std::string fixture(const std::string& n) { return std::string(CREASE_TEST_FIXTURES) + "/pipelines/" + n; }
 std::string pipeline(const std::string& n) { return std::string(CREASE_SOURCE_DIR) + "/pipelines/" + n; }
+nlohmann::json read_json(const fs::path& p) { return nlohmann::json::parse(std::ifstream(p)); }
 fs::path temp_dir(const std::string& name) {
   fs::path d = fs::temp_directory_path() / ("crease_cli_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
@@ -307,3 +308,25 @@ TEST(Cli, GraspabilitySuiteRunsAtASmallSize) {
   EXPECT_EQ(variants_per_task["recovery"], 7);
   EXPECT_NE(run("bench --suite graspability --clothes socks").code, 0);
 }
+
+TEST(Cli, APipelineWithoutASelectorDoesNotClaimAGrasp) {
+  auto r = run("run " + pipeline("segment_only.yaml") + " --output " + temp_dir("segonly").string());
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("has no stage that outputs a grasp"), std::string::npos) << r.out;
+}
+
+
+TEST(Cli, CandidatesAreWhatTheSelectorChoseFrom) {
+  const auto dir = temp_dir("candidates");
+  auto r = run("run " + pipeline("bin_picking.yaml") + " --output " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = read_json(dir / "result.json");
+  ASSERT_GE(j["candidates"].size(), 1u);
+  bool grasp_among = false;
+  for (const auto& c : j["candidates"]) {
+    EXPECT_TRUE(c.contains("spline_id")) << c.dump();
+    grasp_among |= c["position"] == j["grasp"]["position"];
+  }
+  EXPECT_TRUE(grasp_among) << "the chosen grasp is one of the candidates";
+}
+
