@@ -21,8 +21,8 @@ crease_test_plugin(crease_test_bad_abi "" "" fixtures/plugins/probe_stage.cpp)
 target_compile_definitions(crease_test_bad_abi PRIVATE "CREASE_ABI_TAG_OVERRIDE=\"crease-0.0.0|other-compiler\"")
 
 add_executable(crease_core_tests core/test_params.cpp core/test_frame.cpp core/test_registry.cpp
-  core/test_pipeline.cpp core/test_types.cpp core/test_stats.cpp)
-target_link_libraries(crease_core_tests PRIVATE crease::core GTest::gtest_main)
+  core/test_pipeline.cpp core/test_types.cpp core/test_stats.cpp core/test_yaml.cpp)
+target_link_libraries(crease_core_tests PRIVATE crease::core yaml-cpp GTest::gtest_main)
 add_dependencies(crease_core_tests crease_test_probe crease_test_probe_source crease_test_plane_maker
   crease_test_no_entry crease_test_bad_abi)
 target_compile_definitions(crease_core_tests PRIVATE

@@ -82,8 +82,9 @@ class PicoFlexxSource final : public crease::Source {
     if (!replay_.empty()) {
       if (index_ >= static_cast<long long>(files_.size())) return false;
       const fs::path file = files_[static_cast<std::size_t>(index_++)];
-      cloud = io::read_cloud(file.string());
+      // Named before reading: a folder run records an unreadable file under its own name.
       name_ = file.filename() == "cloud.pcd" ? file.parent_path().filename().string() : file.stem().string();
+      cloud = io::read_cloud(file.string());
       if (fs::exists(file.parent_path() / "truth.json")) {
         // A saved simulated scene: make its truth findable by the judge.
         auto truth = std::make_shared<const sim::Truth>(sim::load_truth(file.parent_path().string()));
