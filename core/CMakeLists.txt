@@ -2,8 +2,13 @@ configure_file(version.hpp.in "${PROJECT_BINARY_DIR}/generated/crease/version.hp
 
 add_library(crease_core SHARED
   src/error.cpp src/types.cpp src/params.cpp src/frame.cpp src/plugin.cpp src/registry.cpp
-  src/pipeline.cpp src/yaml.cpp src/result.cpp src/reference.cpp src/stats.cpp src/processes.cpp)
+  src/pipeline.cpp src/yaml.cpp src/result.cpp src/reference.cpp src/stats.cpp src/processes.cpp
+  src/arm.cpp src/hardware.cpp)
 add_library(crease::core ALIAS crease_core)
+# Arm kinematics, the driver interface and the robot plugin interface live in core: a robot is a
+# plugin kind, so the runtime itself hands the arm to the stages that need it.
+add_library(crease::robot ALIAS crease_core)
+target_compile_definitions(crease_core PRIVATE CREASE_INSTALL_ROBOT_DIR="${CMAKE_INSTALL_FULL_DATADIR}/crease/robots")
 set_target_properties(crease_core PROPERTIES OUTPUT_NAME crease_core EXPORT_NAME core
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 target_include_directories(crease_core PUBLIC

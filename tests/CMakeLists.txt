@@ -43,10 +43,12 @@ add_executable(crease_cli_tests cli/test_cli.cpp)
 target_link_libraries(crease_cli_tests PRIVATE crease::core GTest::gtest_main)
 target_compile_definitions(crease_cli_tests PRIVATE
   CREASE_EXE="$<TARGET_FILE:crease>"
+  CREASE_BUILD_DIR="${PROJECT_BINARY_DIR}"
+  CREASE_CMAKE="${CMAKE_COMMAND}"
   CREASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   CREASE_TEST_PLUGIN_DIR="${TEST_PLUGIN_DIR}"
   CREASE_TEST_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
-add_dependencies(crease_cli_tests crease crease-sim crease-judge crease_test_probe crease_test_probe_source)
+add_dependencies(crease_cli_tests crease crease-sim crease-judge crease-task crease_test_probe crease_test_probe_source)
 gtest_discover_tests(crease_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1500)
 
 # The strict cloud readers (mirror plugins/sources/file); light enough for the sanitized build.
@@ -68,13 +70,13 @@ add_dependencies(crease_reliability_tests crease crease_source_file crease_test_
 gtest_discover_tests(crease_reliability_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # The simulated world and the PicoFlexx model (tests mirror plugins/sim and robots/picoflexx).
-add_executable(crease_sim_tests plugins/test_sim.cpp robots/test_picoflexx.cpp)
+add_executable(crease_sim_tests plugins/test_sim.cpp plugins/test_episode.cpp robots/test_picoflexx.cpp)
 target_link_libraries(crease_sim_tests PRIVATE crease::core crease_sim crease_picoflexx GTest::gtest_main)
 gtest_discover_tests(crease_sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 
 # Robot kinematics and the task-priority controller (mirror robots/ and plugins/planners/).
 add_executable(crease_robot_tests robots/test_baxter.cpp plugins/test_task_priority.cpp)
-target_link_libraries(crease_robot_tests PRIVATE crease::core crease_robot crease_control GTest::gtest_main)
+target_link_libraries(crease_robot_tests PRIVATE crease::core crease_control GTest::gtest_main)
 target_compile_definitions(crease_robot_tests PRIVATE CREASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(crease_robot_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 

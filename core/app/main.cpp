@@ -6,6 +6,7 @@
 #include <crease/reference.hpp>
 #include <crease/result.hpp>
 
+#include <algorithm>
 #include <cerrno>
 #include <malloc.h>
 #include <cstring>
@@ -40,6 +41,8 @@ commands:
   bench             time pipelines per stage on recordings (medians, ratios to a baseline)
   sim               generate simulated scenes (Bullet cloth, PicoFlexx model) as datasets
   model             fuse captures of an empty washing machine into the recovery task's model
+  judge             judge any grasp on a saved simulated scene; validate the judge
+  task              run a task descriptor (bin -> machine loading loop) in simulation, episode by episode
 
 'crease <command> --help' tells more. Plugins are searched in $CREASE_PLUGIN_PATH, then next to
 the executable (../lib/crease/plugins), then the install prefix.
@@ -290,6 +293,30 @@ int cmd_describe(const Args& a) {
   if (a.positional.size() != 1) throw UsageError("describe needs exactly one plugin NAME");
   const auto& p = Registry::instance().load(a.positional[0]);
   std::cout << describe_plugin(p.info) << "  library: " << p.manifest.library_path << "\n";
+  if (p.info.kind == PluginKind::robot) {
+    // What the robot gives the stages, with its default parameters: arm, gripper, camera mount.
+    ParamValues defaults;
+    for (const auto& s : p.info.params)
+      if (s.default_value) defaults.set(s.name, *s.default_value);
+    auto robot = p.create_robot();
+    robot->configure(defaults);
+    const auto& arm = robot->arm();
+    std::printf("  with its defaults:\n    arm: %s %s, %d joints (elbow: %s)\n", arm.robot.c_str(), arm.arm.c_str(), arm.dof(),
+                arm.joints[static_cast<std::size_t>(std::clamp(arm.elbow_joint, 0, arm.dof() - 1))].name.c_str());
+    const auto q = robot->observation_joints();
+    for (int i = 0; i < arm.dof(); ++i) {
+      const auto& J = arm.joints[static_cast<std::size_t>(i)];
+      std::printf("      %-12s [%7.3f, %7.3f] rad, %.2f rad/s; observation %7.3f\n", J.name.c_str(), J.lower, J.upper, J.max_velocity, q[i]);
+    }
+    const auto& g = robot->gripper();
+    std::printf("    gripper: fingers %.4f m long, pads %.3f m wide, %.3f m thick; gap %.3f open, %.3f closed\n", g.finger_length_m,
+                g.pad_width_m, g.finger_thickness_m, g.open_gap_m, g.closed_gap_m);
+    const Eigen::Isometry3d X = robot->camera_in_base();
+    const Eigen::Vector3d z = X.linear().col(2);
+    std::printf("    camera at the observation pose: (%.3f, %.3f, %.3f) m in the base frame, looking along (%.2f, %.2f, %.2f)\n",
+                X.translation().x(), X.translation().y(), X.translation().z(), z.x(), z.y(), z.z());
+    std::printf("    bin lift: %.2f m\n", robot->lift_height_m());
+  }
   return kOk;
 }
 
@@ -382,7 +409,7 @@ int main(int argc, char** argv) {
     return argc < 2 ? kUsage : kOk;
   }
   std::string cmd = argv[1];
-  if (cmd == "sim" || cmd == "model" || cmd == "judge") {
+  if (cmd == "sim" || cmd == "model" || cmd == "judge" || cmd == "task") {
     // git-style: `crease sim ...` runs the `crease-sim` next to this executable (and `crease
     // model` runs `crease-model`), so the core CLI links neither the physics engine nor PCL.
     const auto exe = std::filesystem::read_symlink("/proc/self/exe").parent_path() / ("crease-" + cmd);

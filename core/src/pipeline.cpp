@@ -312,8 +312,14 @@ PipelineSpec load_checked(const std::string& path, Registry& registry, const Loa
     P.add(path, root.Mark(), "", "", "", "a pipeline descriptor must be a YAML map");
     throw ConfigError(P.diags);
   }
-  P.check_keys(path, root, {"crease", "name", "description", "source", "stages", "outputs"},
-               {"crease", "name", "source", "stages"}, "", "", "the pipeline");
+  P.check_keys(path, root, {"crease", "name", "description", "source", "sensor", "robot", "stages", "outputs"},
+               {"crease", "name", "stages"}, "", "", "the pipeline");
+  // Frames come from `sensor:` (a camera that describes itself) or `source:` (any source).
+  const char* source_key = root["sensor"] ? "sensor" : "source";
+  if (root["sensor"] && root["source"])
+    P.add(path, root["sensor"].Mark(), "", "", "sensor", "give either 'sensor:' or 'source:', not both");
+  else if (!root["sensor"] && !root["source"] && !options.input_override)
+    P.add(path, root.Mark(), "", "", "source", "missing required key (a 'source:' or a 'sensor:' gives the frames)");
   if (auto v = P.text(path, root, "crease", "", ""); v && *v != "1")
     P.add(path, root["crease"].Mark(), "", "", "crease", "unsupported descriptor format version '" + *v +
           "' (this crease reads version 1)");
@@ -335,8 +341,46 @@ PipelineSpec load_checked(const std::string& path, Registry& registry, const Loa
     }
   };
 
+  // Robot: created before every stage, which gets it through Stage::connect.
+  if (YAML::Node rob = root["robot"]) {
+    if (!rob.IsMap()) {
+      P.add(path, rob.Mark(), "robot", "", "robot", "expected a map with 'plugin' and 'params'");
+    } else {
+      P.check_keys(path, rob, {"plugin", "params"}, {"plugin"}, "robot", "", "the robot");
+      spec.robot.id = "robot";
+      spec.robot.file = path;
+      spec.robot.line = rob.Mark().line + 1;
+      spec.robot.column = rob.Mark().column + 1;
+      if (auto plugin = P.text(path, rob, "plugin", "robot", "")) {
+        spec.robot.plugin = *plugin;
+        if (!registry.has(*plugin)) {
+          std::string known;
+          for (const auto& n : registry.names(PluginKind::robot)) known += (known.empty() ? "" : ", ") + n;
+          P.add(path, rob["plugin"].Mark(), "robot", *plugin, "plugin",
+                "unknown robot '" + *plugin + "'; known robots: " + (known.empty() ? "none" : known) +
+                    " (a robot plugin has kind robot; `crease plugins` lists them)");
+        } else if ((spec.robot.loaded = P.load_plugin(path, rob["plugin"], "robot", *plugin))) {
+          if (spec.robot.loaded->info.kind != PluginKind::robot) {
+            P.add(path, rob["plugin"].Mark(), "robot", *plugin, "plugin",
+                  std::string("plugin is a ") + plugin_kind_name(spec.robot.loaded->info.kind) + ", not a robot");
+            spec.robot.loaded = nullptr;
+          } else {
+            spec.robot.params = P.parse_params(path, rob["params"], {}, "", *spec.robot.loaded, "robot");
+            spec.robot.binding.stage_id = "robot";
+            spec.robot.binding.plugin = *plugin;
+            // Every robot gives the frame its camera pose (Pipeline::next writes it).
+            spec.robot.binding.outputs["camera_pose"] = {"robot.camera_pose", PortType::transform};
+            produced["robot.camera_pose"] = PortType::transform;
+            latest_by_port["camera_pose"] = "robot.camera_pose";
+          }
+        }
+      }
+      ids.insert("robot");
+    }
+  }
+
   // Source.
-  YAML::Node src = root["source"];
+  YAML::Node src = root[source_key];
   if (options.input_override) {
     // --input reads with the file source; a descriptor whose source is already `file` keeps its
     // other parameters (max_points, frame_id, ...).
@@ -353,7 +397,7 @@ PipelineSpec load_checked(const std::string& path, Registry& registry, const Loa
     for (const auto& [k, v] : options.source_params) src["params"][k] = v;
   }
   if (src && src.IsMap()) {
-    P.check_keys(path, src, {"id", "plugin", "params"}, {"plugin"}, "source", "", "the source");
+    P.check_keys(path, src, {"id", "plugin", "params"}, {"plugin"}, source_key, "", std::string("the ") + source_key);
     spec.source.id = P.text(path, src, "id", "source", "").value_or("source");
     spec.source.file = path;
     spec.source.line = src.Mark().line + 1;
@@ -362,10 +406,12 @@ PipelineSpec load_checked(const std::string& path, Registry& registry, const Loa
       spec.source.plugin = *plugin;
       spec.source.loaded = P.load_plugin(path, src["plugin"], spec.source.id, spec.source.plugin);
       if (spec.source.loaded) {
-        if (spec.source.loaded->info.kind != PluginKind::source) {
+        const PluginKind kind = spec.source.loaded->info.kind;
+        const bool as_sensor = std::string(source_key) == "sensor" && !options.input_override;
+        if (as_sensor ? kind != PluginKind::sensor : kind != PluginKind::source && kind != PluginKind::sensor) {
           P.add(path, src["plugin"].Mark(), spec.source.id, spec.source.plugin, "plugin",
-                std::string("plugin is a ") + plugin_kind_name(spec.source.loaded->info.kind) +
-                    ", not a source");
+                std::string("plugin is a ") + plugin_kind_name(kind) + ", not a " + (as_sensor ? "sensor" : "source") +
+                    (as_sensor && kind == PluginKind::source ? " (a plain source goes under 'source:')" : ""));
           spec.source.loaded = nullptr;
         } else {
           spec.source.params = P.parse_params(path, src["params"], {}, "", *spec.source.loaded, spec.source.id);
@@ -376,8 +422,8 @@ PipelineSpec load_checked(const std::string& path, Registry& registry, const Loa
       }
     }
     ids.insert(spec.source.id);
-  } else if (root["source"]) {
-    P.add(path, root["source"].Mark(), "", "", "source", "expected a map with 'plugin' and 'params'");
+  } else if (root[source_key]) {
+    P.add(path, root[source_key].Mark(), "", "", source_key, "expected a map with 'plugin' and 'params'");
   }
 
   // Stages, with includes expanded in place.
@@ -423,10 +469,21 @@ PipelineSpec load_checked(const std::string& path, Registry& registry, const Loa
       failed_ids.insert(st.id);
       continue;
     }
-    if (st.loaded->info.kind == PluginKind::source) {
-      P.add(r.file, n["plugin"].Mark(), st.id, st.plugin, "plugin", "a source plugin can only be used under 'source:'");
+    if (st.loaded->info.kind == PluginKind::source || st.loaded->info.kind == PluginKind::sensor ||
+        st.loaded->info.kind == PluginKind::robot) {
+      const bool robot = st.loaded->info.kind == PluginKind::robot;
+      P.add(r.file, n["plugin"].Mark(), st.id, st.plugin, "plugin",
+            std::string("a ") + plugin_kind_name(st.loaded->info.kind) + " plugin can only be used under '" +
+                (robot ? "robot:" : st.loaded->info.kind == PluginKind::sensor ? "sensor:' or 'source:" : "source:") + "'");
       failed_ids.insert(st.id);
       continue;
+    }
+    if (st.loaded->info.needs_robot && !spec.robot.loaded && spec.robot.plugin.empty()) {
+      std::string known;
+      for (const auto& name : registry.names(PluginKind::robot)) known += (known.empty() ? "" : ", ") + name;
+      P.add(r.file, n["plugin"].Mark(), st.id, st.plugin, "plugin",
+            "this stage drives an arm: the descriptor needs a 'robot:' (known robots: " + (known.empty() ? "none" : known) +
+                "), for example `robot: {plugin: baxter}`");
     }
     YAML::Node ov;
     std::string ov_file;
@@ -601,9 +658,19 @@ Pipeline::Pipeline(PipelineSpec spec) : spec_(std::move(spec)) {
     d.message = msg;
     diags.push_back(d);
   };
+  if (spec_.robot.loaded) {
+    try {
+      robot_ = spec_.robot.loaded->create_robot();
+      robot_->configure(spec_.robot.params);
+      hardware_.robot = robot_.get();
+    } catch (const std::exception& e) {
+      fail(spec_.robot, std::string("configure failed: ") + e.what());
+    }
+  }
   try {
     source_ = spec_.source.loaded->create_source();
     source_->configure(spec_.source.params);
+    hardware_.camera = source_->camera();
   } catch (const InputError& e) {
     // The input (a file, a folder, a device) is wrong, not the descriptor: exit 3, not 2.
     throw InputError("source '" + spec_.source.id + "' (" + spec_.source.plugin + "): " + e.what());
@@ -613,6 +680,7 @@ Pipeline::Pipeline(PipelineSpec spec) : spec_(std::move(spec)) {
   for (const auto& st : spec_.stages) {
     try {
       auto s = st.loaded->create_stage();
+      s->connect(hardware_);
       s->configure(st.params);
       stages_.push_back(s);
     } catch (const std::exception& e) {
@@ -638,6 +706,13 @@ bool Pipeline::next(Frame& frame) {
   cloud.check();
   frame.name = source_->frame_name();
   frame.put(spec_.source.id + ".cloud", std::move(cloud));
+  if (robot_) {  // where the camera was when the frame was taken (observation pose + hand-eye)
+    Transform X;
+    X.X = robot_->camera_in_base();
+    X.parent = robot_->arm().robot + "_base";
+    X.child = hardware_.camera ? hardware_.camera->frame_id : std::string("camera");
+    frame.put("robot.camera_pose", std::move(X));
+  }
   double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   frame.timings.push_back({spec_.source.id, ms});
   return true;

@@ -138,6 +138,13 @@ std::vector<std::string> Registry::names() const {
   return n;
 }
 
+std::vector<std::string> Registry::names(PluginKind kind) const {
+  std::vector<std::string> n;
+  for (const auto& [name, m] : manifests_)
+    if (m.kind == kind) n.push_back(name);
+  return n;
+}
+
 const PluginManifest& Registry::manifest(const std::string& name) const {
   auto it = manifests_.find(name);
   if (it == manifests_.end()) throw UnknownPluginError(name, names());
@@ -186,14 +193,24 @@ LoadedPlugin Registry::load_library(const std::string& path) {
   } catch (const std::exception& e) {
     throw PluginLoadError("plugin library " + path + ": its info() threw: " + e.what());
   }
+  // Declared defaults must satisfy their own declared ranges and choices (checked once, here,
+  // so a plugin's bad default is its author's error at load, not a user's at run time).
+  for (const auto& spec : p.info.params)
+    if (spec.default_value)
+      if (std::string why = check_param_value(spec, *spec.default_value); !why.empty())
+        throw PluginLoadError("plugin library " + path + ": plugin '" + p.info.name + "' declares parameter '" + spec.name +
+                              "' with a default outside its own declaration: " + why);
   p.manifest.name = p.info.name;
   p.manifest.kind = p.info.kind;
   p.manifest.library_path = path;
-  bool is_source = p.info.kind == PluginKind::source;
-  if ((is_source && !entry->create_source) || (!is_source && !entry->create_stage))
+  // The kind decides the factory: sources and sensors make a Source, robots a Robot, the rest a Stage.
+  const bool is_source = p.info.kind == PluginKind::source || p.info.kind == PluginKind::sensor;
+  const bool is_robot = p.info.kind == PluginKind::robot;
+  const bool ok = is_source ? entry->create_source != nullptr : is_robot ? entry->create_robot != nullptr : entry->create_stage != nullptr;
+  if (!ok)
     throw PluginLoadError("plugin library " + path + ": plugin '" + p.info.name + "' declares kind " +
                           plugin_kind_name(p.info.kind) + " but its class is not a " +
-                          (is_source ? "crease::Source" : "crease::Stage"));
+                          (is_source ? "crease::Source" : is_robot ? "crease::Robot" : "crease::Stage"));
   return p;
 }
 
@@ -215,6 +232,12 @@ std::shared_ptr<Stage> LoadedPlugin::create_stage() const {
   if (!entry->create_stage) throw Error("plugin '" + info.name + "' is not a stage");
   auto lib = library;  // the deleter keeps the library alive while the object lives
   return std::shared_ptr<Stage>(entry->create_stage().release(), [lib](Stage* s) { delete s; });
+}
+
+std::shared_ptr<Robot> LoadedPlugin::create_robot() const {
+  if (!entry->create_robot) throw Error("plugin '" + info.name + "' is not a robot");
+  auto lib = library;
+  return std::shared_ptr<Robot>(entry->create_robot().release(), [lib](Robot* r) { delete r; });
 }
 
 std::shared_ptr<Source> LoadedPlugin::create_source() const {

@@ -4,7 +4,10 @@
 crease: 1
 name: sim_baseline_nearest_to_camera_execute
 description: nearest-to-camera recovery baseline in simulation, judged, with the Baxter arm's trajectory
-source:
+# The arm (kinematics, gripper, observation pose, hand-eye) and the camera, as plugins.
+robot:
+  plugin: baxter
+sensor:
   plugin: picoflexx
   params: {scene: drum, cloth: small_towel, seed: 1, frames: 1}
 stages:

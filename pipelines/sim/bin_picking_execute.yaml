@@ -1,10 +1,14 @@
 # Bin picking, judged in simulation, with the grasp executed by the Baxter right arm: the
-# grasp_waypoints planner tracks pre-grasp, grasp and the 1 m lift with the task-priority
-# controller (robots/baxter/baxter.yaml, plugins/planners/grasp_waypoints/task_priority.yaml).
+# grasp_waypoints planner tracks pre-grasp, grasp and the lift (the robot's: 0.6 m, what Baxter's
+# reach allows) with the task-priority controller (robots/baxter/baxter.yaml,
+# plugins/planners/grasp_waypoints/task_priority.yaml).
 crease: 1
 name: sim_bin_picking_execute
 description: bin picking in simulation, judged, with the Baxter arm's joint trajectory
-source:
+# The arm (kinematics, gripper, observation pose, hand-eye) and the camera, as plugins.
+robot:
+  plugin: baxter
+sensor:
   plugin: picoflexx
   params: {scene: bin, cloth: towel, seed: 1, frames: 1}
 stages:

@@ -5,7 +5,10 @@
 crease: 1
 name: sim_wm_recovery_execute
 description: recovery in simulation, judged, with the Baxter arm's joint trajectory
-source:
+# The arm (kinematics, gripper, observation pose, hand-eye) and the camera, as plugins.
+robot:
+  plugin: baxter
+sensor:
   plugin: picoflexx
   params: {scene: drum, cloth: small_towel, seed: 1, frames: 1}
 stages:

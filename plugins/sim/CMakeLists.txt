@@ -2,7 +2,7 @@
 # library: the `picoflexx` source renders its scenes and the `grasp_judge` stage grasps in them,
 # and both see the same scene cache because they link this one library.
 find_package(Bullet REQUIRED)
-add_library(crease_sim SHARED src/scene.cpp src/judge.cpp src/truth.cpp src/scripted.cpp)
+add_library(crease_sim SHARED src/scene.cpp src/judge.cpp src/truth.cpp src/scripted.cpp src/episode.cpp)
 add_library(crease::sim ALIAS crease_sim)
 target_include_directories(crease_sim PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${BULLET_INCLUDE_DIRS})
@@ -25,3 +25,12 @@ target_link_libraries(crease-judge PRIVATE crease_sim nlohmann_json::nlohmann_js
 set_target_properties(crease-judge PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 install(TARGETS crease-judge RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# `crease task`: a task descriptor (a small behaviour tree over the bin and machine pipelines)
+# run in the simulated world, episode after episode (docs/09-load-a-machine.md).
+add_executable(crease-task app/task_main.cpp)
+target_link_libraries(crease-task PRIVATE crease_sim crease_picoflexx crease_cloud_io crease::perception yaml-cpp
+  nlohmann_json::nlohmann_json opencv_core opencv_imgproc)
+set_target_properties(crease-task PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
+  INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+install(TARGETS crease-task RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -28,8 +28,10 @@ arms:
       - {name: left_w2, xyz: [0.115975, 0, 0], rpy: [1.57079632679, 0, 1.57079632679], lower: -3.059, upper: 3.059, velocity: 5.0}
     elbow_joint: left_e1
     tool: {xyz: [0, 0, 0.16355], rpy: [0, 0, 0]}
-gripper:   # Rethink electric parallel gripper, narrow extended fingers
-  finger_length: 0.1127
-  pad_width: 0.02
-  stroke: 0.041666
-  closing_axis: y    # fingers close along the endpoint frame's y axis; z is the approach
+gripper:   # Rethink electric parallel gripper, narrow extended fingers (hardware.md)
+  finger_length: 0.1127    # endpoint to jaw tips
+  pad_width: 0.02          # along the sliding axis
+  finger_thickness: 0.01   # along the closing axis
+  open_gap: 0.07           # stroke ~41.7 mm per slot setting; the slot sets the range (hardware.md)
+  closed_gap: 0.006
+  closing_axis: y          # fingers close along the endpoint frame's y axis; z is the approach

@@ -7,5 +7,5 @@ target_link_libraries(crease_picoflexx PUBLIC crease::core crease::sim PRIVATE o
 set_target_properties(crease_picoflexx PROPERTIES EXPORT_NAME picoflexx)
 install(TARGETS crease_picoflexx EXPORT creaseTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 
-crease_add_plugin(NAME picoflexx KIND source SOURCES src/picoflexx_source.cpp
+crease_add_plugin(NAME picoflexx KIND sensor SOURCES src/picoflexx_source.cpp
   LIBRARIES crease_picoflexx crease_sim crease_cloud_io)

@@ -86,6 +86,49 @@ TEST(Cli, PluginsAndDescribe) {
   EXPECT_NE(u.out.find("did you mean 'probe'"), std::string::npos) << u.out;
 }
 
+// Robots and sensors are plugins: listed with their kinds, described with what they provide.
+TEST(Cli, RobotAndSensorPluginsAreListedAndDescribed) {
+  auto r = run("plugins");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("baxter                   robot"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("picoflexx                sensor"), std::string::npos) << r.out;
+  auto d = run("describe baxter");
+  ASSERT_EQ(d.code, 0) << d.out;
+  for (const char* want : {"baxter (robot)", "camera_pose : transform", "observe_joints : list of real", "hand_eye : list of real",
+                           "arm : string = \"right\"", "arm: baxter right, 7 joints (elbow: right_e1)", "right_w2",
+                           "gripper: fingers 0.1127 m long", "bin lift: 0.60 m"})
+    EXPECT_NE(d.out.find(want), std::string::npos) << want << "\n" << d.out;
+  // The default observation pose puts the camera above the bin, looking down.
+  const auto at = d.out.find("looking along (");
+  ASSERT_NE(at, std::string::npos) << d.out;
+  double zx = 0, zy = 0, zz = 0;
+  ASSERT_EQ(std::sscanf(d.out.c_str() + at, "looking along (%lf, %lf, %lf)", &zx, &zy, &zz), 3) << d.out;
+  EXPECT_LT(zz, -0.95) << d.out;
+  auto s = run("describe picoflexx");
+  ASSERT_EQ(s.code, 0) << s.out;
+  EXPECT_NE(s.out.find("picoflexx (sensor)"), std::string::npos) << s.out;
+  auto g = run("describe grasp_waypoints");
+  EXPECT_NE(g.out.find("needs: a robot"), std::string::npos) << g.out;
+}
+
+TEST(Cli, UnknownRobotAndMisplacedKindsFailValidation) {
+  auto r = run("validate " + fixture("robots/unknown_robot.yaml"));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("unknown_robot.yaml:5:11"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("unknown robot 'kuka_iiwa'; known robots: baxter"), std::string::npos) << r.out;
+  r = run("validate " + fixture("robots/planner_without_robot.yaml"));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("planner_without_robot.yaml:14:13"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("this stage drives an arm: the descriptor needs a 'robot:' (known robots: baxter)"), std::string::npos) << r.out;
+  r = run("validate " + fixture("robots/wrong_kinds.yaml"));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("plugin is a segmenter, not a robot"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("plugin is a source, not a sensor (a plain source goes under 'source:')"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("a robot plugin can only be used under 'robot:'"), std::string::npos) << r.out;
+  // The executed descriptors name their robot and validate.
+  EXPECT_EQ(run("validate " + pipeline("sim/bin_picking_execute.yaml")).code, 0);
+}
+
 TEST(Cli, BadInputFilesAreRefusedWithTheirPath) {
   auto dir = temp_dir("bad");
   std::ofstream(dir / "empty.pcd").close();
@@ -330,3 +373,60 @@ TEST(Cli, CandidatesAreWhatTheSelectorChoseFrom) {
   EXPECT_TRUE(grasp_among) << "the chosen grasp is one of the candidates";
 }
 
+
+// What a user with another arm does: install crease, build a robot plugin against the installed
+// package (tests/out_of_tree/panda, no crease source tree), and run the executed bin-picking
+// pipeline with it. The planner and judge take the Panda's arm, gripper and lift from the plugin.
+TEST(Cli, OutOfTreeRobotPluginRunsTheExecutedPipeline) {
+  auto dir = temp_dir("out_of_tree");
+  const fs::path prefix = dir / "prefix", build = dir / "panda";
+  auto sh = [](const std::string& cmd) {
+    FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+    std::string out;
+    std::array<char, 4096> buf;
+    while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
+    const int status = pclose(p);
+    return ::Run{WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  };
+  auto r = sh(CREASE_CMAKE " --install " CREASE_BUILD_DIR " --prefix " + prefix.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  ASSERT_TRUE(fs::exists(prefix / "lib" / "cmake" / "crease" / "creaseConfig.cmake"));
+  r = sh(CREASE_CMAKE " -S " CREASE_SOURCE_DIR "/tests/out_of_tree/panda -B " + build.string() +
+         " -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=" + prefix.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = sh(CREASE_CMAKE " --build " + build.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  // The installed crease, with the new plugin's folder on the search path.
+  const std::string crease = "CREASE_PLUGIN_PATH=" + (build / "plugins").string() + " " + (prefix / "bin" / "crease").string();
+  r = sh(crease + " plugins");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("panda                    robot"), std::string::npos) << r.out;
+  r = sh(crease + " describe panda");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("arm: panda arm, 7 joints (elbow: panda_joint4)"), std::string::npos) << r.out;
+  // The executed descriptor of the installed share folder, with the Panda as its robot.
+  const fs::path share = prefix / "share" / "crease" / "pipelines";
+  {
+    std::ofstream d(dir / "panda_bin_picking.yaml");
+    d << "crease: 1\nname: panda_bin_picking\nrobot:\n  plugin: panda\nsensor:\n  plugin: picoflexx\n"
+         "  params: {scene: bin, cloth: towel, seed: 1, frames: 1}\nstages:\n"
+         "  - id: segment\n    plugin: bin\n    params: {bin_length: 0.54, bin_width: 0.42, bin_depth: 0.10}\n"
+         "  - include: " << (share / "common" / "cues.yaml").string() << "\n    params:\n      entropy: {threshold: 0.65}\n"
+         "  - include: " << (share / "common" / "wrinkle_grasps.yaml").string() << "\n"
+         "  - id: select\n    plugin: highest_above_floor\n  - id: fallback\n    plugin: centroid\n    fallback_for: select\n"
+         "  - id: execute\n    plugin: grasp_waypoints\n  - id: judge\n    plugin: grasp_judge\n";
+  }
+  r = sh(crease + " run " + (dir / "panda_bin_picking.yaml").string() + " --output " + (dir / "out").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = read_json(dir / "out" / "result.json");
+  const auto& ex = j["reports"]["execute.execution"];
+  EXPECT_EQ(ex["reachable"], 1) << ex.dump();
+  EXPECT_LT(ex["grasp_position_error_m"].get<double>(), 0.002) << ex.dump();
+  ASSERT_TRUE(j["reports"].contains("judge.outcome")) << j.dump();
+  EXPECT_EQ(j["reports"]["judge.outcome"]["motion"], "planner tip path");
+  EXPECT_DOUBLE_EQ(j["reports"]["judge.outcome"]["lift_height_m"].get<double>(), 0.3);  // the Panda's, not Baxter's
+  std::ifstream csv(dir / "out" / "execute_trajectory.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("time_s,panda_joint1,", 0), 0u) << header;
+}

@@ -27,7 +27,8 @@ struct PipelineSpec {
   std::string name;
   std::string description;
   std::string file;
-  StageSpec source;            // binding.outputs: "cloud" -> "<source id>.cloud"
+  StageSpec robot;             // `robot:`; loaded == nullptr when the descriptor names none
+  StageSpec source;            // `source:` or `sensor:`; binding.outputs: "cloud" -> "<source id>.cloud"
   std::vector<StageSpec> stages;
   std::string grasp_key;       // frame key of the chosen grasp ("" when none is produced)
   std::string candidates_key;  // frame key of the candidate poses ("" when none)
@@ -60,9 +61,13 @@ class Pipeline {
   /// Runs every stage on the frame, recording times; stops early if a stage ends the frame.
   /// `debug_dir` empty = no debug artefacts. A stage's exception becomes a StageError naming it.
   void process(Frame& frame, const std::string& debug_dir);
+  /// The robot and camera every stage was connected to (hardware_.robot points into robot_).
+  const Hardware& hardware() const { return hardware_; }
 
  private:
   PipelineSpec spec_;
+  std::shared_ptr<Robot> robot_;
+  Hardware hardware_;
   std::shared_ptr<Source> source_;
   std::vector<std::shared_ptr<Stage>> stages_;
 };

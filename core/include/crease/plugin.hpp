@@ -8,6 +8,7 @@
 #include <boost/dll/alias.hpp>
 #include <crease/abi.hpp>
 #include <crease/frame.hpp>
+#include <crease/hardware.hpp>
 #include <crease/params.hpp>
 #include <crease/ports.hpp>
 #include <memory>
@@ -16,7 +17,7 @@
 
 namespace crease {
 
-enum class PluginKind { source, segmenter, cue, path, pose, selector, planner, robot, judge, stage };
+enum class PluginKind { source, segmenter, cue, path, pose, selector, planner, robot, judge, stage, sensor };
 const char* plugin_kind_name(PluginKind k);
 /// Parses "segmenter", "segmenters" (folder name) ...; throws Error when unknown.
 PluginKind plugin_kind_from_name(const std::string& name);
@@ -29,6 +30,9 @@ struct PluginInfo {
   std::vector<PortSpec> inputs;
   std::vector<PortSpec> outputs;
   std::vector<ParamSpec> params;
+  /// A stage that drives or models the arm (a planner): the descriptor must name a `robot:`,
+  /// checked when it loads. Stages without it may still use a robot when there is one.
+  bool needs_robot = false;
 };
 
 /// A processing stage: reads its inputs from the frame, writes its outputs, or ends the frame.
@@ -38,6 +42,9 @@ class BOOST_SYMBOL_VISIBLE Stage {
   /// Called once, before the first frame, with checked parameter values.
   virtual void configure(const ParamValues& params) = 0;
   virtual void process(StageContext& ctx) = 0;
+  /// Called once before configure with the descriptor's robot and camera (either may be
+  /// absent). The robot outlives the stage.
+  virtual void connect(const Hardware& hardware) { (void)hardware; }
 };
 
 /// A source of frames (files, a simulator, a sensor driver).
@@ -49,6 +56,8 @@ class BOOST_SYMBOL_VISIBLE Source {
   virtual bool next(Cloud& cloud) = 0;
   /// A short name for the frame just read (file stem, scene id): names per-frame outputs.
   virtual std::string frame_name() const = 0;
+  /// A sensor plugin (kind `sensor`) describes its camera; a plain source (files) has none.
+  virtual std::optional<CameraModel> camera() const { return std::nullopt; }
 };
 
 /// The table a plugin library exports. Plain data and function pointers: the only thing the
@@ -58,6 +67,7 @@ struct PluginEntry {
   PluginInfo (*info)();
   std::unique_ptr<Stage> (*create_stage)();    // null for sources
   std::unique_ptr<Source> (*create_source)();  // null for stages
+  std::unique_ptr<Robot> (*create_robot)();    // robots only
 };
 
 namespace detail {
@@ -71,22 +81,29 @@ std::unique_ptr<Source> make_source() {
   if constexpr (std::is_base_of_v<Source, T>) return std::make_unique<T>();
   else return nullptr;
 }
+template <class T>
+std::unique_ptr<Robot> make_robot() {
+  if constexpr (std::is_base_of_v<Robot, T>) return std::make_unique<T>();
+  else return nullptr;
+}
 }  // namespace detail
 
 }  // namespace crease
 
-/// Registers `Class` (a Stage or a Source with a static `PluginInfo info()`) as this library's
+/// Registers `Class` (a Stage, Source or Robot with a static `PluginInfo info()`) as this library's
 /// plugin. Always exports, whatever the build flags; one per library.
 #define CREASE_PLUGIN(Class)                                                                  \
   static_assert(std::is_base_of_v<::crease::Stage, Class> ||                                 \
-                    std::is_base_of_v<::crease::Source, Class>,                              \
-                "CREASE_PLUGIN needs a crease::Stage or crease::Source");                    \
+                    std::is_base_of_v<::crease::Source, Class> ||                            \
+                    std::is_base_of_v<::crease::Robot, Class>,                               \
+                "CREASE_PLUGIN needs a crease::Stage, crease::Source or crease::Robot");     \
   namespace crease_plugin_registration {                                                     \
   static const ::crease::PluginEntry* crease_entry_function() {                              \
     static const ::crease::PluginEntry entry{                                                \
         CREASE_ABI_TAG, &Class::info,                                                        \
         std::is_base_of_v<::crease::Stage, Class> ? &::crease::detail::make_stage<Class> : nullptr, \
-        std::is_base_of_v<::crease::Source, Class> ? &::crease::detail::make_source<Class> : nullptr}; \
+        std::is_base_of_v<::crease::Source, Class> ? &::crease::detail::make_source<Class> : nullptr, \
+        std::is_base_of_v<::crease::Robot, Class> ? &::crease::detail::make_robot<Class> : nullptr}; \
     return &entry;                                                                           \
   }                                                                                          \
   }                                                                                          \

@@ -27,6 +27,7 @@ struct LoadedPlugin {
   std::shared_ptr<boost::dll::shared_library> library;
   std::shared_ptr<Stage> create_stage() const;
   std::shared_ptr<Source> create_source() const;
+  std::shared_ptr<Robot> create_robot() const;
 };
 
 class Registry {
@@ -41,6 +42,8 @@ class Registry {
   const std::vector<std::string>& search_path() const { return search_path_; }
   /// Sorted names of all plugins found in manifests.
   std::vector<std::string> names() const;
+  /// Sorted names of the plugins of one kind (as their manifests declare it).
+  std::vector<std::string> names(PluginKind kind) const;
   bool has(const std::string& name) const { return manifests_.count(name) != 0; }
   const PluginManifest& manifest(const std::string& name) const;  // throws UnknownPluginError
   /// Loads (once) and returns the plugin; throws UnknownPluginError / PluginLoadError.

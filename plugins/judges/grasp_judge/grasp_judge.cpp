@@ -17,18 +17,13 @@ class GraspJudge final : public crease::Stage {
     const sim::JudgeParams d;
     return {"grasp_judge",
             PluginKind::judge,
-            "Simulates the grasp (approach, close, lift 1 m / push into the drum) in the cloud's simulated scene and reports success",
+            "Simulates the grasp (approach, close, lift / push into the drum) with the robot's gripper in the cloud's simulated scene and reports success",
             {port<Cloud>("cloud", "the rendered cloud; its origin names the simulated scene"),
              port<GraspPose>("grasp", "the selected grasp, camera optical frame"),
              port<PoseList>("tip_path", "optional: a planner's jaw-tip path after closing (camera frame, 10 ms apart); "
                             "followed instead of the built-in lift / push", true)},
             {port<Report>("outcome", "success, full_success, reason, anchored nodes, collisions, fractions, costs")},
-            {param_real("finger_length", d.gripper.finger_length_m, "m", 0.02, 0.3, "finger length (Rethink narrow extended 0.1127)"),
-             param_real("pad_width", d.gripper.pad_width_m, "m", 0.005, 0.1, "finger pad width along the sliding axis"),
-             param_real("finger_thickness", d.gripper.finger_thickness_m, "m", 0.002, 0.05, "finger thickness along the closing axis"),
-             param_real("open_gap", d.gripper.open_gap_m, "m", 0.01, 0.2, "jaw gap while approaching"),
-             param_real("closed_gap", d.gripper.closed_gap_m, "m", 0.0, 0.1, "jaw gap when closed"),
-             param_real("anchor_gap", d.gripper.anchor_gap_m, "m", 0.001, 0.2,
+            {param_real("anchor_gap", d.gripper.anchor_gap_m, "m", 0.001, 0.2,
                         "calibration: at this gap the nodes between the pads are attached"),
              param_text("pinch_model", std::string(crease::sim::pinch_model_name(d.pinch_model)), {"force_limited", "kinematic"},
                         "force_limited: the descent stops at a contact force and the pinch slips under too much load; kinematic: "
@@ -46,17 +41,22 @@ class GraspJudge final : public crease::Stage {
                         "calibration: closest approach of the jaw tips to the bin floor / machine front"),
              param_real("depth_below_target", d.depth_below_target_m, "m", -0.05, 0.1, "tips aim this far past the target"),
              param_real("approach_distance", d.approach_distance_m, "m", 0.02, 0.5, "pre-grasp distance along the approach axis"),
-             param_real("lift_height", d.lift_height_m, "m", 0.1, 2.0, "bin task lift"),
+             param_real("lift_height", 0.0, "m", 0.0, 2.0, "bin task lift; 0 = the robot's lift (its reach), or the paper's 1 m when the descriptor has no robot"),
              param_real("success_fraction", d.bin_success_fraction, "", 0.0, 1.0, "bin: fraction of the cloth above the rim"),
              param_real("push_depth", d.push_depth_m, "m", 0.0, 0.5, "recovery: push past the opening along the drum axis"),
              param_real("min_inside_gain", d.min_inside_gain, "", 0.0, 1.0, "recovery: inside fraction must grow by this")}};
   }
+  // The fingers are the robot's gripper (one description); with no robot, the Rethink gripper.
+  void connect(const crease::Hardware& hw) override { robot_ = hw.robot; }
   void configure(const crease::ParamValues& p) override {
-    params_.gripper.finger_length_m = p.real("finger_length");
-    params_.gripper.pad_width_m = p.real("pad_width");
-    params_.gripper.finger_thickness_m = p.real("finger_thickness");
-    params_.gripper.open_gap_m = p.real("open_gap");
-    params_.gripper.closed_gap_m = p.real("closed_gap");
+    if (robot_) {
+      const auto& g = robot_->gripper();
+      params_.gripper.finger_length_m = g.finger_length_m;
+      params_.gripper.pad_width_m = g.pad_width_m;
+      params_.gripper.finger_thickness_m = g.finger_thickness_m;
+      params_.gripper.open_gap_m = g.open_gap_m;
+      params_.gripper.closed_gap_m = g.closed_gap_m;
+    }
     params_.gripper.anchor_gap_m = p.real("anchor_gap");
     params_.tip_clearance_m = p.real("tip_clearance");
     params_.pinch_model = crease::sim::pinch_model_from_name(p.text("pinch_model"));
@@ -69,13 +69,14 @@ class GraspJudge final : public crease::Stage {
     if (hand_eye_error_.size() != 2) throw crease::Error("grasp_judge: hand_eye_error needs 2 numbers (m, deg)");
     params_.depth_below_target_m = p.real("depth_below_target");
     params_.approach_distance_m = p.real("approach_distance");
-    params_.lift_height_m = p.real("lift_height");
+    params_.lift_height_m = p.real("lift_height") > 0 ? p.real("lift_height") : robot_ ? robot_->lift_height_m() : 1.0;
     params_.bin_success_fraction = p.real("success_fraction");
     params_.push_depth_m = p.real("push_depth");
     params_.min_inside_gain = p.real("min_inside_gain");
     const auto& g = params_.gripper;
     if (!(g.closed_gap_m < g.anchor_gap_m && g.anchor_gap_m < g.open_gap_m))
-      throw crease::Error("grasp_judge: need closed_gap < anchor_gap < open_gap");
+      throw crease::Error("grasp_judge: need the gripper's closed_gap < anchor_gap < its open_gap (" + std::to_string(g.closed_gap_m) +
+                          " < " + std::to_string(g.anchor_gap_m) + " < " + std::to_string(g.open_gap_m) + ")");
   }
   void process(crease::StageContext& ctx) override {
     using namespace crease;
@@ -135,6 +136,7 @@ class GraspJudge final : public crease::Stage {
       r.set("outside_after", o.outside_after);
     } else {
       r.set("fraction_above_rim", o.fraction_above_rim);
+      r.set("lift_height_m", params.lift_height_m);
     }
     r.set("collision_before_close", o.collision_before_close ? 1 : 0);
     r.set("collisions_after_close", o.collisions_after_close);
@@ -165,6 +167,7 @@ class GraspJudge final : public crease::Stage {
   }
 
  private:
+  const crease::Robot* robot_ = nullptr;
   crease::sim::JudgeParams params_;
   std::vector<double> hand_eye_error_{0.0, 0.0};
   std::map<std::string, crease::sim::JudgeOutcome> memo_;

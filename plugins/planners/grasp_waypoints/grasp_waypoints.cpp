@@ -1,7 +1,8 @@
 // Planner `grasp_waypoints`: the paper's execution (section V). From the selected grasp it makes
 // the end-effector way-points (pre-grasp above the target along the approach axis, grasp, close,
 // then lift for the bin task or push toward the drum for the recovery task, release) and tracks
-// them with the task-priority controller on a simulated arm, giving the joint trajectory.
+// them with the task-priority controller on the robot's arm driver, giving the joint trajectory.
+// The arm, its observation pose, hand-eye and gripper come from the descriptor's `robot:`.
 #include <crease/control/task_priority.hpp>
 #include <crease/error.hpp>
 #include <crease/plugin.hpp>
@@ -14,10 +15,6 @@
 
 namespace {
 using crease::robot::Vector;
-
-Eigen::Isometry3d xyz_rpy(const std::vector<double>& v) {
-  return crease::robot::origin_xyz_rpy({v[0], v[1], v[2]}, {v[3], v[4], v[5]});
-}
 
 void write_csv(const std::string& path, const crease::JointTrajectory& t) {
   std::ofstream out(path);
@@ -64,54 +61,42 @@ class GraspWaypoints final : public crease::Stage {
     using namespace crease;
     return {"grasp_waypoints",
             PluginKind::planner,
-            "Way-points of the grasp (pre-grasp, grasp, lift 1 m / push, release) tracked by the task-priority controller",
+            "Way-points of the grasp (pre-grasp, grasp, lift by the robot's lift height / push, release) tracked by the task-priority controller on the robot's driver",
             {port<GraspPose>("grasp", "the selected grasp, camera optical frame"),
              port<Transform>("drum", "recovery: the perceived drum frame (origin = drum centre, z = axis into the drum); "
                              "when connected the push goes to the opening on that axis, then along it to the centre", true)},
             {port<JointTrajectory>("trajectory", "joint positions of the arm over time (100 Hz)"),
              port<PoseList>("tip_path", "jaw-tip poses after the jaws close, every 10 ms, camera optical frame (for the judge)"),
              port<Report>("execution", "reachable, per-segment times, final errors, limit margins")},
-            {param_text("robot", std::string("baxter"), {}, "robot description: a name under share/crease/robots or a path"),
-             param_text("arm", std::string("right"), {"right", "left"}, "which arm"),
-             param_text("controller", std::string(""), {}, "task hierarchy YAML; empty = the built-in default (task_priority.yaml)"),
-             param_real_list("observe_joints", {-0.040, -1.277, 0.989, 1.680, -0.254, 1.305, -1.361}, "rad", -3.2, 3.2,
-                             "arm configuration when the frame was taken (default: right hand at (0.60, -0.30, 0.35) m, looking down); the controller starts here"),
-             param_real_list("hand_eye", {0.06, 0.0, 0.0, 0.0, 0.0, -1.5708}, "m, rad", -3.2, 3.2,
-                             "camera optical frame in the gripper endpoint frame: x y z roll pitch yaw (calibration)"),
+            {param_text("controller", std::string(""), {}, "task hierarchy YAML; empty = the built-in default (task_priority.yaml)"),
              param_text("task", std::string("bin"), {"bin", "recovery"}, "bin: lift; recovery: push toward the drum"),
              param_real("pregrasp_distance", 0.10, "m", 0.0, 0.5, "pre-grasp stand-off along the approach axis"),
-             param_real("finger_length", 0.1127, "m", 0.0, 0.3, "endpoint to jaw tips along the approach axis"),
              param_real("depth_below_target", 0.015, "m", -0.05, 0.1, "jaw tips go this far past the target (as the judge)"),
-             param_real("lift_height", 0.6, "m", 0.0, 2.0,
-                        "bin task: lift after closing. The paper's 1 m is beyond Baxter's reach with the hand pointing down "
-                        "from bin height: from the default observation pose 30/30 sampled bin grasps can lift 0.6 m, 9/30 0.8 m"),
+             param_real("lift_height", 0.0, "m", 0.0, 2.0, "bin task: lift after closing; 0 = the robot's lift (what its reach allows)"),
              param_real_list("push", {0.0, 0.0, 0.25}, "m", -1.0, 1.0,
                              "recovery task: displacement after closing, in the grasp frame (closing, sliding, approach)"),
              param_real("push_standoff", 0.34, "m", 0.0, 1.0,
                         "recovery with a drum frame: after backing off 5 cm the jaw tips go to the axis this far before the drum centre, "
                         "clear of the door ring (the simulated machine: centre 0.22 m behind the front, ring 0.07 m proud)"),
-             param_real("joint_limit_band", 0.15, "rad", 0.0, 1.0, "shaded in the plot (match the controller file)")}};
+             param_real("joint_limit_band", 0.15, "rad", 0.0, 1.0, "shaded in the plot (match the controller file)")},
+            /*needs_robot=*/true};
   }
 
+  void connect(const crease::Hardware& hw) override { robot_ = hw.robot; }
+
   void configure(const crease::ParamValues& p) override {
-    model_ = crease::robot::load_arm(p.text("robot"), p.text("arm"));
+    if (!robot_) throw crease::Error("grasp_waypoints needs a robot (the descriptor's `robot:`)");
+    // Arm, observation pose, hand-eye and gripper come from the robot: one description.
+    model_ = robot_->arm();
     const std::string file = p.text("controller");
     controller_ = std::make_unique<crease::control::TaskPriorityController>(
         file.empty() ? crease::control::default_controller() : crease::control::load_controller(file));
-    const auto q = p.real_list("observe_joints");
-    if (static_cast<int>(q.size()) != model_.dof())
-      throw crease::Error("grasp_waypoints: observe_joints needs " + std::to_string(model_.dof()) + " values");
-    q_observe_ = Eigen::Map<const Vector>(q.data(), static_cast<Eigen::Index>(q.size()));
-    for (int i = 0; i < model_.dof(); ++i)
-      if (q_observe_[i] < model_.joints[static_cast<std::size_t>(i)].lower || q_observe_[i] > model_.joints[static_cast<std::size_t>(i)].upper)
-        throw crease::Error("grasp_waypoints: observe_joints[" + std::to_string(i) + "] is outside " + model_.joints[static_cast<std::size_t>(i)].name + "'s limits");
-    const auto he = p.real_list("hand_eye");
-    if (he.size() != 6) throw crease::Error("grasp_waypoints: hand_eye needs 6 values (x y z roll pitch yaw)");
-    X_EC_ = xyz_rpy(he);
+    q_observe_ = robot_->observation_joints();
+    X_EC_ = robot_->hand_eye();
     recovery_ = p.text("task") == "recovery";
     pregrasp_ = p.real("pregrasp_distance");
-    tip_ = p.real("finger_length") - p.real("depth_below_target");
-    lift_ = p.real("lift_height");
+    tip_ = robot_->gripper().finger_length_m - p.real("depth_below_target");
+    lift_ = p.real("lift_height") > 0 ? p.real("lift_height") : robot_->lift_height_m();
     push_ = p.real_list("push");
     if (push_.size() != 3) throw crease::Error("grasp_waypoints: push needs 3 values");
     band_ = p.real("joint_limit_band");
@@ -159,7 +144,8 @@ class GraspWaypoints final : public crease::Stage {
       waypoints.push_back({"push", pose(c_B - a * tip_)});
     }
 
-    robot::SimulatedArm arm(model_, q_observe_, 100.0);
+    const std::unique_ptr<robot::ArmDriver> driver = robot_->driver(q_observe_);
+    robot::ArmDriver& arm = *driver;
     JointTrajectory traj;
     for (const auto& j : model_.joints) traj.joint_names.push_back(j.name);
     traj.times_s.push_back(0);
@@ -167,13 +153,15 @@ class GraspWaypoints final : public crease::Stage {
     Report report;
     report.set_text("task", recovery_ ? "recovery" : "bin");
     traj.reachable = true;
-    double t = 0, worst_margin = 1e9;
+    double t = 0, worst_margin = 1e9, next_tip_sample = 0;
     PoseList tip_path;
     const Eigen::Isometry3d X_CB = X_BC.inverse();
     for (const auto& [name, X] : waypoints) {
       const auto r = control::reach(arm, X, controller_.get(), control::Method::task_priority);
       for (const auto& q : r.trajectory) {
-        if (arm.gripper_closed()) {
+        // The tip path is sampled every 10 ms whatever the driver's rate (the judge's clock).
+        if (arm.gripper_closed() && t + 1e-9 >= next_tip_sample) {
+          next_tip_sample += 0.01;
           const Eigen::Isometry3d X_BE = model_.forward(q);
           GraspPose tip;
           tip.position = X_CB * (X_BE.translation() + X_BE.linear().col(2) * tip_);
@@ -190,7 +178,10 @@ class GraspWaypoints final : public crease::Stage {
       report.set(name + "_time_s", r.time_s);
       report.set(name + "_position_error_m", r.position_error_m);
       report.set(name + "_orientation_error_rad", r.orientation_error_rad);
-      if (name == "grasp") arm.set_gripper(true);
+      if (name == "grasp") {
+        arm.set_gripper(true);
+        next_tip_sample = t;
+      }
       if (!r.reached) {
         traj.reachable = false;
         traj.reason = name + ": " + r.reason;
@@ -217,6 +208,7 @@ class GraspWaypoints final : public crease::Stage {
   }
 
  private:
+  const crease::Robot* robot_ = nullptr;
   crease::robot::ArmModel model_;
   std::unique_ptr<crease::control::TaskPriorityController> controller_;
   Vector q_observe_;

@@ -367,6 +367,7 @@ JudgeOutcome judge_grasp(const Truth& scene, const GraspPose& pose, const JudgeP
       o.reason = o.full_success ? "cloth fully inside the drum" : o.success ? "more of the cloth inside the drum" : "cloth not pushed in" + slip_note;
     }
   }
+  o.cloth_nodes_after = world->cloth_nodes();
   o.simulated_s = step_count * World::kStep;
   o.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return o;

@@ -78,7 +78,8 @@ std::string SceneSpec::id() const {
   if (kind != SceneKind::drum_empty)
     for (const auto& n : cloths) c += (c.empty() ? "" : "+") + n;
   if (c.empty()) c = "none";
-  return std::string("sim:") + scene_kind_name(kind) + ":" + c + ":" + stiffness + ":" + std::to_string(seed);
+  return std::string("sim:") + scene_kind_name(kind) + ":" + c + ":" + stiffness + ":" + std::to_string(seed) +
+         (state.empty() ? "" : ":" + state);
 }
 
 bool SceneSpec::is_id(const std::string& text) { return text.rfind("sim:", 0) == 0; }
@@ -87,8 +88,8 @@ SceneSpec SceneSpec::parse(const std::string& id) {
   std::vector<std::string> parts;
   std::stringstream ss(id);
   for (std::string p; std::getline(ss, p, ':');) parts.push_back(p);
-  if (parts.size() != 5 || parts[0] != "sim")
-    throw Error("'" + id + "' is not a scene id (sim:<kind>:<cloth+cloth>:<stiffness>:<seed>)");
+  if ((parts.size() != 5 && parts.size() != 6) || parts[0] != "sim")
+    throw Error("'" + id + "' is not a scene id (sim:<kind>:<cloth+cloth>:<stiffness>:<seed>[:<state>])");
   SceneSpec s;
   s.kind = scene_kind_from_name(parts[1]);
   s.cloths.clear();
@@ -106,6 +107,7 @@ SceneSpec SceneSpec::parse(const std::string& id) {
   } catch (const std::exception&) {
     throw Error("scene id '" + id + "': seed '" + parts[4] + "' is not a number");
   }
+  if (parts.size() == 6) s.state = parts[5];
   return s;
 }
 
@@ -672,7 +674,8 @@ bool spread_in_bin(World::Impl& w, const ClothKind& kind, const BinGeometry& bin
 
 // Load a cloth into the drum the way a robot might leave it: held by a short edge or a corner,
 // carried through the door ring to a random depth, released; the rest hangs over the ring's lip.
-bool load_into_drum(World::Impl& w, const ClothKind& kind, const MachineGeometry& m, Rng& rng, double& depth_bias, std::string* why) {
+bool load_into_drum(World::Impl& w, const ClothKind& kind, const MachineGeometry& m, Rng& rng, double& depth_bias, std::string* why,
+                    double fixed_depth = -1.0) {
   const int rx = static_cast<int>(std::lround(kind.length_m / 0.01)) + 1, ry = static_cast<int>(std::lround(kind.width_m / 0.01)) + 1;
   // Held by the middle of a short edge (the rest hangs out as a wide sheet) or by a corner (it
   // gathers into a rounded strip, as in the real recording drum/hanging_1).
@@ -685,7 +688,9 @@ bool load_into_drum(World::Impl& w, const ClothKind& kind, const MachineGeometry
   btSoftBody* b = hang_cloth(w, kind, held, Eigen::Vector3d::UnitX(), hold0, 0.3, &node_mass);
   // The insertion depth adapts to the last failure: deeper after a cloth slid out, shallower
   // after one went in whole.
-  const double depth = std::clamp(rng.uniform(0.10, 0.26) + depth_bias, 0.03, 0.36);
+  // A robot's load (an episode) goes to the depth it was told, give or take where it holds.
+  const double depth = fixed_depth >= 0 ? std::clamp(fixed_depth + rng.uniform(-0.03, 0.03), 0.0, 0.36)
+                                        : std::clamp(rng.uniform(0.10, 0.26) + depth_bias, 0.03, 0.36);
   const Eigen::Vector3d p1 = O + Eigen::Vector3d(rng.uniform(-0.04, 0.04), 0.10, rng.uniform(-0.02, 0.04));
   const Eigen::Vector3d p2 = O + Eigen::Vector3d(rng.uniform(-0.05, 0.05), -m.panel_thickness_m - depth, -0.06);
   Eigen::Vector3d p3 = p2;
@@ -709,16 +714,7 @@ bool load_into_drum(World::Impl& w, const ClothKind& kind, const MachineGeometry
   w.set_damping(0.02);
   for (int s = 0; s < steps_for(2.0); ++s) w.step();
   const auto nodes = nodes_of(b);
-  // Hanging out: in front of the panel and outside the door ring's tube (over its lip, or in
-  // front of it), not merely lying in the ring.
-  const double ring_r = m.opening_radius_m + 0.015;
-  const auto hanging = std::count_if(nodes.begin(), nodes.end(), [&](const Eigen::Vector3d& p) {
-    const Eigen::Vector3d d = p - m.opening_centre_W;
-    const double y = d.dot(m.front_normal_W);
-    const double radial = (d - y * m.front_normal_W).norm();
-    return y > 0.005 && (radial > ring_r || y > m.lip_depth_m + 0.005);
-  });
-  const double inside = fraction_inside_drum(m, nodes), out = static_cast<double>(hanging) / static_cast<double>(nodes.size());
+  const double inside = fraction_inside_drum(m, nodes), out = fraction_hanging_out(m, nodes);
   if (why) *why = std::to_string(static_cast<int>(100 * inside)) + "% inside the drum, " + std::to_string(static_cast<int>(100 * out)) +
                   "% hanging out of the door ring (need >= 15% and >= 10%)";
   if (inside < 0.15) depth_bias += 0.05;
@@ -726,6 +722,19 @@ bool load_into_drum(World::Impl& w, const ClothKind& kind, const MachineGeometry
   return inside >= 0.15 && out >= 0.10;
 }
 }  // namespace
+
+double fraction_hanging_out(const MachineGeometry& m, const std::vector<Eigen::Vector3d>& nodes) {
+  // In front of the panel and outside the door ring's tube (over its lip, or in front of it),
+  // not merely lying in the ring.
+  const double ring_r = m.opening_radius_m + 0.015;
+  const auto hanging = std::count_if(nodes.begin(), nodes.end(), [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3d d = p - m.opening_centre_W;
+    const double y = d.dot(m.front_normal_W);
+    const double radial = (d - y * m.front_normal_W).norm();
+    return y > 0.005 && (radial > ring_r || y > m.lip_depth_m + 0.005);
+  });
+  return nodes.empty() ? 0.0 : static_cast<double>(hanging) / static_cast<double>(nodes.size());
+}
 
 double fraction_above(const std::vector<Eigen::Vector3d>& nodes, double z) {
   if (nodes.empty()) return 0;
@@ -884,6 +893,14 @@ std::unique_ptr<World> World::restore(const Truth& truth) {
   return std::unique_ptr<World>(new World(std::move(w)));
 }
 
+double carry_cloth_into_drum(World::Impl& w, const ClothKind& kind, double depth_m, std::uint64_t seed) {
+  if (!w.truth.machine) throw Error("carry_cloth_into_drum: the scene has no machine");
+  Rng rng(seed * 0xA24BAED4963EE407ull + 0x10AD);
+  double bias = 0;
+  load_into_drum(w, kind, *w.truth.machine, rng, bias, nullptr, depth_m);
+  return 0.3 + 0.4 + 1.2 + 0.4 + 2.0;  // hang, to the ring, in, down, settle (load_into_drum)
+}
+
 // ---------------------------------------------------------------- scene cache
 namespace {
 std::mutex cache_mutex;
@@ -913,6 +930,9 @@ void remember_scene(std::shared_ptr<const Truth> truth) {
 
 std::shared_ptr<const Truth> cached_scene(const SceneSpec& spec) {
   if (auto t = find_scene(spec.id())) return t;
+  if (!spec.state.empty())
+    throw Error("scene " + spec.id() + " was changed by an episode (grasps, loads) and cannot be regenerated from its id; "
+                "read it from the folder the episode saved it to");
   auto world = World::generate(spec);
   auto t = std::make_shared<const Truth>(world->truth());
   remember_scene(t);

@@ -55,4 +55,9 @@ struct World::Impl {
   bool touches_static(btCollisionObject* obj, std::string* name);
 };
 
+/// The generator's loading motion, for episodes (episode.cpp): a new cloth of `kind` held by a
+/// corner or a short edge is carried through the door ring to `depth_m` past the front and
+/// released, then left to settle. Returns the simulated seconds it took.
+double carry_cloth_into_drum(World::Impl& w, const ClothKind& kind, double depth_m, std::uint64_t seed);
+
 }  // namespace crease::sim

@@ -1,4 +1,4 @@
-// Source `picoflexx`: the PicoFlexx camera. It renders simulated scenes through the sensor model
+// Sensor `picoflexx`: the PicoFlexx camera (a source of frames that describes its camera). It renders simulated scenes through the sensor model
 // or, with `replay` set, plays recorded PCD sequences (or saved simulated datasets): swapping
 // simulated for recorded data is one line of a descriptor.
 #include <cloud_io.hpp>
@@ -22,7 +22,7 @@ class PicoFlexxSource final : public crease::Source {
     const picoflexx::Intrinsics lens;
     const picoflexx::NoiseModel noise;
     return {"picoflexx",
-            PluginKind::source,
+            PluginKind::sensor,
             "pmd PicoFlexx ToF camera (224x171): simulated Bullet scenes through the sensor model, or replayed recordings",
             {},
             {port<Cloud>("cloud", "organised 224x171 cloud, pico_flexx_optical_frame, fields x y z noise intensity gray")},
@@ -50,6 +50,13 @@ class PicoFlexxSource final : public crease::Source {
     camera_pose_ = p.boolean("camera_pose");
     pose_error_ = p.real_list("camera_pose_error");
     if (pose_error_.size() != 2) throw Error("picoflexx: camera_pose_error needs 2 numbers (m, deg)");
+    const auto k = p.real_list("intrinsics");
+    const auto d = p.real_list("distortion");
+    if (k.size() != 4) throw Error("picoflexx: intrinsics needs 4 numbers (fx fy cx cy), got " + std::to_string(k.size()));
+    if (d.size() != 5) throw Error("picoflexx: distortion needs 5 numbers (k1 k2 p1 p2 k3), got " + std::to_string(d.size()));
+    lens_.fx = k[0], lens_.fy = k[1], lens_.cx = k[2], lens_.cy = k[3];
+    lens_.k1 = d[0], lens_.k2 = d[1], lens_.p1 = d[2], lens_.p2 = d[3], lens_.k3 = d[4];
+    mode_ = picoflexx::use_case(p.text("mode"));
     if (!replay_.empty()) {
       collect_replay_files();
       return;
@@ -64,17 +71,10 @@ class PicoFlexxSource final : public crease::Source {
     }
     seed_ = static_cast<std::uint64_t>(p.integer("seed"));
     frames_ = p.integer("frames");
-    const auto k = p.real_list("intrinsics");
-    const auto d = p.real_list("distortion");
-    if (k.size() != 4) throw Error("picoflexx: intrinsics needs 4 numbers (fx fy cx cy), got " + std::to_string(k.size()));
-    if (d.size() != 5) throw Error("picoflexx: distortion needs 5 numbers (k1 k2 p1 p2 k3), got " + std::to_string(d.size()));
-    picoflexx::Intrinsics lens;
-    lens.fx = k[0], lens.fy = k[1], lens.cx = k[2], lens.cy = k[3];
-    lens.k1 = d[0], lens.k2 = d[1], lens.p1 = d[2], lens.p2 = d[3], lens.k3 = d[4];
     picoflexx::NoiseModel noise;
     noise.sigma_at_half_metre_m = p.real("noise_at_half_metre");
     noise.flying_pixel_probability = p.real("flying_pixels");
-    sensor_ = std::make_unique<picoflexx::Sensor>(lens, noise, picoflexx::use_case(p.text("mode")));
+    sensor_ = std::make_unique<picoflexx::Sensor>(lens_, noise, mode_);
   }
 
   bool next(crease::Cloud& cloud) override {
@@ -104,6 +104,17 @@ class PicoFlexxSource final : public crease::Source {
     return true;
   }
   std::string frame_name() const override { return name_; }
+  std::optional<crease::CameraModel> camera() const override {
+    crease::CameraModel c;
+    c.name = "pmd PicoFlexx";
+    c.frame_id = "pico_flexx_optical_frame";
+    c.width = lens_.width, c.height = lens_.height;
+    c.fx = lens_.fx, c.fy = lens_.fy, c.cx = lens_.cx, c.cy = lens_.cy;
+    c.distortion = {lens_.k1, lens_.k2, lens_.p1, lens_.p2, lens_.k3};
+    c.min_range_m = 0.1, c.max_range_m = 4.0;  // hardware.md
+    c.frame_rate_hz = mode_.fps;
+    return c;
+  }
 
  private:
   void collect_replay_files() {
@@ -148,6 +159,8 @@ class PicoFlexxSource final : public crease::Source {
   std::uint64_t seed_ = 7;
   long long frames_ = 1, index_ = 0;
   std::unique_ptr<crease::picoflexx::Sensor> sensor_;
+  crease::picoflexx::Intrinsics lens_;
+  crease::picoflexx::UseCase mode_;
 };
 
 CREASE_PLUGIN(PicoFlexxSource)

@@ -259,7 +259,7 @@ bool within_reach(const robot::ArmModel& m, const Eigen::Vector3d& target, doubl
   return d <= r;
 }
 
-ReachResult reach(robot::SimulatedArm& arm, const Eigen::Isometry3d& goal, const TaskPriorityController* controller, Method method,
+ReachResult reach(robot::ArmDriver& arm, const Eigen::Isometry3d& goal, const TaskPriorityController* controller, Method method,
                   double timeout_s, double tol_m, double tol_rad, double max_acceleration) {
   ReachResult r;
   const auto& m = arm.model();

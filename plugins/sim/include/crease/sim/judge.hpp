@@ -101,6 +101,9 @@ struct JudgeOutcome {
   double target_to_cloth_m = 0;
   double simulated_s = 0, wall_s = 0;
   std::vector<Eigen::Vector3d> tip_path;  // sampled jaw-tip centre (world)
+  /// Every cloth's nodes when the judge stopped (world): bin, the grasp still held up after the
+  /// hold; recovery, after the release and settle. An episode's next scene starts from these.
+  std::vector<std::vector<Eigen::Vector3d>> cloth_nodes_after;
 };
 
 /// Judges `pose_W` (world frame; columns closing, sliding, approach) in a fresh copy of the

@@ -46,8 +46,11 @@ struct SceneSpec {
   std::vector<std::string> cloths = {"towel"};  // ignored for drum_empty
   std::string stiffness = "default";
   std::uint64_t seed = 7;
-  /// "sim:bin:towel+small_towel:default:7": carried in Cloud::origin so a judge downstream
-  /// can find the scene a cloud was rendered from.
+  /// Set on a scene that an episode changed (grasps, loads): "pick3", "load2". The static
+  /// geometry and camera come from (kind, seed); the cloths from the episode.
+  std::string state;
+  /// "sim:bin:towel+small_towel:default:7" (":<state>" when set): carried in Cloud::origin so
+  /// a judge downstream can find the scene a cloud was rendered from.
   std::string id() const;
   /// Throws Error when `id` is not a scene id.
   static SceneSpec parse(const std::string& id);
@@ -128,5 +131,8 @@ double fraction_above(const std::vector<Eigen::Vector3d>& nodes, double z);
 /// Recovery-task measures: nodes behind the panel (inside) / in front of it beyond 5 mm (outside).
 double fraction_inside_drum(const MachineGeometry& m, const std::vector<Eigen::Vector3d>& nodes);
 double fraction_outside_machine(const MachineGeometry& m, const std::vector<Eigen::Vector3d>& nodes);
+/// Nodes hanging out of the door: in front of the panel and outside the door ring's tube (over
+/// its lip or in front of it), not merely lying in the ring.
+double fraction_hanging_out(const MachineGeometry& m, const std::vector<Eigen::Vector3d>& nodes);
 
 }  // namespace crease::sim

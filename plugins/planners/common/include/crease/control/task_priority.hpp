@@ -96,7 +96,7 @@ struct ReachResult {
   std::vector<Vector> trajectory;
 };
 enum class Method { task_priority, damped_least_squares };
-ReachResult reach(robot::SimulatedArm& arm, const Eigen::Isometry3d& goal, const TaskPriorityController* controller,
+ReachResult reach(robot::ArmDriver& arm, const Eigen::Isometry3d& goal, const TaskPriorityController* controller,
                   Method method, double timeout_s = 10.0, double tol_m = 0.002, double tol_rad = 0.01745,
                   double max_acceleration = 20.0);
 

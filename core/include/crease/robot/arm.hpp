@@ -50,6 +50,18 @@ Eigen::Isometry3d origin_xyz_rpy(const Eigen::Vector3d& xyz, const Eigen::Vector
 ArmModel load_arm(const std::string& description, const std::string& arm);
 std::string find_robot_description(const std::string& name_or_path);
 
+/// A parallel gripper: the one description planners (finger length) and judges (finger boxes)
+/// read, from the robot. Closing along the endpoint frame's y axis; z is the approach.
+struct GripperSpec {
+  double finger_length_m = 0.1127;   // endpoint to jaw tips along the approach axis
+  double pad_width_m = 0.02;         // along the sliding axis
+  double finger_thickness_m = 0.01;  // along the closing axis
+  double open_gap_m = 0.07;          // jaw gap while approaching
+  double closed_gap_m = 0.006;       // jaw gap when closed on nothing
+};
+/// The `gripper:` section of a robot description (strict, like load_arm).
+GripperSpec load_gripper(const std::string& description);
+
 /// What a driver of a velocity-controlled arm provides: the interface crease's planners and
 /// controllers use. A real Baxter driver implements it over ROS (joint_states in,
 /// JointCommand VELOCITY_MODE out, the gripper action); SimulatedArm integrates in software.

@@ -176,6 +176,33 @@ ArmModel load_arm(const std::string& description, const std::string& arm_name) {
   return m;
 }
 
+GripperSpec load_gripper(const std::string& description) {
+  const std::string file = find_robot_description(description);
+  yaml::Checker c(file);
+  const YAML::Node root = c.load(file);
+  c.throw_if_any();
+  GripperSpec g;
+  c.guard([&] {
+    const YAML::Node n = root["gripper"];
+    if (!n || !n.IsMap()) {
+      c.add(n ? n : root, "gripper", "the robot description needs a 'gripper' map");
+      return;
+    }
+    const std::set<std::string> keys = {"finger_length", "pad_width", "finger_thickness", "open_gap", "closed_gap", "closing_axis"};
+    if (!c.keys(n, keys, keys, "the gripper")) return;
+    const auto L = c.real(n, "finger_length"), W = c.real(n, "pad_width"), T = c.real(n, "finger_thickness");
+    const auto open = c.real(n, "open_gap"), closed = c.real(n, "closed_gap");
+    if (auto axis = c.text(n, "closing_axis"); axis && *axis != "y")
+      c.add(n["closing_axis"], "closing_axis", "crease's planners and judges close along the endpoint's y axis; got '" + *axis + "'");
+    if (!L || !W || !T || !open || !closed) return;
+    g = {*L, *W, *T, *open, *closed};
+    if (!(*L > 0 && *W > 0 && *T > 0)) c.add(n, "gripper", "finger_length, pad_width and finger_thickness must be positive");
+    if (!(*closed >= 0 && *closed < *open)) c.add(n, "gripper", "needs 0 <= closed_gap < open_gap");
+  });
+  c.throw_if_any();
+  return g;
+}
+
 // ------------------------------------------------------------------ simulated arm
 SimulatedArm::SimulatedArm(ArmModel model, Vector q0, double rate_hz)
     : model_(std::move(model)), q_(std::move(q0)), dt_(1.0 / rate_hz) {

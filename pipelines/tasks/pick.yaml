@@ -1,0 +1,26 @@
+# The bin step of a task: perceive the bin, select (the paper's rule, the centroid when no wrinkle
+# is found) and plan the Baxter's grasp and lift. No judge: `crease task` executes the planned
+# motion in its own world and hands the world it leaves to the next step.
+crease: 1
+name: task_pick
+description: bin picking, planned for the Baxter (a task's pick step)
+robot:
+  plugin: baxter
+sensor:
+  plugin: picoflexx
+  params: {scene: bin, cloth: towel, seed: 1, frames: 1}
+stages:
+  - id: segment
+    plugin: bin
+    params: {bin_length: 0.54, bin_width: 0.42, bin_depth: 0.10}
+  - include: ../common/cues.yaml
+    params:
+      entropy: {threshold: 0.65}
+  - include: ../common/wrinkle_grasps.yaml
+  - id: select
+    plugin: highest_above_floor
+  - id: fallback
+    plugin: centroid
+    fallback_for: select
+  - id: execute
+    plugin: grasp_waypoints

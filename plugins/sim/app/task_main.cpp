@@ -1,0 +1,736 @@
+// `crease task`: runs a task descriptor, a small behaviour tree that sequences perception
+// pipelines and the robot's motions in the simulated world, over one or more episodes. The bin
+// and the machine are two worlds side by side; each step renders the current scene, runs the
+// pipeline on it, executes the planned grasp in the world (the judge's physics) and hands the
+// world it leaves behind to the next step. docs/09-load-a-machine.md describes the descriptor.
+#include <cloud_io.hpp>
+#include <crease/error.hpp>
+#include <crease/geometry.hpp>
+#include <crease/perception/debug_image.hpp>
+#include <crease/picoflexx/simulated.hpp>
+#include <crease/pipeline.hpp>
+#include <crease/result.hpp>
+#include <crease/sim/episode.hpp>
+#include <crease/stats.hpp>
+#include <crease/yaml.hpp>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+constexpr int kOk = 0, kUsage = 2, kRuntime = 3;
+struct UsageError : crease::Error {
+  using Error::Error;
+};
+
+const char* kHelp =
+    "usage: crease task TASK.yaml [options]\n"
+    "Runs a task descriptor (a behaviour tree of pick / load / recover over the bin and machine\n"
+    "pipelines) in the simulated world, episode after episode.\n"
+    "  --seed N           first episode seed (default: the descriptor's)\n"
+    "  --episodes N       episodes, seeds N, N+1, ... (default 1)\n"
+    "  --clothes A,B,..   the bin's clothes (default: the descriptor's)\n"
+    "  --pipeline K=FILE  use FILE for the descriptor's pipeline K (a variant: pick=..., recover=...)\n"
+    "  --output DIR       where to write (default out/<task name>)\n"
+    "  --quiet            no progress lines\n"
+    "Writes DIR/episode_<seed>/ (one folder per step with the scene, the pipeline's result.json\n"
+    "and pictures; episode.json; episode.png, the run as a strip of frames) and DIR/summary.json,\n"
+    "DIR/summary.md. Exit 0 when every episode ran (whatever its outcome), 2 usage, 3 errors.\n";
+
+// ------------------------------------------------------------------ the task descriptor
+struct Node {
+  enum Kind { act, sequence, repeat, branch } kind = act;
+  std::string action;  // pick, load, recover
+  double depth_m = 0.2;  // load: how far past the front the hand carries the cloth
+  std::vector<Node> children;  // sequence; repeat: [do]; branch: [then, else?]
+  std::string condition;  // repeat: until; branch: if
+  int max = 1;
+};
+
+struct Task {
+  std::string name, description, file;
+  std::vector<std::string> clothes;  // the bin's
+  std::string stiffness = "default";
+  bool machine = false;              // an empty machine beside the bin
+  std::string hanging;               // a machine with this cloth left hanging (suite c)
+  std::uint64_t seed = 1;
+  std::map<std::string, std::string> pipelines;  // pick, recover
+  Node tree;
+};
+
+const std::set<std::string> kConditions = {"bin_empty", "nothing_hangs", "holding"};
+
+Node parse_node(crease::yaml::Checker& c, const YAML::Node& n, const Task& t) {
+  Node out;
+  if (n.IsScalar()) {
+    out.action = n.Scalar();
+    if (out.action != "pick" && out.action != "recover" && out.action != "load")
+      c.add(n, out.action, "unknown action; known: pick, load, recover (or a map: sequence, repeat, if, load)");
+    if (out.action == "pick" && !t.pipelines.count("pick")) c.add(n, "pick", "'pick' needs pipelines.pick");
+    if (out.action == "recover" && !t.pipelines.count("recover")) c.add(n, "recover", "'recover' needs pipelines.recover");
+    return out;
+  }
+  if (!n.IsMap() || n.size() == 0) {
+    c.add(n, "", "a tree node is an action name or a map with one of: sequence, repeat, if, load");
+    return out;
+  }
+  if (n["sequence"]) {
+    c.keys(n, {"sequence"}, {"sequence"}, "a sequence");
+    out.kind = Node::sequence;
+    if (!n["sequence"].IsSequence() || n["sequence"].size() == 0) c.add(n["sequence"], "sequence", "expected a non-empty list of nodes");
+    else
+      for (const auto& child : n["sequence"]) out.children.push_back(parse_node(c, child, t));
+  } else if (n["repeat"]) {
+    c.keys(n, {"repeat"}, {"repeat"}, "a repeat");
+    const YAML::Node r = n["repeat"];
+    out.kind = Node::repeat;
+    if (c.keys(r, {"until", "max", "do"}, {"until", "max", "do"}, "a repeat")) {
+      out.condition = c.text(r, "until").value_or("");
+      if (!out.condition.empty() && !kConditions.count(out.condition))
+        c.add(r["until"], "until", "unknown condition '" + out.condition + "'; known: bin_empty, nothing_hangs, holding");
+      const auto m = c.integer(r, "max");
+      if (m && (*m < 1 || *m > 1000)) c.add(r["max"], "max", "expected 1 to 1000 iterations");
+      out.max = static_cast<int>(m.value_or(1));
+      out.children.push_back(parse_node(c, r["do"], t));
+    }
+  } else if (n["if"]) {
+    c.keys(n, {"if", "then", "else"}, {"if", "then"}, "an if");
+    out.kind = Node::branch;
+    out.condition = c.text(n, "if").value_or("");
+    if (!out.condition.empty() && !kConditions.count(out.condition))
+      c.add(n["if"], "if", "unknown condition '" + out.condition + "'; known: bin_empty, nothing_hangs, holding");
+    out.children.push_back(parse_node(c, n["then"], t));
+    if (n["else"]) out.children.push_back(parse_node(c, n["else"], t));
+  } else if (n["load"]) {
+    c.keys(n, {"load"}, {"load"}, "a load");
+    out.action = "load";
+    if (n["load"].IsMap() && c.keys(n["load"], {"depth"}, {}, "load")) {
+      out.depth_m = c.real(n["load"], "depth", false).value_or(0.2);
+      if (out.depth_m < 0 || out.depth_m > 0.36) c.add(n["load"]["depth"], "depth", "expected 0 to 0.36 m (the drum's depth)");
+    } else if (!n["load"].IsNull() && !n["load"].IsMap()) {
+      c.add(n["load"], "load", "expected a map (depth)");
+    }
+  } else {
+    c.keys(n, {"sequence", "repeat", "if", "load"}, {}, "a tree node");
+  }
+  return out;
+}
+
+Task load_task(const std::string& path, const std::map<std::string, std::string>& pipeline_overrides) {
+  crease::yaml::Checker c(path);
+  const YAML::Node root = c.load(path);
+  c.throw_if_any();
+  Task t;
+  t.file = path;
+  c.guard([&] {
+    if (!c.keys(root, {"crease", "name", "description", "world", "pipelines", "tree"}, {"crease", "name", "world", "tree"}, "the task")) return;
+    if (auto v = c.text(root, "crease"); v && *v != "1") c.add(root["crease"], "crease", "unsupported task format '" + *v + "' (this crease reads 1)");
+    t.name = c.text(root, "name").value_or("task");
+    t.description = c.text(root, "description", false).value_or("");
+    const YAML::Node w = root["world"];
+    if (c.keys(w, {"bin", "machine", "seed"}, {}, "the world")) {
+      if (auto s = c.integer(w, "seed", false)) t.seed = static_cast<std::uint64_t>(std::max<long long>(0, *s));
+      if (const YAML::Node b = w["bin"]; b && c.keys(b, {"clothes", "stiffness"}, {"clothes"}, "the bin")) {
+        if (!b["clothes"].IsSequence() || b["clothes"].size() == 0) c.add(b["clothes"], "clothes", "expected a list of cloth kinds");
+        else
+          for (const auto& k : b["clothes"]) {
+            try {
+              crease::sim::cloth_kind(k.Scalar());
+              t.clothes.push_back(k.Scalar());
+            } catch (const crease::Error& e) {
+              c.add(k, "clothes", e.what());
+            }
+          }
+        t.stiffness = c.text(b, "stiffness", false).value_or("default");
+      }
+      if (const YAML::Node m = w["machine"]; m) {
+        if (m.IsScalar()) {
+          bool on = false;
+          if (!crease::yaml::parse_bool(m.Scalar(), on)) c.add(m, "machine", "expected true, false or a map {hanging: CLOTH}");
+          t.machine = on;
+        } else if (c.keys(m, {"hanging"}, {"hanging"}, "the machine")) {
+          t.machine = true;
+          t.hanging = c.text(m, "hanging").value_or("");
+          try {
+            crease::sim::cloth_kind(t.hanging);
+          } catch (const crease::Error& e) {
+            c.add(m["hanging"], "hanging", e.what());
+          }
+        }
+      }
+      if (t.clothes.empty() && !t.machine) c.add(w, "world", "needs a bin with clothes, a machine, or both");
+    }
+    if (const YAML::Node p = root["pipelines"]; p) {
+      if (c.keys(p, {"pick", "recover"}, {}, "pipelines"))
+        for (const char* k : {"pick", "recover"})
+          if (auto v = c.text(p, k, false)) {
+            fs::path f = *v;
+            if (f.is_relative()) f = fs::path(path).parent_path() / f;
+            if (!fs::exists(f)) c.add(p[k], k, "no such pipeline descriptor: " + f.string());
+            t.pipelines[k] = f.string();
+          }
+    }
+    for (const auto& [k, v] : pipeline_overrides) t.pipelines[k] = v;
+    t.tree = parse_node(c, root["tree"], t);
+  });
+  c.throw_if_any();
+  return t;
+}
+
+// ------------------------------------------------------------------ one episode
+struct Blackboard {
+  bool bin_empty = false, nothing_hangs = false;
+  std::vector<std::string> holding;
+};
+
+struct Step {
+  int index = 0;
+  std::string action, status, outcome, detail;
+  double simulated_s = 0, wall_s = 0;
+  std::string dir;
+  json record;
+};
+
+class Episode {
+ public:
+  Episode(const Task& task, std::uint64_t seed, const std::vector<std::string>& clothes, const std::string& out, bool quiet)
+      : task_(task), seed_(seed), out_(out), quiet_(quiet),
+        sensor_(crease::picoflexx::Intrinsics{}, crease::picoflexx::NoiseModel{}, crease::picoflexx::use_case("MODE_9_5FPS_2000")) {
+    if (!clothes.empty()) {
+      crease::sim::SceneSpec spec;
+      spec.kind = crease::sim::SceneKind::bin;
+      spec.cloths = clothes;
+      spec.stiffness = task.stiffness;
+      spec.seed = seed;
+      bin_ = crease::sim::World::generate(spec)->truth();
+      clothes_ = clothes;
+    }
+    if (!task.hanging.empty()) {
+      crease::sim::SceneSpec spec;
+      spec.kind = crease::sim::SceneKind::drum;
+      spec.cloths = {task.hanging};
+      spec.stiffness = task.stiffness;
+      spec.seed = seed;
+      machine_ = crease::sim::World::generate(spec)->truth();
+      clothes_.push_back(task.hanging);
+    } else if (task.machine) {
+      machine_ = crease::sim::empty_machine(seed);
+    }
+  }
+
+  json run() {
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool ok = tick(task_.tree);
+    json e;
+    e["seed"] = seed_;
+    e["clothes"] = clothes_;
+    e["tree_result"] = ok ? "success" : "failure";
+    int picks = 0, single = 0, multi = 0, recoveries = 0, recovered = 0;
+    std::map<std::string, int> failures;
+    for (const auto& s : steps_) {
+      if (s.action == "pick" && s.status == "grasped") {
+        ++picks;
+        if (s.outcome == "single") ++single;
+        else if (s.outcome == "multi") ++multi;
+        else ++failures["pick: " + s.outcome];
+      } else if (s.action == "pick" && s.status != "bin_empty") {
+        ++failures["pick: " + s.status];
+      } else if (s.action == "recover" && s.status == "grasped") {
+        ++recoveries;
+        if (s.outcome == "pushed_in") ++recovered;
+        else ++failures["recover: " + s.outcome];
+      } else if (s.action == "recover" && s.status != "nothing_to_recover") {
+        ++failures["recover: " + s.status];
+      }
+    }
+    int attempts = 0;  // every pick the robot tried, executed or refused by its perception
+    for (const auto& s : steps_) attempts += s.action == "pick" && s.status != "bin_empty";
+    e["bin_grasps"] = picks;
+    e["bin_attempts"] = attempts;
+    e["single_picks"] = single;
+    e["multi_picks"] = multi;
+    e["recovery_grasps"] = recoveries;
+    e["recovery_successes"] = recovered;
+    e["failures"] = failures;
+    const int left_in_bin = bin_ ? static_cast<int>(bin_->cloth_names.size()) : 0;
+    int hanging = 0;
+    if (machine_)
+      for (double f : crease::sim::hanging_fractions(*machine_)) hanging += f > 0.02;
+    e["left_in_bin"] = left_in_bin;
+    e["left_in_bin_clothes"] = bin_ ? bin_->cloth_names : std::vector<std::string>{};
+    e["dropped"] = dropped_;
+    e["hanging_out"] = hanging;
+    e["loaded"] = loaded_;
+    const int n = static_cast<int>(clothes_.size());
+    e["complete"] = left_in_bin == 0 && hanging == 0 && dropped_.empty() && (!task_.machine || loaded_ == n);
+    const int grasps = picks + recoveries;
+    e["grasps"] = grasps;
+    e["grasps_per_cloth"] = n > 0 ? static_cast<double>(grasps) / n : 0.0;
+    double sim_s = 0;
+    for (const auto& s : steps_) sim_s += s.simulated_s;
+    e["simulated_s"] = sim_s;
+    e["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    e["steps"] = json::array();
+    for (const auto& s : steps_) e["steps"].push_back(s.record);
+    write_strip();
+    std::ofstream(out_ + "/episode.json") << e.dump(2) << "\n";
+    return e;
+  }
+
+ private:
+  bool condition(const std::string& c) const {
+    if (c == "bin_empty") return bb_.bin_empty;
+    if (c == "nothing_hangs") return bb_.nothing_hangs;
+    if (c == "holding") return !bb_.holding.empty();
+    throw crease::Error("unknown condition " + c);
+  }
+
+  bool tick(const Node& n) {
+    switch (n.kind) {
+      case Node::sequence:
+        for (const auto& c : n.children)
+          if (!tick(c)) return false;
+        return true;
+      case Node::repeat:
+        for (int i = 0; i < n.max; ++i) {
+          if (condition(n.condition)) return true;
+          tick(n.children[0]);
+        }
+        return condition(n.condition);
+      case Node::branch:
+        if (condition(n.condition)) return tick(n.children[0]);
+        return n.children.size() > 1 ? tick(n.children[1]) : true;
+      case Node::act:
+        if (n.action == "pick") return pick();
+        if (n.action == "recover") return recover();
+        return load(n.depth_m);
+    }
+    return false;
+  }
+
+  // Renders `scene`, runs the pipeline on it, writes the step's folder. Returns the frame.
+  struct Perceived {
+    crease::Frame frame;
+    crease::PipelineSpec spec;
+    std::shared_ptr<crease::Pipeline> pipeline;
+    crease::Cloud cloud;
+    std::string dir;
+  };
+  Perceived perceive(const std::string& which, const crease::sim::Truth& scene, Step& step) {
+    Perceived p;
+    char name[64];
+    std::snprintf(name, sizeof name, "step_%02d_%s", step.index, which == "pick" ? "pick" : "recover");
+    p.dir = out_ + "/" + name;
+    const std::string scene_dir = p.dir + "/scene";
+    fs::create_directories(scene_dir);
+    p.cloud = crease::picoflexx::render_truth(sensor_, scene, seed_ * 1000 + static_cast<std::uint64_t>(step.index));
+    crease::io::write_pcd(scene_dir + "/cloud.pcd", p.cloud, true);
+    crease::sim::save_truth(scene_dir, scene, {});
+    crease::LoadOptions o;
+    o.input_override = scene_dir + "/cloud.pcd";
+    p.spec = crease::load_pipeline(task_.pipelines.at(which), crease::Registry::instance(), o);
+    p.pipeline = std::make_shared<crease::Pipeline>(p.spec);
+    if (!p.pipeline->next(p.frame)) throw crease::Error("the pipeline read no frame from " + scene_dir);
+    p.pipeline->process(p.frame, p.dir);
+    std::ofstream(p.dir + "/result.json") << crease::frame_result_json(p.frame, p.spec).dump(2) << "\n";
+    step.dir = p.dir;
+    return p;
+  }
+
+  // The grasp and the planner's jaw-tip path of a perceived frame, in the world.
+  bool grasp_in_world(const Perceived& p, const crease::sim::Truth& scene, crease::GraspPose& pose_W,
+                      crease::sim::JudgeParams& params) const {
+    if (p.spec.grasp_key.empty() || !p.frame.has(p.spec.grasp_key)) return false;
+    const auto& g = p.frame.get<crease::GraspPose>(p.spec.grasp_key);
+    pose_W.position = scene.X_WC * g.position;
+    pose_W.rotation = scene.X_WC.rotation() * g.rotation;
+    if (const crease::Robot* robot = p.pipeline->hardware().robot) {
+      const auto& G = robot->gripper();
+      params.gripper.finger_length_m = G.finger_length_m;
+      params.gripper.pad_width_m = G.pad_width_m;
+      params.gripper.finger_thickness_m = G.finger_thickness_m;
+      params.gripper.open_gap_m = G.open_gap_m;
+      params.gripper.closed_gap_m = G.closed_gap_m;
+      params.lift_height_m = robot->lift_height_m();
+    }
+    for (const auto& st : p.spec.stages)
+      if (st.loaded->info.kind == crease::PluginKind::planner) {
+        const std::string key = st.id + ".tip_path";
+        if (!p.frame.has(key)) continue;
+        for (const auto& q : p.frame.get<crease::PoseList>(key).poses) params.tip_path_after_close.push_back(scene.X_WC * q.position);
+        params.path_dt_s = 0.01;
+      }
+    return true;
+  }
+
+  void say(const Step& s) {
+    if (quiet_) return;
+    std::printf("  [seed %llu] step %2d %-7s %-18s %s\n", static_cast<unsigned long long>(seed_), s.index, s.action.c_str(),
+                (s.status + (s.outcome.empty() ? "" : "/" + s.outcome)).c_str(), s.detail.c_str());
+    std::fflush(stdout);
+  }
+
+  void record(Step& s, const crease::sim::JudgeOutcome* o) {
+    s.record = {{"step", s.index}, {"action", s.action}, {"status", s.status}, {"outcome", s.outcome}, {"detail", s.detail},
+                {"simulated_s", s.simulated_s}, {"folder", fs::path(s.dir).filename().string()}};
+    if (o) {
+      s.record["judge"] = {{"success", o->success}, {"reason", o->reason}, {"anchored_nodes", o->anchored_nodes},
+                           {"pinched_layers", o->pinched_layers}, {"slipped", o->slipped}, {"grasped_cloth", o->grasped_cloth}};
+    }
+    steps_.push_back(s);
+    say(s);
+  }
+
+  bool pick() {
+    Step s;
+    s.index = ++step_count_;
+    s.action = "pick";
+    if (!bin_) throw crease::Error("'pick' with no bin in the world");
+    auto p = perceive("pick", *bin_, s);
+    frames_.push_back(view_of(p, s.index, "pick"));
+    if (p.frame.status != "ok") {
+      // An empty bin, as the bin pipeline's segmenter sees it, ends the picking.
+      const bool empty = p.frame.status == "nothing_to_grasp" && !p.frame.ended_by.empty() && [&] {
+        for (const auto& st : p.spec.stages)
+          if (st.id == p.frame.ended_by) return st.loaded->info.kind == crease::PluginKind::segmenter;
+        return false;
+      }();
+      bb_.bin_empty = empty;
+      s.status = empty ? "bin_empty" : p.frame.status;
+      frames_.back().outcome = s.status;
+      s.detail = p.frame.reason;
+      record(s, nullptr);
+      return false;
+    }
+    crease::GraspPose pose_W;
+    crease::sim::JudgeParams params;
+    if (!grasp_in_world(p, *bin_, pose_W, params)) {
+      s.status = "no_grasp";
+      record(s, nullptr);
+      return false;
+    }
+    const auto o = crease::sim::judge_grasp(*bin_, pose_W, params);
+    const auto u = crease::sim::bin_after_grasp(*bin_, o, "pick" + std::to_string(s.index));
+    bin_ = u.scene;
+    s.status = "grasped";
+    s.simulated_s = o.simulated_s;
+    s.outcome = u.lifted.empty() ? (o.anchored_nodes == 0 ? "empty_grasp" : o.slipped ? "slipped" : "not_lifted")
+                                 : u.lifted.size() == 1 ? "single" : "multi";
+    for (const auto& d : u.dropped) dropped_.push_back(d);
+    std::string lifted;
+    for (const auto& c : u.lifted) lifted += (lifted.empty() ? "" : "+") + c;
+    s.detail = u.lifted.empty() ? o.reason : "lifted " + lifted + "; " + std::to_string(bin_->cloth_names.size()) + " left in the bin";
+    if (!u.dropped.empty()) s.detail += "; " + std::to_string(u.dropped.size()) + " fell out of the bin";
+    bb_.holding = u.lifted;
+    bb_.bin_empty = false;
+    record(s, &o);
+    frames_.back().outcome = s.outcome;
+    return !u.lifted.empty();
+  }
+
+  bool load(double depth) {
+    Step s;
+    s.index = ++step_count_;
+    s.action = "load";
+    if (bb_.holding.empty()) {
+      s.status = "nothing_held";
+      record(s, nullptr);
+      return false;
+    }
+    if (!machine_) {  // no machine: the cloth is put aside (suite b)
+      s.status = "put_aside";
+      loaded_ += static_cast<int>(bb_.holding.size());
+      bb_.holding.clear();
+      record(s, nullptr);
+      return true;
+    }
+    std::string detail;
+    for (const auto& cloth : bb_.holding) {
+      const auto u = crease::sim::load_into_machine(*machine_, cloth, depth, seed_ * 7919 + static_cast<std::uint64_t>(s.index),
+                                                    "load" + std::to_string(s.index));
+      machine_ = u.scene;
+      s.simulated_s += u.simulated_s + 4.0;  // + the carry from the bin to the door (about 1 m at 0.25 m/s)
+      char text[160];
+      std::snprintf(text, sizeof text, "%s%s: %.0f%% inside, %.0f%% hanging out", detail.empty() ? "" : "; ", cloth.c_str(), 100 * u.inside,
+                    100 * u.hanging);
+      detail += text;
+      ++loaded_;
+    }
+    bb_.holding.clear();
+    bb_.nothing_hangs = false;  // unknown until the door is looked at
+    s.status = "released";
+    s.detail = detail;
+    s.dir = out_;
+    record(s, nullptr);
+    return true;
+  }
+
+  bool recover() {
+    Step s;
+    s.index = ++step_count_;
+    s.action = "recover";
+    if (!machine_) throw crease::Error("'recover' with no machine in the world");
+    auto p = perceive("recover", *machine_, s);
+    frames_.push_back(view_of(p, s.index, "recover"));
+    if (p.frame.status == "nothing_to_recover") {
+      bb_.nothing_hangs = true;
+      s.status = "nothing_to_recover";
+      frames_.back().outcome = "nothing hangs";
+      s.detail = p.frame.reason;
+      record(s, nullptr);
+      return true;
+    }
+    if (p.frame.status != "ok") {
+      s.status = p.frame.status;
+      s.detail = p.frame.reason;
+      frames_.back().outcome = s.status;
+      record(s, nullptr);
+      return false;
+    }
+    crease::GraspPose pose_W;
+    crease::sim::JudgeParams params;
+    if (!grasp_in_world(p, *machine_, pose_W, params)) {
+      s.status = "no_grasp";
+      record(s, nullptr);
+      return false;
+    }
+    const auto o = crease::sim::judge_grasp(*machine_, pose_W, params);
+    machine_ = crease::sim::machine_after_push(*machine_, o, "recover" + std::to_string(s.index));
+    s.status = "grasped";
+    s.simulated_s = o.simulated_s;
+    s.outcome = o.success ? "pushed_in" : o.anchored_nodes == 0 ? "empty_grasp" : "not_pushed_in";
+    s.detail = o.reason;
+    record(s, &o);
+    frames_.back().outcome = s.outcome;
+    return o.success;
+  }
+
+  struct View {
+    crease::Cloud cloud;
+    int step = 0;
+    std::string action, outcome;
+    std::optional<Eigen::Vector3d> grasp;  // camera frame
+  };
+  static View view_of(const Perceived& p, int step, const std::string& action) {
+    View v{p.cloud, step, action, "", std::nullopt};
+    if (!p.spec.grasp_key.empty() && p.frame.has(p.spec.grasp_key)) v.grasp = p.frame.get<crease::GraspPose>(p.spec.grasp_key).position;
+    return v;
+  }
+
+  // The run as a strip of frames: each perceived view (depth), the grasp, its step and outcome.
+  void write_strip() const {
+    if (frames_.empty()) return;
+    std::vector<cv::Mat> tiles;
+    for (const auto& f : frames_) {
+      cv::Mat img = crease::vis::depth_image(f.cloud, 1);
+      if (const auto k = crease::estimate_pinhole(f.cloud); k && f.grasp) {
+        const cv::Point at = crease::vis::to_pixel(*k, *f.grasp, 1);
+        cv::circle(img, at, 5, cv::Scalar(0, 0, 255), 2, cv::LINE_AA);
+      }
+      cv::Mat tile;
+      cv::resize(img, tile, cv::Size(224, 171));
+      cv::rectangle(tile, {0, 0}, {223, 16}, cv::Scalar(255, 255, 255), cv::FILLED);
+      const std::string label = std::to_string(f.step) + " " + f.action + (f.outcome.empty() ? "" : ": " + f.outcome);
+      cv::putText(tile, label, {3, 12}, cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+      tiles.push_back(tile);
+    }
+    const int per_row = 6, rows = static_cast<int>((tiles.size() + per_row - 1) / per_row);
+    cv::Mat strip(rows * 171, std::min<int>(per_row, static_cast<int>(tiles.size())) * 224, CV_8UC3, cv::Scalar(255, 255, 255));
+    for (std::size_t i = 0; i < tiles.size(); ++i)
+      tiles[i].copyTo(strip(cv::Rect(static_cast<int>(i % per_row) * 224, static_cast<int>(i / per_row) * 171, 224, 171)));
+    crease::vis::save_png(out_ + "/episode.png", strip);
+  }
+
+  const Task& task_;
+  std::uint64_t seed_;
+  std::string out_;
+  bool quiet_;
+  crease::picoflexx::Sensor sensor_;
+  std::optional<crease::sim::Truth> bin_, machine_;
+  std::vector<std::string> clothes_, dropped_;
+  int loaded_ = 0, step_count_ = 0;
+  Blackboard bb_;
+  std::vector<Step> steps_;
+  std::vector<View> frames_;
+};
+
+std::string fmt(double v, int decimals = 2) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.*f", decimals, v);
+  return b;
+}
+
+int run(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty()) throw UsageError("task needs a TASK.yaml");
+  if (args[0] == "--help" || args[0] == "-h") {
+    std::cout << kHelp;
+    return kOk;
+  }
+  std::string file, output;
+  std::optional<std::uint64_t> seed;
+  int episodes = 1;
+  bool quiet = false;
+  std::vector<std::string> clothes;
+  std::map<std::string, std::string> overrides;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= args.size()) throw UsageError(a + " needs a value");
+      return args[++i];
+    };
+    auto number = [&](const std::string& v, long long lo, long long hi) {
+      long long n = 0;
+      if (!crease::yaml::parse_integer(v, n) || n < lo || n > hi)
+        throw UsageError(a + " needs an integer from " + std::to_string(lo) + " to " + std::to_string(hi) + ", got '" + v + "'");
+      return n;
+    };
+    if (a == "--seed") seed = static_cast<std::uint64_t>(number(value(), 0, 1ll << 40));
+    else if (a == "--episodes") episodes = static_cast<int>(number(value(), 1, 10000));
+    else if (a == "--output") output = value();
+    else if (a == "--quiet") quiet = true;
+    else if (a == "--clothes") {
+      std::stringstream ss(value());
+      for (std::string c; std::getline(ss, c, ',');) {
+        try {
+          crease::sim::cloth_kind(c);
+        } catch (const crease::Error& e) {
+          throw UsageError(e.what());
+        }
+        clothes.push_back(c);
+      }
+    } else if (a == "--pipeline") {
+      const std::string v = value();
+      const auto eq = v.find('=');
+      if (eq == std::string::npos || (v.substr(0, eq) != "pick" && v.substr(0, eq) != "recover"))
+        throw UsageError("--pipeline needs pick=FILE or recover=FILE, got '" + v + "'");
+      overrides[v.substr(0, eq)] = v.substr(eq + 1);
+    } else if (a.rfind("--", 0) == 0) throw UsageError("unknown option '" + a + "'");
+    else if (file.empty()) file = a;
+    else throw UsageError("one TASK.yaml only (got '" + file + "' and '" + a + "')");
+  }
+  if (file.empty()) throw UsageError("task needs a TASK.yaml");
+  if (!fs::exists(file)) throw crease::InputError("task descriptor '" + file + "' does not exist");
+  const Task task = load_task(file, overrides);
+  // Every pipeline is checked before the first episode.
+  for (const auto& [k, f] : task.pipelines) crease::load_pipeline(f, crease::Registry::instance(), {std::string("/dev/null")});
+  if (!clothes.empty() && task.clothes.empty()) throw UsageError("--clothes: task '" + task.name + "' has no bin");
+  if (clothes.empty()) clothes = task.clothes;
+  if (output.empty()) output = "out/" + task.name;
+  const std::uint64_t first = seed.value_or(task.seed);
+  fs::create_directories(output);
+  json all = json::array();
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int e = 0; e < episodes; ++e) {
+    const std::uint64_t s = first + static_cast<std::uint64_t>(e);
+    const std::string dir = output + "/episode_" + std::to_string(s);
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    if (!quiet) {
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::printf("episode %d/%d (seed %llu)%s\n", e + 1, episodes, static_cast<unsigned long long>(s),
+                  e == 0 ? "" : (", ETA " + fmt(el / e * (episodes - e) / 60.0, 1) + " min").c_str());
+      std::fflush(stdout);
+    }
+    Episode ep(task, s, clothes, dir, quiet);
+    all.push_back(ep.run());
+  }
+  // Summary over the episodes.
+  json sum;
+  sum["task"] = task.name;
+  sum["descriptor"] = file;
+  sum["pipelines"] = task.pipelines;
+  sum["episodes"] = episodes;
+  sum["first_seed"] = first;
+  sum["clothes"] = clothes;
+  int complete = 0;
+  std::vector<double> bin_grasps, attempts, grasps, per_cloth, recoveries, sim_s;
+  std::map<std::string, int> failures;
+  int single = 0, multi = 0, left = 0, hanging = 0, dropped = 0;
+  for (const auto& e : all) {
+    complete += e["complete"].get<bool>();
+    bin_grasps.push_back(e["bin_grasps"]);
+    attempts.push_back(e["bin_attempts"]);
+    grasps.push_back(e["grasps"]);
+    per_cloth.push_back(e["grasps_per_cloth"]);
+    recoveries.push_back(e["recovery_grasps"]);
+    sim_s.push_back(e["simulated_s"]);
+    single += e["single_picks"].get<int>();
+    multi += e["multi_picks"].get<int>();
+    left += e["left_in_bin"].get<int>();
+    hanging += e["hanging_out"].get<int>();
+    dropped += static_cast<int>(e["dropped"].size());
+    for (const auto& [k, v] : e["failures"].items()) failures[k] += v.get<int>();
+  }
+  auto mean = [](const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x;
+    return v.empty() ? 0.0 : s / static_cast<double>(v.size());
+  };
+  const auto ci = crease::wilson_interval(complete, episodes);
+  sum["complete"] = complete;
+  sum["complete_wilson95"] = {ci.first, ci.second};
+  sum["mean_bin_grasps"] = mean(bin_grasps);
+  sum["mean_bin_attempts"] = mean(attempts);
+  sum["mean_recovery_grasps"] = mean(recoveries);
+  sum["mean_grasps"] = mean(grasps);
+  sum["mean_grasps_per_cloth"] = mean(per_cloth);
+  sum["single_picks"] = single;
+  sum["multi_picks"] = multi;
+  sum["failures"] = failures;
+  sum["clothes_left_in_bin"] = left;
+  sum["clothes_hanging_out"] = hanging;
+  sum["clothes_dropped"] = dropped;
+  sum["mean_simulated_s"] = mean(sim_s);
+  sum["results"] = all;
+  std::ofstream(output + "/summary.json") << sum.dump(2) << "\n";
+  std::ostringstream md;
+  md << "# " << task.name << ": " << episodes << " episode" << (episodes == 1 ? "" : "s") << " (seeds " << first << "-"
+     << first + static_cast<std::uint64_t>(episodes - 1) << ")\n\n"
+     << "| seed | bin grasps | attempts | single | multi | recoveries | grasps per cloth | left in bin | hanging out | complete | simulated s |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& e : all)
+    md << "| " << e["seed"].get<std::uint64_t>() << " | " << e["bin_grasps"].get<int>() << " | " << e["bin_attempts"].get<int>() << " | "
+       << e["single_picks"].get<int>() << " | " << e["multi_picks"].get<int>() << " | " << e["recovery_grasps"].get<int>() << " | "
+       << fmt(e["grasps_per_cloth"].get<double>()) << " | " << e["left_in_bin"].get<int>() << " | " << e["hanging_out"].get<int>() << " | "
+       << (e["complete"].get<bool>() ? "yes" : "no") << " | " << fmt(e["simulated_s"].get<double>(), 1) << " |\n";
+  md << "\nComplete (bin empty, nothing hanging out, nothing dropped): " << complete << "/" << episodes << " (Wilson 95% "
+     << fmt(ci.first) << "-" << fmt(ci.second) << "). Mean bin grasps " << fmt(mean(bin_grasps)) << " (attempts " << fmt(mean(attempts))
+     << "), recovery grasps " << fmt(mean(recoveries)) << ", all grasps " << fmt(mean(grasps)) << " (" << fmt(mean(per_cloth))
+     << " per cloth). The paper: 5.2 grasps to empty a bin of 4 clothes; 1.8 (small towel) and 3.2 (big towel) to insert a hanging cloth.\n";
+  if (!failures.empty()) {
+    md << "\nFailures by kind:";
+    for (const auto& [k, v] : failures) md << " " << k << " " << v << ";";
+    md << "\n";
+  }
+  std::ofstream(output + "/summary.md") << md.str();
+  if (!quiet) std::cout << "\n" << md.str() << "\nwrote " << output << "/summary.json, summary.md, episode_*/\n";
+  return kOk;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const UsageError& e) {
+    std::cerr << "crease task: " << e.what() << "\n(see crease task --help)\n";
+    return kUsage;
+  } catch (const crease::ConfigError& e) {
+    std::cerr << "crease task: " << e.what() << "\n";
+    return kUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "crease task: " << e.what() << "\n";
+    return kRuntime;
+  }
+}

@@ -1,0 +1,30 @@
+// Robot `baxter`: Rethink Baxter, one arm (right by default) with the electric parallel gripper
+// and the PicoFlexx on the wrist. Kinematics and gripper from robots/baxter/baxter.yaml; the
+// driver is the simulated arm (the ROS driver speaks the Baxter SDK topics instead).
+#include <crease/plugin.hpp>
+
+class Baxter final : public crease::DescribedRobot {
+ public:
+  static crease::PluginInfo info() {
+    using namespace crease;
+    Defaults d;
+    d.description = "baxter";
+    d.arm = "right";
+    d.arms = {"right", "left"};
+    // The right hand at (0.60, -0.30, 0.35) m in the base frame, looking straight down.
+    d.observe_joints = {-0.040, -1.277, 0.989, 1.680, -0.254, 1.305, -1.361};
+    d.hand_eye = {0.06, 0.0, 0.0, 0.0, 0.0, -1.5708};
+    d.lift_height_m = 0.6;
+    d.lift_doc =
+        "bin task: lift after closing. The paper's 1 m is beyond Baxter's reach with the hand pointing down from bin "
+        "height: from the default observation pose 30/30 sampled bin grasps can lift 0.6 m, 9/30 0.8 m";
+    return {"baxter",
+            PluginKind::robot,
+            "Rethink Baxter: 7-DoF arm, electric parallel gripper, eye-in-hand camera; simulated driver at `rate`",
+            {},
+            {port<Transform>("camera_pose", "camera optical frame in the robot base frame when the frame was taken (written by the runtime)")},
+            DescribedRobot::params(d)};
+  }
+};
+
+CREASE_PLUGIN(Baxter)
