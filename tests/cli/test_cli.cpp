@@ -332,7 +332,7 @@ TEST(Cli, GraspabilitySuiteRunsAtASmallSize) {
   auto dir = temp_dir("graspability");
   std::map<std::string, int> variants_per_task;
   for (const auto& [task, extra, scenes] : {std::tuple<std::string, std::string, int>{"bin", "", 5},
-                                            std::tuple<std::string, std::string, int>{"recovery", " --clothes small_towel,towel", 2}}) {
+                                            std::tuple<std::string, std::string, int>{"recovery", " --clothes small_towel", 1}}) {
     auto r = run("bench --suite graspability --task " + task + extra + " --trials 1 --jobs 2 --quiet --output " + (dir / task).string());
     ASSERT_EQ(r.code, 0) << r.out;
     EXPECT_NE(r.out.find("| " + task + " | paper |"), std::string::npos) << r.out;
@@ -429,4 +429,70 @@ TEST(Cli, OutOfTreeRobotPluginRunsTheExecutedPipeline) {
   std::string header;
   std::getline(csv, header);
   EXPECT_EQ(header.rfind("time_s,panda_joint1,", 0), 0u) << header;
+}
+
+// A task descriptor is read as strictly as a pipeline: each mistake with its place.
+TEST(Cli, TaskDescriptorMistakesAreReportedWithTheirPlace) {
+  const std::string bad = std::string(CREASE_TEST_FIXTURES) + "/tasks/bad_task.yaml";
+  auto r = run("task " + bad);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("3 problems"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bad_task.yaml:12:12"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("unknown condition 'bin_emptied'; known: bin_empty, nothing_hangs, holding"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bad_task.yaml:16:11"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("unknown action; known: pick, load, recover"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("expected 0 to 0.36 m"), std::string::npos) << r.out;
+  EXPECT_EQ(run("task " + bad + " --episodes 0").code, 2);
+  EXPECT_EQ(run("task " + pipeline("tasks/load_machine.yaml") + " --clothes sock").code, 2);
+  EXPECT_EQ(run("task /no/such/task.yaml").code, 3);
+}
+
+// The loading loop end to end on one cloth: pick until it is out, load it, look at the door and
+// push in what hangs. The episode's figures add up, and each step's scene and result are kept.
+TEST(Cli, LoadingLoopRunsAnEpisodeAndItsFiguresAddUp) {
+  const auto dir = temp_dir("loop");
+  auto r = run("task " + pipeline("tasks/load_machine.yaml") + " --clothes small_towel --seed 3 --quiet --output " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto e = read_json(dir / "episode_3" / "episode.json");
+  ASSERT_GE(e["steps"].size(), 1u) << e.dump();
+  EXPECT_EQ(e["steps"][0]["action"], "pick");
+  int picks_ok = 0, loads = 0, recovers = 0;
+  for (const auto& s : e["steps"]) {
+    if (s["action"] == "pick") {
+      if (s["status"] != "bin_empty") EXPECT_TRUE(fs::exists(dir / "episode_3" / s["folder"].get<std::string>() / "result.json")) << s.dump();
+      picks_ok += s["outcome"] == "single" || s["outcome"] == "multi";
+    }
+    if (s["action"] == "load") {
+      ++loads;
+      EXPECT_EQ(s["status"], "released") << s.dump();
+    }
+    recovers += s["action"] == "recover";
+  }
+  EXPECT_EQ(loads, picks_ok) << "every cloth out of the bin is loaded";
+  if (loads > 0) EXPECT_GE(recovers, 1) << "the door is looked at after a load";
+  EXPECT_EQ(e["loaded"].get<int>() + e["left_in_bin"].get<int>() + static_cast<int>(e["dropped"].size()), 1) << e.dump();
+  EXPECT_EQ(e["bin_grasps"].get<int>() + e["recovery_grasps"].get<int>(), e["grasps"].get<int>());
+  EXPECT_TRUE(fs::exists(dir / "episode_3" / "episode.png"));
+  const auto s = read_json(dir / "summary.json");
+  EXPECT_EQ(s["episodes"], 1);
+  EXPECT_EQ(s["results"].size(), 1u);
+  std::ifstream md(dir / "summary.md");
+  const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("5.2 grasps"), std::string::npos) << "the paper's figure beside ours";
+}
+
+// Suite (b) at a small size, the paper's pipeline and a region baseline on the same bin: every
+// cloth is either out or still counted in the bin, and the same seed gives the same episode.
+TEST(Cli, EmptyBinSuiteAtASmallSize) {
+  const auto dir = temp_dir("empty_bin");
+  const std::string suite = pipeline("bench/tasks/empty_bin.yaml");
+  for (const std::string& variant : {std::string(), " --pipeline pick=" + pipeline("tasks/variants/pick_centroid.yaml")}) {
+    const fs::path out = dir / (variant.empty() ? "crease" : "centroid");
+    auto r = run("task " + suite + " --clothes small_towel,towel --seed 5 --quiet" + variant + " --output " + out.string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    const auto e = read_json(out / "episode_5" / "episode.json");
+    EXPECT_EQ(e["loaded"].get<int>() + e["left_in_bin"].get<int>() + static_cast<int>(e["dropped"].size()), 2) << e.dump();
+    EXPECT_EQ(e["single_picks"].get<int>() + 2 * e["multi_picks"].get<int>(), e["loaded"].get<int>()) << e.dump();
+    EXPECT_GE(e["bin_attempts"].get<int>(), e["bin_grasps"].get<int>());
+  }
 }

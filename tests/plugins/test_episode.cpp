@@ -17,10 +17,12 @@ Truth two_cloth_bin(std::uint64_t seed) {
   s.seed = seed;
   return World::generate(s)->truth();
 }
-double max_move(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
-  double m = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) m = std::max(m, (a[i] - b[i]).norm());
-  return m;
+// The 90th percentile of the node displacements (a loose edge may droop a little further).
+double moved(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
+  std::vector<double> d;
+  for (std::size_t i = 0; i < a.size(); ++i) d.push_back((a[i] - b[i]).norm());
+  std::sort(d.begin(), d.end());
+  return d[d.size() * 9 / 10];
 }
 }  // namespace
 
@@ -57,7 +59,7 @@ TEST(Episode, ALiftedClothLeavesTheBinAndAnEmptyGraspLeavesItAsItWas) {
   const BinUpdate u = bin_after_grasp(bin, o, "pick2");
   EXPECT_TRUE(u.lifted.empty());
   ASSERT_EQ(u.scene.cloth_names.size(), 2u);
-  for (std::size_t i = 0; i < 2; ++i) EXPECT_LT(max_move(u.scene.cloth_nodes[i], bin.cloth_nodes[i]), 0.02) << "cloth " << i;
+  for (std::size_t i = 0; i < 2; ++i) EXPECT_LT(moved(u.scene.cloth_nodes[i], bin.cloth_nodes[i]), 0.01) << "cloth " << i;
 }
 
 // A cloth carried into the drum ends mostly inside; a second one joins it. Each load is a new

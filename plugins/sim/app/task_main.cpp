@@ -17,7 +17,10 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -340,6 +343,10 @@ class Episode {
     crease::LoadOptions o;
     o.input_override = scene_dir + "/cloud.pcd";
     p.spec = crease::load_pipeline(task_.pipelines.at(which), crease::Registry::instance(), o);
+    // A judge stage would grasp a second time: the task executes the grasp in its own world.
+    p.spec.stages.erase(std::remove_if(p.spec.stages.begin(), p.spec.stages.end(),
+                                       [](const crease::StageSpec& st) { return st.loaded->info.kind == crease::PluginKind::judge; }),
+                        p.spec.stages.end());
     p.pipeline = std::make_shared<crease::Pipeline>(p.spec);
     if (!p.pipeline->next(p.frame)) throw crease::Error("the pipeline read no frame from " + scene_dir);
     p.pipeline->process(p.frame, p.dir);
@@ -533,7 +540,17 @@ class Episode {
     if (frames_.empty()) return;
     std::vector<cv::Mat> tiles;
     for (const auto& f : frames_) {
-      cv::Mat img = crease::vis::depth_image(f.cloud, 1);
+      // Range scaled per view (2-98th percentile), so the bin and the closer door both show.
+      std::vector<float> z(f.cloud.points.size(), std::numeric_limits<float>::quiet_NaN()), valid;
+      for (std::size_t i = 0; i < z.size(); ++i)
+        if (std::isfinite(f.cloud.points[i].z())) valid.push_back(z[i] = f.cloud.points[i].z());
+      float lo = 0, hi = 1;
+      if (valid.size() > 10) {
+        std::sort(valid.begin(), valid.end());
+        lo = valid[valid.size() * 2 / 100];
+        hi = valid[valid.size() * 98 / 100];
+      }
+      cv::Mat img = crease::vis::field_image(f.cloud, z, lo, std::max(hi, lo + 0.01f), 1);
       if (const auto k = crease::estimate_pinhole(f.cloud); k && f.grasp) {
         const cv::Point at = crease::vis::to_pixel(*k, *f.grasp, 1);
         cv::circle(img, at, 5, cv::Scalar(0, 0, 255), 2, cv::LINE_AA);
