@@ -285,12 +285,394 @@ void collect_stages(Parser& P, const std::string& file, const YAML::Node& list, 
   }
 }
 
-PipelineSpec load_checked(const std::string& path, Registry& registry, const LoadOptions& options);
+
+// The descriptor loader, in three steps over one set of diagnostics:
+//  parse  - the header, the robot, the source, and each stage's id, plugin and parameters;
+//  wire   - each stage's inputs to earlier outputs (explicitly or by port name), fallbacks, outputs;
+//  select - which outputs are the result (the grasp, the candidates).
+// Every problem found is collected and thrown together when the three are done.
+class DescriptorLoader {
+ public:
+  DescriptorLoader(const std::string& path, Registry& registry, const LoadOptions& options)
+      : path(path), registry(registry), options(options), P{registry, {}, false} {}
+
+  PipelineSpec load() {
+    spec.file = path;
+    yaml::Checker loader(path);
+    root = loader.load(path);
+    loader.throw_if_any();
+    if (!root.IsMap()) {
+      P.add(path, root.Mark(), "", "", "", "a pipeline descriptor must be a YAML map");
+      throw ConfigError(P.diags);
+    }
+    parse();
+    wire();
+    select();
+    if (!P.diags.empty()) throw ConfigError(P.diags);
+    return spec;
+  }
+
+ private:
+  struct ParsedStage {
+    RawStage raw;
+    StageSpec st;
+  };
+  const std::string& path;
+  Registry& registry;
+  const LoadOptions& options;
+  Parser P;
+  PipelineSpec spec;
+  YAML::Node root;
+  // Outputs produced so far: key -> type, and port name -> latest key (default wiring).
+  std::map<std::string, PortType> produced;
+  std::map<std::string, std::string> latest_by_port;
+  std::set<std::string> ids;
+  std::set<std::string> failed_ids;
+  std::map<std::string, std::pair<std::string, YAML::Node>> overrides;  // include params, by stage id
+  std::set<std::string> used_overrides;
+  std::vector<ParsedStage> parsed;
+
+  void bind_outputs(StageSpec& st) {
+    for (const auto& o : st.loaded->info.outputs) {
+      std::string key = st.id + "." + o.name;
+      st.binding.outputs[o.name] = {key, o.type};
+      produced[key] = o.type;
+      latest_by_port[o.name] = key;
+    }
+  }
+
+  // ------------------------------------------------------------------ parse
+  void parse() {
+    P.check_keys(path, root, {"crease", "name", "description", "source", "sensor", "robot", "stages", "outputs"},
+                 {"crease", "name", "stages"}, "", "", "the pipeline");
+    // Frames come from `sensor:` (a camera that describes itself) or `source:` (any source).
+    const char* source_key = root["sensor"] ? "sensor" : "source";
+    if (root["sensor"] && root["source"])
+      P.add(path, root["sensor"].Mark(), "", "", "sensor", "give either 'sensor:' or 'source:', not both");
+    else if (!root["sensor"] && !root["source"] && !options.input_override)
+      P.add(path, root.Mark(), "", "", "source", "missing required key (a 'source:' or a 'sensor:' gives the frames)");
+    if (auto v = P.text(path, root, "crease", "", ""); v && *v != "1")
+      P.add(path, root["crease"].Mark(), "", "", "crease", "unsupported descriptor format version '" + *v +
+            "' (this crease reads version 1)");
+    if (auto v = P.text(path, root, "name", "", "")) spec.name = *v;
+    if (root["description"] && root["description"].IsScalar()) spec.description = root["description"].Scalar();
+
+    // Robot: created before every stage, which gets it through Stage::connect.
+    if (YAML::Node rob = root["robot"]) {
+      if (!rob.IsMap()) {
+        P.add(path, rob.Mark(), "robot", "", "robot", "expected a map with 'plugin' and 'params'");
+      } else {
+        P.check_keys(path, rob, {"plugin", "params"}, {"plugin"}, "robot", "", "the robot");
+        spec.robot.id = "robot";
+        spec.robot.file = path;
+        spec.robot.line = rob.Mark().line + 1;
+        spec.robot.column = rob.Mark().column + 1;
+        if (auto plugin = P.text(path, rob, "plugin", "robot", "")) {
+          spec.robot.plugin = *plugin;
+          if (!registry.has(*plugin)) {
+            std::string known;
+            for (const auto& n : registry.names(PluginKind::robot)) known += (known.empty() ? "" : ", ") + n;
+            P.add(path, rob["plugin"].Mark(), "robot", *plugin, "plugin",
+                  "unknown robot '" + *plugin + "'; known robots: " + (known.empty() ? "none" : known) +
+                      " (a robot plugin has kind robot; `crease plugins` lists them)");
+          } else if ((spec.robot.loaded = P.load_plugin(path, rob["plugin"], "robot", *plugin))) {
+            if (spec.robot.loaded->info.kind != PluginKind::robot) {
+              P.add(path, rob["plugin"].Mark(), "robot", *plugin, "plugin",
+                    std::string("plugin is a ") + plugin_kind_name(spec.robot.loaded->info.kind) + ", not a robot");
+              spec.robot.loaded = nullptr;
+            } else {
+              spec.robot.params = P.parse_params(path, rob["params"], {}, "", *spec.robot.loaded, "robot");
+              spec.robot.binding.stage_id = "robot";
+              spec.robot.binding.plugin = *plugin;
+              // Every robot gives the frame its camera pose (Pipeline::next writes it).
+              spec.robot.binding.outputs["camera_pose"] = {"robot.camera_pose", PortType::transform};
+              produced["robot.camera_pose"] = PortType::transform;
+              latest_by_port["camera_pose"] = "robot.camera_pose";
+            }
+          }
+        }
+        ids.insert("robot");
+      }
+    }
+
+    // Source.
+    YAML::Node src = root[source_key];
+    if (options.input_override) {
+      // --input reads with the file source; a descriptor whose source is already `file` keeps its
+      // other parameters (max_points, frame_id, ...).
+      YAML::Node n;
+      const bool own_file = src && src.IsMap() && src["plugin"] && src["plugin"].IsScalar() && src["plugin"].Scalar() == "file";
+      if (own_file) n = YAML::Clone(src);
+      n["plugin"] = "file";
+      if (!n["params"] || !n["params"].IsMap()) n["params"] = YAML::Node(YAML::NodeType::Map);
+      n["params"]["path"] = *options.input_override;
+      src = n;
+    }
+    if (!options.source_params.empty() && src && src.IsMap()) {
+      src = YAML::Clone(src);
+      for (const auto& [k, v] : options.source_params) src["params"][k] = v;
+    }
+    if (src && src.IsMap()) {
+      P.check_keys(path, src, {"id", "plugin", "params"}, {"plugin"}, source_key, "", std::string("the ") + source_key);
+      spec.source.id = P.text(path, src, "id", "source", "").value_or("source");
+      spec.source.file = path;
+      spec.source.line = src.Mark().line + 1;
+      spec.source.column = src.Mark().column + 1;
+      if (auto plugin = P.text(path, src, "plugin", spec.source.id, "")) {
+        spec.source.plugin = *plugin;
+        spec.source.loaded = P.load_plugin(path, src["plugin"], spec.source.id, spec.source.plugin);
+        if (spec.source.loaded) {
+          const PluginKind kind = spec.source.loaded->info.kind;
+          const bool as_sensor = std::string(source_key) == "sensor" && !options.input_override;
+          if (as_sensor ? kind != PluginKind::sensor : kind != PluginKind::source && kind != PluginKind::sensor) {
+            P.add(path, src["plugin"].Mark(), spec.source.id, spec.source.plugin, "plugin",
+                  std::string("plugin is a ") + plugin_kind_name(kind) + ", not a " + (as_sensor ? "sensor" : "source") +
+                      (as_sensor && kind == PluginKind::source ? " (a plain source goes under 'source:')" : ""));
+            spec.source.loaded = nullptr;
+          } else {
+            spec.source.params = P.parse_params(path, src["params"], {}, "", *spec.source.loaded, spec.source.id);
+            spec.source.binding.stage_id = spec.source.id;
+            spec.source.binding.plugin = spec.source.plugin;
+            bind_outputs(spec.source);
+          }
+        }
+      }
+      ids.insert(spec.source.id);
+    } else if (root[source_key]) {
+      P.add(path, root[source_key].Mark(), "", "", source_key, "expected a map with 'plugin' and 'params'");
+    }
+
+    // Stages, with includes expanded in place.
+    std::vector<RawStage> raw;
+    IncludeState includes;
+    {
+      std::error_code ec;
+      auto canon = fs::weakly_canonical(path, ec).string();
+      includes.chain.push_back(ec ? path : canon);
+    }
+    if (root["stages"]) collect_stages(P, path, root["stages"], raw, includes, overrides);
+
+    for (auto& r : raw) {
+      const YAML::Node& n = r.node;
+      StageSpec st;
+      st.file = r.file;
+      st.line = n.Mark().line + 1;
+      st.column = n.Mark().column + 1;
+      st.plugin = P.text(r.file, n, "plugin", "", "").value_or("");
+      const auto given_id = P.text(r.file, n, "id", "", st.plugin);
+      st.id = given_id.value_or(n["id"] ? "" : st.plugin);
+      P.check_keys(r.file, n, {"id", "plugin", "params", "inputs", "fallback_for"}, {"plugin"}, st.id, st.plugin, "a stage");
+      if (st.plugin.empty() || st.id.empty()) continue;  // reported above
+      // Stage ids name output keys (id.port) and debug-picture files: a plain name only.
+      const bool plain = std::all_of(st.id.begin(), st.id.end(), [](char c) {
+        return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+      });
+      if (!plain) {
+        P.add(r.file, n["id"] ? n["id"].Mark() : n["plugin"].Mark(), st.id, st.plugin, "id",
+              std::string("a stage id may hold letters, digits, '_' and '-' only") +
+                  (given_id ? "" : "; this stage has no 'id', so its plugin name was used: give it an 'id'"));
+        continue;
+      }
+      if (!ids.insert(st.id).second) {
+        P.add(r.file, n["id"] ? n["id"].Mark() : n.Mark(), st.id, st.plugin, "id",
+              "duplicate stage id (give each stage a unique 'id')");
+        continue;
+      }
+      st.loaded = P.load_plugin(r.file, n["plugin"], st.id, st.plugin);
+      if (!st.loaded) {
+        failed_ids.insert(st.id);
+        continue;
+      }
+      if (st.loaded->info.kind == PluginKind::source || st.loaded->info.kind == PluginKind::sensor ||
+          st.loaded->info.kind == PluginKind::robot) {
+        const bool robot = st.loaded->info.kind == PluginKind::robot;
+        P.add(r.file, n["plugin"].Mark(), st.id, st.plugin, "plugin",
+              std::string("a ") + plugin_kind_name(st.loaded->info.kind) + " plugin can only be used under '" +
+                  (robot ? "robot:" : st.loaded->info.kind == PluginKind::sensor ? "sensor:' or 'source:" : "source:") + "'");
+        failed_ids.insert(st.id);
+        continue;
+      }
+      if (st.loaded->info.needs_robot && !spec.robot.loaded && spec.robot.plugin.empty()) {
+        std::string known;
+        for (const auto& name : registry.names(PluginKind::robot)) known += (known.empty() ? "" : ", ") + name;
+        P.add(r.file, n["plugin"].Mark(), st.id, st.plugin, "plugin",
+              "this stage drives an arm: the descriptor needs a 'robot:' (known robots: " + (known.empty() ? "none" : known) +
+                  "), for example `robot: {plugin: baxter}`");
+      }
+      YAML::Node ov;
+      std::string ov_file;
+      if (auto it = overrides.find(st.id); it != overrides.end()) {
+        ov_file = it->second.first;
+        ov = it->second.second;
+        used_overrides.insert(st.id);
+      }
+      st.params = P.parse_params(r.file, n["params"], ov, ov_file, *st.loaded, st.id);
+      st.binding.stage_id = st.id;
+      st.binding.plugin = st.plugin;
+      parsed.push_back({r, std::move(st)});
+    }
+  }
+
+  // ------------------------------------------------------------------ wire
+  void wire() {
+    for (auto& ps : parsed) {
+      const RawStage& r = ps.raw;
+      const YAML::Node& n = r.node;
+      StageSpec st = std::move(ps.st);
+      // Inputs: explicit wiring first, then by port name from the latest earlier producer.
+      std::map<std::string, YAML::Node> explicit_inputs;
+      if (n["inputs"]) {
+        if (!n["inputs"].IsMap()) P.add(r.file, n["inputs"].Mark(), st.id, st.plugin, "inputs", "expected a map of port: stage.port");
+        else
+          for (auto it = n["inputs"].begin(); it != n["inputs"].end(); ++it) {
+            auto port_key = P.key_text(r.file, it->first, st.id, st.plugin);
+            if (!port_key) continue;
+            const std::string port_name = *port_key;
+            if (!it->second.IsScalar() || it->second.Scalar().empty()) {
+              P.add(r.file, it->second.Mark(), st.id, st.plugin, "inputs." + port_name, "expected 'stage_id.port'");
+              continue;
+            }
+            bool declared = false;
+            for (const auto& i : st.loaded->info.inputs) declared |= i.name == port_name;
+            if (!declared) {
+              std::string known;
+              for (const auto& i : st.loaded->info.inputs) known += " " + i.name;
+              P.add(r.file, it->first.Mark(), st.id, st.plugin, "inputs." + port_name,
+                    "the plugin has no input port of this name; its inputs are:" + (known.empty() ? " none" : known));
+              continue;
+            }
+            explicit_inputs[port_name] = it->second;
+          }
+      }
+      for (const auto& in : st.loaded->info.inputs) {
+        std::string key;
+        if (auto e = explicit_inputs.find(in.name); e != explicit_inputs.end()) {
+          key = e->second.Scalar();
+          auto producer = key.substr(0, key.find('.'));
+          if (failed_ids.count(producer)) continue;  // already reported
+          auto pr = produced.find(key);
+          if (pr == produced.end()) {
+            std::string avail;
+            for (const auto& [k, t] : produced)
+              if (t == in.type) avail += " " + k;
+            P.add(r.file, e->second.Mark(), st.id, st.plugin, "inputs." + in.name,
+                  "'" + key + "' is not an output of an earlier stage (use stage_id.port); earlier outputs of type " +
+                      port_type_name(in.type) + ":" + (avail.empty() ? " none" : avail));
+            continue;
+          }
+          if (pr->second != in.type) {
+            P.add(r.file, e->second.Mark(), st.id, st.plugin, "inputs." + in.name,
+                  std::string("type mismatch: input '") + in.name + "' is a " + port_type_name(in.type) + " but '" +
+                      key + "' is a " + port_type_name(pr->second));
+            continue;
+          }
+        } else if (auto l = latest_by_port.find(in.name); l != latest_by_port.end()) {
+          key = l->second;
+          if (produced[key] != in.type) {
+            P.add(r.file, n.Mark(), st.id, st.plugin, "inputs." + in.name,
+                  std::string("type mismatch: input '") + in.name + "' is a " + port_type_name(in.type) +
+                      " but the latest output of that name, '" + key + "', is a " + port_type_name(produced[key]) +
+                      "; wire it explicitly with inputs: {" + in.name + ": stage.port}");
+            continue;
+          }
+        } else if (!in.optional) {
+          if (!P.some_plugin_failed)
+            P.add(r.file, n.Mark(), st.id, st.plugin, "inputs." + in.name,
+                  std::string("input port '") + in.name + "' (" + port_type_name(in.type) +
+                      ") is not connected: no earlier stage outputs '" + in.name +
+                      "'; wire it with inputs: {" + in.name + ": stage.port}");
+          continue;
+        }
+        st.binding.inputs[in.name] = {key, in.type};
+      }
+      if (n["fallback_for"]) {
+        // Stands in for an earlier stage: same output keys, each port of the same type.
+        st.fallback_for = P.text(r.file, n, "fallback_for", st.id, st.plugin).value_or("");
+        if (st.fallback_for.empty()) continue;  // reported
+        const StageSpec* target = nullptr;
+        for (const auto& e : spec.stages)
+          if (e.id == st.fallback_for) target = &e;
+        if (!target) {
+          std::string known;
+          for (const auto& e : spec.stages) known += (known.empty() ? "" : ", ") + e.id;
+          P.add(r.file, n["fallback_for"].Mark(), st.id, st.plugin, "fallback_for",
+                "'" + st.fallback_for + "' is not an earlier stage (earlier stages: " + (known.empty() ? "none" : known) + ")");
+          continue;
+        }
+        if (!target->fallback_for.empty()) {
+          P.add(r.file, n["fallback_for"].Mark(), st.id, st.plugin, "fallback_for", "'" + st.fallback_for + "' is itself a fallback");
+          continue;
+        }
+        bool ok = true;
+        for (const auto& o : st.loaded->info.outputs) {
+          auto t = target->binding.outputs.find(o.name);
+          if (t == target->binding.outputs.end() || t->second.type != o.type) {
+            P.add(r.file, n["fallback_for"].Mark(), st.id, st.plugin, "fallback_for",
+                  "output '" + o.name + "' (" + port_type_name(o.type) + ") has no port of that name and type on '" + st.fallback_for + "'");
+            ok = false;
+            continue;
+          }
+          st.binding.outputs[o.name] = t->second;
+        }
+        if (!ok) continue;
+      } else {
+        bind_outputs(st);
+      }
+      spec.stages.push_back(std::move(st));
+    }
+    for (const auto& [id, ov] : overrides)
+      if (!used_overrides.count(id))
+        P.add(ov.first, ov.second.Mark(), id, "", "params", "parameter override for a stage id that the include does not define");
+  }
+
+  // ------------------------------------------------------------------ select
+  void select() {
+    // Which outputs are the result: the grasp of the last stage that outputs one (the selector);
+    // the candidates are what that stage chose from (its pose-list input), else the last pose
+    // list made before it. Never a later stage's pose list (a planner's tool path).
+    const StageSpec* grasp_stage = nullptr;
+    for (const auto& st : spec.stages)
+      for (const auto& o : st.loaded->info.outputs) {
+        if (!st.fallback_for.empty()) continue;  // writes its target's keys
+        if (o.type == PortType::grasp) spec.grasp_key = st.id + "." + o.name, grasp_stage = &st;
+      }
+    if (grasp_stage) {
+      for (const auto& [port, in] : grasp_stage->binding.inputs)
+        if (in.type == PortType::pose_list) spec.candidates_key = in.key;
+      if (spec.candidates_key.empty())
+        for (const auto& st : spec.stages) {
+          if (&st == grasp_stage) break;
+          for (const auto& o : st.loaded->info.outputs)
+            if (o.type == PortType::pose_list && st.fallback_for.empty()) spec.candidates_key = st.id + "." + o.name;
+        }
+    }
+    if (auto out = root["outputs"]) {
+      if (!out.IsMap()) P.add(path, out.Mark(), "", "", "outputs", "expected a map with 'grasp' and/or 'candidates'");
+      else {
+        P.check_keys(path, out, {"grasp", "candidates"}, {}, "", "", "outputs");
+        auto pick = [&](const char* k, PortType t, std::string& dst) {
+          if (!out[k]) return;
+          auto value = P.text(path, out, k, "", "");
+          if (!value) return;
+          const std::string key = *value;
+          auto pr = produced.find(key);
+          if (pr == produced.end()) P.add(path, out[k].Mark(), "", "", std::string("outputs.") + k, "'" + key + "' is not a stage output");
+          else if (pr->second != t)
+            P.add(path, out[k].Mark(), "", "", std::string("outputs.") + k,
+                  "'" + key + "' is a " + port_type_name(pr->second) + ", expected a " + port_type_name(t));
+          else dst = key;
+        };
+        pick("grasp", PortType::grasp, spec.grasp_key);
+        pick("candidates", PortType::pose_list, spec.candidates_key);
+      }
+    }
+  }
+};
 }  // namespace
 
 PipelineSpec load_pipeline(const std::string& path, Registry& registry, const LoadOptions& options) {
   try {
-    return load_checked(path, registry, options);
+    return DescriptorLoader(path, registry, options).load();
   } catch (const YAML::Exception& e) {  // a yaml-cpp check missed above: still a ConfigError with a position
     Diagnostic d;
     d.file = path;
@@ -299,351 +681,6 @@ PipelineSpec load_pipeline(const std::string& path, Registry& registry, const Lo
     throw ConfigError({d});
   }
 }
-
-namespace {
-PipelineSpec load_checked(const std::string& path, Registry& registry, const LoadOptions& options) {
-  Parser P{registry, {}, false};
-  PipelineSpec spec;
-  spec.file = path;
-  yaml::Checker loader(path);
-  YAML::Node root = loader.load(path);
-  loader.throw_if_any();
-  if (!root.IsMap()) {
-    P.add(path, root.Mark(), "", "", "", "a pipeline descriptor must be a YAML map");
-    throw ConfigError(P.diags);
-  }
-  P.check_keys(path, root, {"crease", "name", "description", "source", "sensor", "robot", "stages", "outputs"},
-               {"crease", "name", "stages"}, "", "", "the pipeline");
-  // Frames come from `sensor:` (a camera that describes itself) or `source:` (any source).
-  const char* source_key = root["sensor"] ? "sensor" : "source";
-  if (root["sensor"] && root["source"])
-    P.add(path, root["sensor"].Mark(), "", "", "sensor", "give either 'sensor:' or 'source:', not both");
-  else if (!root["sensor"] && !root["source"] && !options.input_override)
-    P.add(path, root.Mark(), "", "", "source", "missing required key (a 'source:' or a 'sensor:' gives the frames)");
-  if (auto v = P.text(path, root, "crease", "", ""); v && *v != "1")
-    P.add(path, root["crease"].Mark(), "", "", "crease", "unsupported descriptor format version '" + *v +
-          "' (this crease reads version 1)");
-  if (auto v = P.text(path, root, "name", "", "")) spec.name = *v;
-  if (root["description"] && root["description"].IsScalar()) spec.description = root["description"].Scalar();
-
-  // Outputs produced so far: key -> type, and port name -> latest key (default wiring).
-  std::map<std::string, PortType> produced;
-  std::map<std::string, std::string> latest_by_port;
-  std::set<std::string> ids;
-  std::set<std::string> failed_ids;
-
-  auto bind_outputs = [&](StageSpec& st) {
-    for (const auto& o : st.loaded->info.outputs) {
-      std::string key = st.id + "." + o.name;
-      st.binding.outputs[o.name] = {key, o.type};
-      produced[key] = o.type;
-      latest_by_port[o.name] = key;
-    }
-  };
-
-  // Robot: created before every stage, which gets it through Stage::connect.
-  if (YAML::Node rob = root["robot"]) {
-    if (!rob.IsMap()) {
-      P.add(path, rob.Mark(), "robot", "", "robot", "expected a map with 'plugin' and 'params'");
-    } else {
-      P.check_keys(path, rob, {"plugin", "params"}, {"plugin"}, "robot", "", "the robot");
-      spec.robot.id = "robot";
-      spec.robot.file = path;
-      spec.robot.line = rob.Mark().line + 1;
-      spec.robot.column = rob.Mark().column + 1;
-      if (auto plugin = P.text(path, rob, "plugin", "robot", "")) {
-        spec.robot.plugin = *plugin;
-        if (!registry.has(*plugin)) {
-          std::string known;
-          for (const auto& n : registry.names(PluginKind::robot)) known += (known.empty() ? "" : ", ") + n;
-          P.add(path, rob["plugin"].Mark(), "robot", *plugin, "plugin",
-                "unknown robot '" + *plugin + "'; known robots: " + (known.empty() ? "none" : known) +
-                    " (a robot plugin has kind robot; `crease plugins` lists them)");
-        } else if ((spec.robot.loaded = P.load_plugin(path, rob["plugin"], "robot", *plugin))) {
-          if (spec.robot.loaded->info.kind != PluginKind::robot) {
-            P.add(path, rob["plugin"].Mark(), "robot", *plugin, "plugin",
-                  std::string("plugin is a ") + plugin_kind_name(spec.robot.loaded->info.kind) + ", not a robot");
-            spec.robot.loaded = nullptr;
-          } else {
-            spec.robot.params = P.parse_params(path, rob["params"], {}, "", *spec.robot.loaded, "robot");
-            spec.robot.binding.stage_id = "robot";
-            spec.robot.binding.plugin = *plugin;
-            // Every robot gives the frame its camera pose (Pipeline::next writes it).
-            spec.robot.binding.outputs["camera_pose"] = {"robot.camera_pose", PortType::transform};
-            produced["robot.camera_pose"] = PortType::transform;
-            latest_by_port["camera_pose"] = "robot.camera_pose";
-          }
-        }
-      }
-      ids.insert("robot");
-    }
-  }
-
-  // Source.
-  YAML::Node src = root[source_key];
-  if (options.input_override) {
-    // --input reads with the file source; a descriptor whose source is already `file` keeps its
-    // other parameters (max_points, frame_id, ...).
-    YAML::Node n;
-    const bool own_file = src && src.IsMap() && src["plugin"] && src["plugin"].IsScalar() && src["plugin"].Scalar() == "file";
-    if (own_file) n = YAML::Clone(src);
-    n["plugin"] = "file";
-    if (!n["params"] || !n["params"].IsMap()) n["params"] = YAML::Node(YAML::NodeType::Map);
-    n["params"]["path"] = *options.input_override;
-    src = n;
-  }
-  if (!options.source_params.empty() && src && src.IsMap()) {
-    src = YAML::Clone(src);
-    for (const auto& [k, v] : options.source_params) src["params"][k] = v;
-  }
-  if (src && src.IsMap()) {
-    P.check_keys(path, src, {"id", "plugin", "params"}, {"plugin"}, source_key, "", std::string("the ") + source_key);
-    spec.source.id = P.text(path, src, "id", "source", "").value_or("source");
-    spec.source.file = path;
-    spec.source.line = src.Mark().line + 1;
-    spec.source.column = src.Mark().column + 1;
-    if (auto plugin = P.text(path, src, "plugin", spec.source.id, "")) {
-      spec.source.plugin = *plugin;
-      spec.source.loaded = P.load_plugin(path, src["plugin"], spec.source.id, spec.source.plugin);
-      if (spec.source.loaded) {
-        const PluginKind kind = spec.source.loaded->info.kind;
-        const bool as_sensor = std::string(source_key) == "sensor" && !options.input_override;
-        if (as_sensor ? kind != PluginKind::sensor : kind != PluginKind::source && kind != PluginKind::sensor) {
-          P.add(path, src["plugin"].Mark(), spec.source.id, spec.source.plugin, "plugin",
-                std::string("plugin is a ") + plugin_kind_name(kind) + ", not a " + (as_sensor ? "sensor" : "source") +
-                    (as_sensor && kind == PluginKind::source ? " (a plain source goes under 'source:')" : ""));
-          spec.source.loaded = nullptr;
-        } else {
-          spec.source.params = P.parse_params(path, src["params"], {}, "", *spec.source.loaded, spec.source.id);
-          spec.source.binding.stage_id = spec.source.id;
-          spec.source.binding.plugin = spec.source.plugin;
-          bind_outputs(spec.source);
-        }
-      }
-    }
-    ids.insert(spec.source.id);
-  } else if (root[source_key]) {
-    P.add(path, root[source_key].Mark(), "", "", source_key, "expected a map with 'plugin' and 'params'");
-  }
-
-  // Stages, with includes expanded in place.
-  std::vector<RawStage> raw;
-  std::map<std::string, std::pair<std::string, YAML::Node>> overrides;
-  IncludeState includes;
-  {
-    std::error_code ec;
-    auto canon = fs::weakly_canonical(path, ec).string();
-    includes.chain.push_back(ec ? path : canon);
-  }
-  if (root["stages"]) collect_stages(P, path, root["stages"], raw, includes, overrides);
-  std::set<std::string> used_overrides;
-
-  for (auto& r : raw) {
-    const YAML::Node& n = r.node;
-    StageSpec st;
-    st.file = r.file;
-    st.line = n.Mark().line + 1;
-    st.column = n.Mark().column + 1;
-    st.plugin = P.text(r.file, n, "plugin", "", "").value_or("");
-    const auto given_id = P.text(r.file, n, "id", "", st.plugin);
-    st.id = given_id.value_or(n["id"] ? "" : st.plugin);
-    P.check_keys(r.file, n, {"id", "plugin", "params", "inputs", "fallback_for"}, {"plugin"}, st.id, st.plugin, "a stage");
-    if (st.plugin.empty() || st.id.empty()) continue;  // reported above
-    // Stage ids name output keys (id.port) and debug-picture files: a plain name only.
-    const bool plain = std::all_of(st.id.begin(), st.id.end(), [](char c) {
-      return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
-    });
-    if (!plain) {
-      P.add(r.file, n["id"] ? n["id"].Mark() : n["plugin"].Mark(), st.id, st.plugin, "id",
-            std::string("a stage id may hold letters, digits, '_' and '-' only") +
-                (given_id ? "" : "; this stage has no 'id', so its plugin name was used: give it an 'id'"));
-      continue;
-    }
-    if (!ids.insert(st.id).second) {
-      P.add(r.file, n["id"] ? n["id"].Mark() : n.Mark(), st.id, st.plugin, "id",
-            "duplicate stage id (give each stage a unique 'id')");
-      continue;
-    }
-    st.loaded = P.load_plugin(r.file, n["plugin"], st.id, st.plugin);
-    if (!st.loaded) {
-      failed_ids.insert(st.id);
-      continue;
-    }
-    if (st.loaded->info.kind == PluginKind::source || st.loaded->info.kind == PluginKind::sensor ||
-        st.loaded->info.kind == PluginKind::robot) {
-      const bool robot = st.loaded->info.kind == PluginKind::robot;
-      P.add(r.file, n["plugin"].Mark(), st.id, st.plugin, "plugin",
-            std::string("a ") + plugin_kind_name(st.loaded->info.kind) + " plugin can only be used under '" +
-                (robot ? "robot:" : st.loaded->info.kind == PluginKind::sensor ? "sensor:' or 'source:" : "source:") + "'");
-      failed_ids.insert(st.id);
-      continue;
-    }
-    if (st.loaded->info.needs_robot && !spec.robot.loaded && spec.robot.plugin.empty()) {
-      std::string known;
-      for (const auto& name : registry.names(PluginKind::robot)) known += (known.empty() ? "" : ", ") + name;
-      P.add(r.file, n["plugin"].Mark(), st.id, st.plugin, "plugin",
-            "this stage drives an arm: the descriptor needs a 'robot:' (known robots: " + (known.empty() ? "none" : known) +
-                "), for example `robot: {plugin: baxter}`");
-    }
-    YAML::Node ov;
-    std::string ov_file;
-    if (auto it = overrides.find(st.id); it != overrides.end()) {
-      ov_file = it->second.first;
-      ov = it->second.second;
-      used_overrides.insert(st.id);
-    }
-    st.params = P.parse_params(r.file, n["params"], ov, ov_file, *st.loaded, st.id);
-    st.binding.stage_id = st.id;
-    st.binding.plugin = st.plugin;
-
-    // Inputs: explicit wiring first, then by port name from the latest earlier producer.
-    std::map<std::string, YAML::Node> explicit_inputs;
-    if (n["inputs"]) {
-      if (!n["inputs"].IsMap()) P.add(r.file, n["inputs"].Mark(), st.id, st.plugin, "inputs", "expected a map of port: stage.port");
-      else
-        for (auto it = n["inputs"].begin(); it != n["inputs"].end(); ++it) {
-          auto port_key = P.key_text(r.file, it->first, st.id, st.plugin);
-          if (!port_key) continue;
-          const std::string port_name = *port_key;
-          if (!it->second.IsScalar() || it->second.Scalar().empty()) {
-            P.add(r.file, it->second.Mark(), st.id, st.plugin, "inputs." + port_name, "expected 'stage_id.port'");
-            continue;
-          }
-          bool declared = false;
-          for (const auto& i : st.loaded->info.inputs) declared |= i.name == port_name;
-          if (!declared) {
-            std::string known;
-            for (const auto& i : st.loaded->info.inputs) known += " " + i.name;
-            P.add(r.file, it->first.Mark(), st.id, st.plugin, "inputs." + port_name,
-                  "the plugin has no input port of this name; its inputs are:" + (known.empty() ? " none" : known));
-            continue;
-          }
-          explicit_inputs[port_name] = it->second;
-        }
-    }
-    for (const auto& in : st.loaded->info.inputs) {
-      std::string key;
-      if (auto e = explicit_inputs.find(in.name); e != explicit_inputs.end()) {
-        key = e->second.Scalar();
-        auto producer = key.substr(0, key.find('.'));
-        if (failed_ids.count(producer)) continue;  // already reported
-        auto pr = produced.find(key);
-        if (pr == produced.end()) {
-          std::string avail;
-          for (const auto& [k, t] : produced)
-            if (t == in.type) avail += " " + k;
-          P.add(r.file, e->second.Mark(), st.id, st.plugin, "inputs." + in.name,
-                "'" + key + "' is not an output of an earlier stage (use stage_id.port); earlier outputs of type " +
-                    port_type_name(in.type) + ":" + (avail.empty() ? " none" : avail));
-          continue;
-        }
-        if (pr->second != in.type) {
-          P.add(r.file, e->second.Mark(), st.id, st.plugin, "inputs." + in.name,
-                std::string("type mismatch: input '") + in.name + "' is a " + port_type_name(in.type) + " but '" +
-                    key + "' is a " + port_type_name(pr->second));
-          continue;
-        }
-      } else if (auto l = latest_by_port.find(in.name); l != latest_by_port.end()) {
-        key = l->second;
-        if (produced[key] != in.type) {
-          P.add(r.file, n.Mark(), st.id, st.plugin, "inputs." + in.name,
-                std::string("type mismatch: input '") + in.name + "' is a " + port_type_name(in.type) +
-                    " but the latest output of that name, '" + key + "', is a " + port_type_name(produced[key]) +
-                    "; wire it explicitly with inputs: {" + in.name + ": stage.port}");
-          continue;
-        }
-      } else if (!in.optional) {
-        if (!P.some_plugin_failed)
-          P.add(r.file, n.Mark(), st.id, st.plugin, "inputs." + in.name,
-                std::string("input port '") + in.name + "' (" + port_type_name(in.type) +
-                    ") is not connected: no earlier stage outputs '" + in.name +
-                    "'; wire it with inputs: {" + in.name + ": stage.port}");
-        continue;
-      }
-      st.binding.inputs[in.name] = {key, in.type};
-    }
-    if (n["fallback_for"]) {
-      // Stands in for an earlier stage: same output keys, each port of the same type.
-      st.fallback_for = P.text(r.file, n, "fallback_for", st.id, st.plugin).value_or("");
-      if (st.fallback_for.empty()) continue;  // reported
-      const StageSpec* target = nullptr;
-      for (const auto& e : spec.stages)
-        if (e.id == st.fallback_for) target = &e;
-      if (!target) {
-        std::string known;
-        for (const auto& e : spec.stages) known += (known.empty() ? "" : ", ") + e.id;
-        P.add(r.file, n["fallback_for"].Mark(), st.id, st.plugin, "fallback_for",
-              "'" + st.fallback_for + "' is not an earlier stage (earlier stages: " + (known.empty() ? "none" : known) + ")");
-        continue;
-      }
-      if (!target->fallback_for.empty()) {
-        P.add(r.file, n["fallback_for"].Mark(), st.id, st.plugin, "fallback_for", "'" + st.fallback_for + "' is itself a fallback");
-        continue;
-      }
-      bool ok = true;
-      for (const auto& o : st.loaded->info.outputs) {
-        auto t = target->binding.outputs.find(o.name);
-        if (t == target->binding.outputs.end() || t->second.type != o.type) {
-          P.add(r.file, n["fallback_for"].Mark(), st.id, st.plugin, "fallback_for",
-                "output '" + o.name + "' (" + port_type_name(o.type) + ") has no port of that name and type on '" + st.fallback_for + "'");
-          ok = false;
-          continue;
-        }
-        st.binding.outputs[o.name] = t->second;
-      }
-      if (!ok) continue;
-    } else {
-      bind_outputs(st);
-    }
-    spec.stages.push_back(std::move(st));
-  }
-  for (const auto& [id, ov] : overrides)
-    if (!used_overrides.count(id))
-      P.add(ov.first, ov.second.Mark(), id, "", "params", "parameter override for a stage id that the include does not define");
-
-  // Which outputs are the result: the grasp of the last stage that outputs one (the selector);
-  // the candidates are what that stage chose from (its pose-list input), else the last pose
-  // list made before it. Never a later stage's pose list (a planner's tool path).
-  const StageSpec* grasp_stage = nullptr;
-  for (const auto& st : spec.stages)
-    for (const auto& o : st.loaded->info.outputs) {
-      if (!st.fallback_for.empty()) continue;  // writes its target's keys
-      if (o.type == PortType::grasp) spec.grasp_key = st.id + "." + o.name, grasp_stage = &st;
-    }
-  if (grasp_stage) {
-    for (const auto& [port, in] : grasp_stage->binding.inputs)
-      if (in.type == PortType::pose_list) spec.candidates_key = in.key;
-    if (spec.candidates_key.empty())
-      for (const auto& st : spec.stages) {
-        if (&st == grasp_stage) break;
-        for (const auto& o : st.loaded->info.outputs)
-          if (o.type == PortType::pose_list && st.fallback_for.empty()) spec.candidates_key = st.id + "." + o.name;
-      }
-  }
-  if (auto out = root["outputs"]) {
-    if (!out.IsMap()) P.add(path, out.Mark(), "", "", "outputs", "expected a map with 'grasp' and/or 'candidates'");
-    else {
-      P.check_keys(path, out, {"grasp", "candidates"}, {}, "", "", "outputs");
-      auto pick = [&](const char* k, PortType t, std::string& dst) {
-        if (!out[k]) return;
-        auto value = P.text(path, out, k, "", "");
-        if (!value) return;
-        const std::string key = *value;
-        auto pr = produced.find(key);
-        if (pr == produced.end()) P.add(path, out[k].Mark(), "", "", std::string("outputs.") + k, "'" + key + "' is not a stage output");
-        else if (pr->second != t)
-          P.add(path, out[k].Mark(), "", "", std::string("outputs.") + k,
-                "'" + key + "' is a " + port_type_name(pr->second) + ", expected a " + port_type_name(t));
-        else dst = key;
-      };
-      pick("grasp", PortType::grasp, spec.grasp_key);
-      pick("candidates", PortType::pose_list, spec.candidates_key);
-    }
-  }
-  if (!P.diags.empty()) throw ConfigError(P.diags);
-  return spec;
-}
-}  // namespace
 
 Pipeline::Pipeline(PipelineSpec spec) : spec_(std::move(spec)) {
   std::vector<Diagnostic> diags;
