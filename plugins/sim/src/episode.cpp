@@ -34,8 +34,6 @@ Truth with_cloths(const Truth& before, const std::vector<std::size_t>& keep, con
   t.spec.cloths = t.cloth_names;
   return t;
 }
-
-int steps_for(double seconds) { return static_cast<int>(std::lround(seconds / World::kStep)); }
 }  // namespace
 
 BinUpdate bin_after_grasp(const Truth& before, const JudgeOutcome& o, const std::string& state, double lifted_fraction, double settle_s) {

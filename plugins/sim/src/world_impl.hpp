@@ -8,6 +8,8 @@
 #include <BulletSoftBody/btSoftRigidDynamicsWorld.h>
 #include <btBulletDynamicsCommon.h>
 
+#include <random>
+
 namespace crease::sim {
 
 inline btVector3 bt(const Eigen::Vector3d& v) { return {btScalar(v.x()), btScalar(v.y()), btScalar(v.z())}; }
@@ -54,6 +56,29 @@ struct World::Impl {
   void separate_cloth_nodes();
   bool touches_static(btCollisionObject* obj, std::string* name);
 };
+
+// ---- generation helpers shared by scene.cpp (generate), motions.cpp and episode.cpp
+struct Rng {
+  explicit Rng(std::uint64_t seed) : engine(seed) {}
+  double uniform(double a, double b) { return std::uniform_real_distribution<double>(a, b)(engine); }
+  int integer(int a, int b) { return std::uniform_int_distribution<int>(a, b)(engine); }
+  std::mt19937_64 engine;
+};
+std::vector<Eigen::Vector3d> nodes_of(const btSoftBody* b);
+int steps_for(double seconds);
+/// Holding a node: zero inverse mass, moved by hand (pin); release gives its mass back.
+void hold_node(btSoftBody* b, int node);
+void release_node(btSoftBody* b, int node, btScalar mass);
+void pin(btSoftBody* b, int node, const Eigen::Vector3d& x);
+double lerp(double a, double b, double s);
+double fraction_outside_bin(const BinGeometry& b, const std::vector<Eigen::Vector3d>& nodes);
+/// The generation motions (motions.cpp); each returns whether the cloth settled as intended.
+bool drop_into_bin(World::Impl& w, const ClothKind& kind, const BinGeometry& bin, Rng& rng);
+bool drape_over_rim(World::Impl& w, const ClothKind& kind, const BinGeometry& bin, Rng& rng);
+bool spread_in_bin(World::Impl& w, const ClothKind& kind, const BinGeometry& bin, Rng& rng);
+/// `fixed_depth` >= 0: a robot's load to that depth (episodes); else the generator's adaptive one.
+bool load_into_drum(World::Impl& w, const ClothKind& kind, const MachineGeometry& m, Rng& rng, double& depth_bias, std::string* why,
+                    double fixed_depth = -1.0);
 
 /// The generator's loading motion, for episodes (episode.cpp): a new cloth of `kind` held by a
 /// corner or a short edge is carried through the door ring to `depth_m` past the front and
