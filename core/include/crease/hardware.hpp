@@ -35,8 +35,11 @@ class BOOST_SYMBOL_VISIBLE Robot {
   virtual const robot::GripperSpec& gripper() const = 0;
   /// The camera's optical frame in the gripper endpoint frame (hand-eye calibration).
   virtual Eigen::Isometry3d hand_eye() const = 0;
-  /// The arm's configuration when a frame is taken (the observation pose).
+  /// The arm's configuration when a frame is taken (the observation pose, over the bin).
   virtual robot::Vector observation_joints() const = 0;
+  /// The observation pose in front of the washing machine's door (the recovery task); a robot
+  /// with no such pose looks from its one observation pose.
+  virtual robot::Vector door_observation_joints() const { return observation_joints(); }
   /// How far the bin task lifts a grasped cloth: what the arm can reach from its bin grasps.
   virtual double lift_height_m() const = 0;
   /// A driver for the arm. A simulated robot starts it at `q_start`; a real one connects to the
@@ -63,6 +66,7 @@ class BOOST_SYMBOL_VISIBLE DescribedRobot : public Robot {
     std::string arm;
     std::vector<std::string> arms;  // allowed arm names
     std::vector<double> observe_joints;
+    std::vector<double> observe_door_joints;  // empty: the same as observe_joints
     std::vector<double> hand_eye;  // x y z roll pitch yaw
     double lift_height_m = 0.6;
     std::string lift_doc;  // why this lift
@@ -74,6 +78,7 @@ class BOOST_SYMBOL_VISIBLE DescribedRobot : public Robot {
   const robot::GripperSpec& gripper() const override { return gripper_; }
   Eigen::Isometry3d hand_eye() const override { return hand_eye_; }
   robot::Vector observation_joints() const override { return q_observe_; }
+  robot::Vector door_observation_joints() const override { return q_door_; }
   double lift_height_m() const override { return lift_; }
   /// A SimulatedArm at `rate_hz` (parameter `rate`).
   std::unique_ptr<robot::ArmDriver> driver(const robot::Vector& q_start) const override;
@@ -82,7 +87,7 @@ class BOOST_SYMBOL_VISIBLE DescribedRobot : public Robot {
   robot::ArmModel arm_;
   robot::GripperSpec gripper_;
   Eigen::Isometry3d hand_eye_ = Eigen::Isometry3d::Identity();
-  robot::Vector q_observe_;
+  robot::Vector q_observe_, q_door_;
   double lift_ = 0.6, rate_hz_ = 100;
 };
 

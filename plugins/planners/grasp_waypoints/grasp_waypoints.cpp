@@ -91,7 +91,7 @@ class GraspWaypoints final : public crease::Stage {
     const std::string file = p.text("controller");
     controller_ = std::make_unique<crease::control::TaskPriorityController>(
         file.empty() ? crease::control::default_controller() : crease::control::load_controller(file));
-    q_observe_ = robot_->observation_joints();
+    q_observe_ = p.text("task") == "recovery" ? robot_->door_observation_joints() : robot_->observation_joints();
     X_EC_ = robot_->hand_eye();
     recovery_ = p.text("task") == "recovery";
     pregrasp_ = p.real("pregrasp_distance");
@@ -181,6 +181,13 @@ class GraspWaypoints final : public crease::Stage {
       if (name == "grasp") {
         arm.set_gripper(true);
         next_tip_sample = t;
+      }
+      // Recovery pushes toward the drum centre as far as the arm goes: a push that stalls short
+      // of the centre, after moving the cloth at least 5 cm in, is kept (and reported).
+      if (!r.reached && recovery_ && name == "push" && r.trajectory.size() > 1 &&
+          (model_.forward(r.trajectory.back()).translation() - model_.forward(r.trajectory.front()).translation()).norm() > 0.05) {
+        report.set("push_short_of_centre_m", r.position_error_m);
+        continue;
       }
       if (!r.reached) {
         traj.reachable = false;

@@ -195,6 +195,7 @@ Task load_task(const std::string& path, const std::map<std::string, std::string>
 struct Blackboard {
   bool bin_empty = false, nothing_hangs = false;
   std::vector<std::string> holding;
+  std::vector<int> held_nodes;  // where the gripper holds each cloth (node index), -1 unknown
 };
 
 struct Step {
@@ -440,6 +441,7 @@ class Episode {
     s.detail = u.lifted.empty() ? o.reason : "lifted " + lifted + "; " + std::to_string(bin_->cloth_names.size()) + " left in the bin";
     if (!u.dropped.empty()) s.detail += "; " + std::to_string(u.dropped.size()) + " fell out of the bin";
     bb_.holding = u.lifted;
+    bb_.held_nodes = u.held_nodes;
     bb_.bin_empty = false;
     record(s, &o);
     frames_.back().outcome = s.outcome;
@@ -459,13 +461,16 @@ class Episode {
       s.status = "put_aside";
       loaded_ += static_cast<int>(bb_.holding.size());
       bb_.holding.clear();
+      bb_.held_nodes.clear();
       record(s, nullptr);
       return true;
     }
     std::string detail;
-    for (const auto& cloth : bb_.holding) {
+    for (std::size_t k = 0; k < bb_.holding.size(); ++k) {
+      const std::string& cloth = bb_.holding[k];
+      const int held = k < bb_.held_nodes.size() ? bb_.held_nodes[k] : -1;
       const auto u = crease::sim::load_into_machine(*machine_, cloth, depth, seed_ * 7919 + static_cast<std::uint64_t>(s.index),
-                                                    "load" + std::to_string(s.index));
+                                                    "load" + std::to_string(s.index), held);
       machine_ = u.scene;
       s.simulated_s += u.simulated_s + 4.0;  // + the carry from the bin to the door (about 1 m at 0.25 m/s)
       char text[160];
@@ -475,6 +480,7 @@ class Episode {
       ++loaded_;
     }
     bb_.holding.clear();
+    bb_.held_nodes.clear();
     bb_.nothing_hangs = false;  // unknown until the door is looked at
     s.status = "released";
     s.detail = detail;

@@ -44,8 +44,18 @@ BinUpdate bin_after_grasp(const Truth& before, const JudgeOutcome& o, const std:
     throw Error("bin_after_grasp: the judge left " + std::to_string(nodes.size()) + " cloths of " + std::to_string(before.cloth_nodes.size()));
   std::vector<std::size_t> keep;
   for (std::size_t i = 0; i < nodes.size(); ++i) {
-    if (fraction_above(nodes[i], before.bin->rim_z) > lifted_fraction) u.lifted.push_back(before.cloth_names[i]);
-    else keep.push_back(i);
+    if (fraction_above(nodes[i], before.bin->rim_z) > lifted_fraction) {
+      u.lifted.push_back(before.cloth_names[i]);
+      int held = -1;
+      for (const auto& [cloth, node] : o.pinched_nodes)
+        if (cloth == static_cast<int>(i)) {
+          held = node;
+          break;
+        }
+      u.held_nodes.push_back(held);
+    } else {
+      keep.push_back(i);
+    }
   }
   Truth rest = with_cloths(before, keep, nodes, state);
   if (!rest.cloth_nodes.empty() && settle_s > 0) {
@@ -65,12 +75,13 @@ BinUpdate bin_after_grasp(const Truth& before, const JudgeOutcome& o, const std:
   return u;
 }
 
-LoadUpdate load_into_machine(const Truth& machine, const std::string& cloth, double depth_m, std::uint64_t seed, const std::string& state) {
+LoadUpdate load_into_machine(const Truth& machine, const std::string& cloth, double depth_m, std::uint64_t seed, const std::string& state,
+                             int held_node) {
   if (!machine.machine) throw Error("load_into_machine: scene " + machine.spec.id() + " has no machine");
   auto world = World::restore(machine);
   auto& w = world->impl();
   LoadUpdate u;
-  u.simulated_s = carry_cloth_into_drum(w, cloth_kind(cloth, machine.spec.stiffness), depth_m, seed);
+  u.simulated_s = carry_cloth_into_drum(w, cloth_kind(cloth, machine.spec.stiffness), depth_m, seed, held_node);
   Truth t = machine;
   t.spec.state = state;
   t.cloth_nodes = world->cloth_nodes();

@@ -215,6 +215,11 @@ JudgeOutcome judge_grasp(const Truth& scene, const GraspPose& pose, const JudgeP
         std::sort(pinched.begin(), pinched.end(), [](const Pinched& x, const Pinched& y) { return x.centre_distance < y.centre_distance; });
         pinched.resize(static_cast<std::size_t>(P.max_pinched_nodes));
       }
+      {
+        auto by_centre = pinched;
+        std::sort(by_centre.begin(), by_centre.end(), [](const Pinched& x, const Pinched& y) { return x.centre_distance < y.centre_distance; });
+        for (const auto& q : by_centre) o.pinched_nodes.emplace_back(static_cast<int>(q.cloth), q.node);
+      }
       // Layers: pinched nodes grouped by their position across the gap (a layer is one sheet).
       std::vector<double> across;
       for (const auto& q : pinched) {

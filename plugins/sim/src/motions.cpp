@@ -187,17 +187,19 @@ bool spread_in_bin(World::Impl& w, const ClothKind& kind, const BinGeometry& bin
 // Load a cloth into the drum the way a robot might leave it: held by a short edge or a corner,
 // carried through the door ring to a random depth, released; the rest hangs over the ring's lip.
 bool load_into_drum(World::Impl& w, const ClothKind& kind, const MachineGeometry& m, Rng& rng, double& depth_bias, std::string* why,
-                    double fixed_depth) {
+                    double fixed_depth, int held_override) {
   const int rx = static_cast<int>(std::lround(kind.length_m / 0.01)) + 1, ry = static_cast<int>(std::lround(kind.width_m / 0.01)) + 1;
   // Held by the middle of a short edge (the rest hangs out as a wide sheet) or by a corner (it
   // gathers into a rounded strip, as in the real recording drum/hanging_1).
   const bool by_corner = rng.uniform(0, 1) < 0.5;
-  const int held = by_corner ? (rng.uniform(0, 1) < 0.5 ? 0 : (ry - 1) * rx) : (ry / 2) * rx;
+  const int drawn = by_corner ? (rng.uniform(0, 1) < 0.5 ? 0 : (ry - 1) * rx) : (ry / 2) * rx;
+  const int held = held_override >= 0 && held_override < rx * ry ? held_override : drawn;
   const Eigen::Vector3d O = m.opening_centre_W;
   const Eigen::Vector3d hold0 = O + Eigen::Vector3d(rng.uniform(-0.03, 0.03), 0.15, 0) +
                                 Eigen::Vector3d(0, 0, std::max(0.12, kind.length_m + 0.03 - O.z()));
   btScalar node_mass = 0;
-  btSoftBody* b = hang_cloth(w, kind, held, Eigen::Vector3d::UnitX(), hold0, 0.3, &node_mass);
+  // Held anywhere but an edge, the sheet folds over the grasp: give it longer to hang down.
+  btSoftBody* b = hang_cloth(w, kind, held, Eigen::Vector3d::UnitX(), hold0, held == drawn ? 0.3 : 0.6, &node_mass);
   // The insertion depth adapts to the last failure: deeper after a cloth slid out, shallower
   // after one went in whole.
   // A robot's load (an episode) goes to the depth it was told, give or take where it holds.
@@ -234,12 +236,12 @@ bool load_into_drum(World::Impl& w, const ClothKind& kind, const MachineGeometry
   return inside >= 0.15 && out >= 0.10;
 }
 
-double carry_cloth_into_drum(World::Impl& w, const ClothKind& kind, double depth_m, std::uint64_t seed) {
+double carry_cloth_into_drum(World::Impl& w, const ClothKind& kind, double depth_m, std::uint64_t seed, int held_node) {
   if (!w.truth.machine) throw Error("carry_cloth_into_drum: the scene has no machine");
   Rng rng(seed * 0xA24BAED4963EE407ull + 0x10AD);
   double bias = 0;
-  load_into_drum(w, kind, *w.truth.machine, rng, bias, nullptr, depth_m);
-  return 0.3 + 0.4 + 1.2 + 0.4 + 2.0;  // hang, to the ring, in, down, settle (load_into_drum)
+  load_into_drum(w, kind, *w.truth.machine, rng, bias, nullptr, depth_m, held_node);
+  return (held_node >= 0 ? 0.6 : 0.3) + 0.4 + 1.2 + 0.4 + 2.0;  // hang, to the ring, in, down, settle (load_into_drum)
 }
 
 }  // namespace crease::sim

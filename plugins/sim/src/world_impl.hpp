@@ -77,12 +77,13 @@ bool drop_into_bin(World::Impl& w, const ClothKind& kind, const BinGeometry& bin
 bool drape_over_rim(World::Impl& w, const ClothKind& kind, const BinGeometry& bin, Rng& rng);
 bool spread_in_bin(World::Impl& w, const ClothKind& kind, const BinGeometry& bin, Rng& rng);
 /// `fixed_depth` >= 0: a robot's load to that depth (episodes); else the generator's adaptive one.
+/// `held` >= 0: hang it from that node (a robot's grasp) instead of a corner or a short edge.
 bool load_into_drum(World::Impl& w, const ClothKind& kind, const MachineGeometry& m, Rng& rng, double& depth_bias, std::string* why,
-                    double fixed_depth = -1.0);
+                    double fixed_depth = -1.0, int held = -1);
 
 /// The generator's loading motion, for episodes (episode.cpp): a new cloth of `kind` held by a
 /// corner or a short edge is carried through the door ring to `depth_m` past the front and
 /// released, then left to settle. Returns the simulated seconds it took.
-double carry_cloth_into_drum(World::Impl& w, const ClothKind& kind, double depth_m, std::uint64_t seed);
+double carry_cloth_into_drum(World::Impl& w, const ClothKind& kind, double depth_m, std::uint64_t seed, int held_node = -1);
 
 }  // namespace crease::sim

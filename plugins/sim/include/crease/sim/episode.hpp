@@ -13,6 +13,7 @@ namespace crease::sim {
 struct BinUpdate {
   Truth scene;                       // the bin afterwards: lifted and dropped cloths removed, the rest settled
   std::vector<std::string> lifted;   // cloth kinds out of the bin in the gripper (two or more: a multi-cloth pick)
+  std::vector<int> held_nodes;       // per lifted cloth, the node the jaws hold it by (-1: not pinched itself)
   std::vector<std::string> dropped;  // cloth kinds that ended outside the bin
   double settle_s = 0;               // simulated settling of the rest
 };
@@ -29,9 +30,11 @@ struct LoadUpdate {
   double simulated_s = 0;
 };
 /// Carries a cloth of kind `cloth` into the drum of `machine` (a machine scene, with or without
-/// cloths already in it) to `depth_m` past the front, releases it and lets it settle.
+/// cloths already in it) to `depth_m` past the front, releases it and lets it settle. The cloth
+/// hangs from `held_node` (where the bin grasp pinched it), or from a corner or the middle of a
+/// short edge when it is -1.
 LoadUpdate load_into_machine(const Truth& machine, const std::string& cloth, double depth_m, std::uint64_t seed,
-                             const std::string& state);
+                             const std::string& state, int held_node = -1);
 
 /// The machine after a judged recovery push (JudgeOutcome::cloth_nodes_after, already settled).
 Truth machine_after_push(const Truth& before, const JudgeOutcome& outcome, const std::string& state);

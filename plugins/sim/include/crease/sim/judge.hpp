@@ -104,6 +104,8 @@ struct JudgeOutcome {
   /// Every cloth's nodes when the judge stopped (world): bin, the grasp still held up after the
   /// hold; recovery, after the release and settle. An episode's next scene starts from these.
   std::vector<std::vector<Eigen::Vector3d>> cloth_nodes_after;
+  /// The pinched nodes (cloth, node), nearest the jaws' centre first: where the cloth is held.
+  std::vector<std::pair<int, int>> pinched_nodes;
 };
 
 /// Judges `pose_W` (world frame; columns closing, sliding, approach) in a fresh copy of the
