@@ -743,6 +743,8 @@ bool Pipeline::next(Frame& frame) {
   cloud.check();
   frame.name = source_->frame_name();
   frame.put(spec_.source.id + ".cloud", std::move(cloud));
+  if (spec_.source.binding.outputs.count("scene"))
+    if (auto scene = source_->scene()) frame.put(spec_.source.id + ".scene", std::move(*scene));
   if (robot_) {  // where the camera was when the frame was taken (observation pose + hand-eye)
     Transform X;
     X.X = robot_->camera_in_base();

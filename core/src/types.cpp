@@ -102,12 +102,13 @@ const char* port_type_name(PortType t) {
     case PortType::report: return "report";
     case PortType::transform: return "transform";
     case PortType::surface_moments: return "surface_moments";
+    case PortType::scene: return "scene";
   }
   return "?";
 }
 
 PortType port_type_from_name(const std::string& name) {
-  for (int i = 0; i <= static_cast<int>(PortType::surface_moments); ++i)
+  for (int i = 0; i <= static_cast<int>(PortType::scene); ++i)
     if (name == port_type_name(static_cast<PortType>(i))) return static_cast<PortType>(i);
   throw Error("unknown port type '" + name + "'");
 }

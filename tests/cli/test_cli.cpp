@@ -125,6 +125,11 @@ TEST(Cli, UnknownRobotAndMisplacedKindsFailValidation) {
   EXPECT_NE(r.out.find("plugin is a segmenter, not a robot"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("plugin is a source, not a sensor (a plain source goes under 'source:')"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("a robot plugin can only be used under 'robot:'"), std::string::npos) << r.out;
+  // The judge's scene is a port: a source without one is refused at load, naming the input.
+  r = run("validate " + fixture("robots/judge_without_scene.yaml"));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("judge_without_scene.yaml:12:5: stage 'judge' (grasp_judge): key 'inputs.scene': input port 'scene' (scene) is not connected"),
+            std::string::npos) << r.out;
   // The executed descriptors name their robot and validate.
   EXPECT_EQ(run("validate " + pipeline("sim/bin_picking_execute.yaml")).code, 0);
 }

@@ -58,6 +58,9 @@ class BOOST_SYMBOL_VISIBLE Source {
   virtual std::string frame_name() const = 0;
   /// A sensor plugin (kind `sensor`) describes its camera; a plain source (files) has none.
   virtual std::optional<CameraModel> camera() const { return std::nullopt; }
+  /// The simulated scene of the frame just read, when it is one; written to `<id>.scene` when
+  /// the source declares a `scene` output (a judge takes it from there).
+  virtual std::optional<SceneRef> scene() const { return std::nullopt; }
 };
 
 /// The table a plugin library exports. Plain data and function pointers: the only thing the

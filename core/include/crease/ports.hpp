@@ -24,6 +24,7 @@ enum class PortType {
   report,
   transform,
   surface_moments,
+  scene,
 };
 
 const char* port_type_name(PortType t);
@@ -53,6 +54,7 @@ CREASE_PORT_TYPE(JointTrajectory, joint_trajectory)
 CREASE_PORT_TYPE(Report, report)
 CREASE_PORT_TYPE(Transform, transform)
 CREASE_PORT_TYPE(SurfaceMoments, surface_moments)
+CREASE_PORT_TYPE(SceneRef, scene)
 #undef CREASE_PORT_TYPE
 
 /// A declared input or output of a plugin.

@@ -185,6 +185,14 @@ struct JointTrajectory {
   std::string reason;
 };
 
+/// Which simulated scene a frame was rendered from, for a judge that grasps in it: the scene id
+/// (`sim:bin:towel:default:7`) and, when it was read from a saved scene, the folder holding its
+/// truth.json. A source that renders or replays simulated scenes outputs it as `scene`.
+struct SceneRef {
+  std::string id;
+  std::string directory;
+};
+
 /// A stage's account of what it did, for result.json and benchmarks: named numbers (rates,
 /// distances, flags as 0/1) and texts. Benchmarks average each number over frames.
 struct Report {

@@ -17,8 +17,8 @@ class GraspJudge final : public crease::Stage {
     const sim::JudgeParams d;
     return {"grasp_judge",
             PluginKind::judge,
-            "Simulates the grasp (approach, close, lift / push into the drum) with the robot's gripper in the cloud's simulated scene and reports success",
-            {port<Cloud>("cloud", "the rendered cloud; its origin names the simulated scene"),
+            "Simulates the grasp (approach, close, lift / push into the drum) with the robot's gripper in the frame's simulated scene and reports success",
+            {port<SceneRef>("scene", "the simulated scene the frame came from (the picoflexx sensor's, or a file source reading a `crease sim` scene)"),
              port<GraspPose>("grasp", "the selected grasp, camera optical frame"),
              port<PoseList>("tip_path", "optional: a planner's jaw-tip path after closing (camera frame, 10 ms apart); "
                             "followed instead of the built-in lift / push", true)},
@@ -80,21 +80,19 @@ class GraspJudge final : public crease::Stage {
   }
   void process(crease::StageContext& ctx) override {
     using namespace crease;
-    const Cloud& cloud = ctx.input<Cloud>("cloud");
+    const SceneRef* scene = ctx.optional_input<SceneRef>("scene");
+    if (!scene || (scene->id.empty() && scene->directory.empty()))
+      throw StageError("grasp_judge needs a simulated scene, but frame '" + ctx.frame().name +
+                       "' is not one (a recording?): judge frames of the picoflexx sensor's simulated scenes or of a `crease sim` dataset");
     const GraspPose& grasp = ctx.input<GraspPose>("grasp");
     std::shared_ptr<const sim::Truth> truth;
-    if (sim::SceneSpec::is_id(cloud.origin)) {
-      truth = sim::find_scene(cloud.origin);
-      if (!truth) truth = sim::cached_scene(sim::SceneSpec::parse(cloud.origin));  // regenerate: deterministic
-    } else {
-      // A cloud read from a saved `crease sim` scene folder: its truth is next to it.
-      const auto dir = std::filesystem::path(cloud.origin).parent_path();
-      if (cloud.origin.empty() || !std::filesystem::exists(dir / "truth.json"))
-        throw StageError("grasp_judge needs a simulated scene, but the cloud came from '" + cloud.origin +
-                         "' (no truth.json next to it): use the picoflexx source, or a `crease sim` dataset");
-      truth = std::make_shared<const sim::Truth>(sim::load_truth(dir.string()));
+    if (!scene->id.empty()) truth = sim::find_scene(scene->id);
+    if (!truth && !scene->directory.empty()) {
+      // A saved `crease sim` scene: its truth is in the folder.
+      truth = std::make_shared<const sim::Truth>(sim::load_truth(scene->directory));
       sim::remember_scene(truth);
     }
+    if (!truth) truth = sim::cached_scene(sim::SceneSpec::parse(scene->id));  // regenerate: deterministic
     const std::string scene_id = truth->spec.id();
     // Where the arm believes the camera is: the true pose, off by the hand-eye error (a random
     // direction drawn from the scene id, so every variant meets the same error in a scene).

@@ -16,7 +16,8 @@ class FileSource final : public crease::Source {
             crease::PluginKind::source,
             "Reads organised point clouds from a .pcd/.ply file or a directory of them (PicoFlexx fields kept)",
             {},
-            {crease::port<crease::Cloud>("cloud", "the organised cloud, sensor optical frame, NaN = invalid")},
+            {crease::port<crease::Cloud>("cloud", "the organised cloud, sensor optical frame, NaN = invalid"),
+             crease::port<crease::SceneRef>("scene", "the `crease sim` scene folder a cloud.pcd was read from (truth.json beside it), for a judge")},
             {crease::param_text("path", std::nullopt, {}, "a .pcd or .ply file, or a directory of them or of `crease sim` scene folders (read in name order)"),
              crease::param_bool("loop", false, "start again at the first file after the last (for long-running demos)"),
              crease::param_text("frame_id", std::string(""), {}, "overrides the cloud's frame id when not empty"),
@@ -58,11 +59,15 @@ class FileSource final : public crease::Source {
     name_ = file.filename() == "cloud.pcd" ? file.parent_path().filename().string() : file.stem().string();
     cloud = crease::io::read_cloud(files_[index_++], limits_);
     if (!frame_id_.empty()) cloud.frame_id = frame_id_;
-    if (camera_pose_ && file.filename() == "cloud.pcd" && fs::exists(file.parent_path() / "truth.json"))
-      cloud.X_WS = camera_pose(file.parent_path() / "truth.json");
+    scene_.reset();
+    if (file.filename() == "cloud.pcd" && fs::exists(file.parent_path() / "truth.json")) {
+      if (camera_pose_) cloud.X_WS = camera_pose(file.parent_path() / "truth.json");
+      scene_ = crease::SceneRef{"", file.parent_path().string()};
+    }
     return true;
   }
   std::string frame_name() const override { return name_; }
+  std::optional<crease::SceneRef> scene() const override { return scene_; }
 
  private:
   static Eigen::Isometry3d camera_pose(const fs::path& truth) {
@@ -86,6 +91,7 @@ class FileSource final : public crease::Source {
   std::string path_, frame_id_, name_;
   bool loop_ = false;
   std::vector<std::string> files_;
+  std::optional<crease::SceneRef> scene_;
   std::size_t index_ = 0;
 };
 

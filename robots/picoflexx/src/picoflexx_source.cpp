@@ -25,7 +25,8 @@ class PicoFlexxSource final : public crease::Source {
             PluginKind::sensor,
             "pmd PicoFlexx ToF camera (224x171): simulated Bullet scenes through the sensor model, or replayed recordings",
             {},
-            {port<Cloud>("cloud", "organised 224x171 cloud, pico_flexx_optical_frame, fields x y z noise intensity gray")},
+            {port<Cloud>("cloud", "organised 224x171 cloud, pico_flexx_optical_frame, fields x y z noise intensity gray"),
+             port<SceneRef>("scene", "the simulated scene the frame was rendered from (or the saved scene replayed), for a judge")},
             {param_text("replay", std::string(""), {},
                         "a recorded .pcd/.ply, a folder of them, or a `crease sim` dataset folder; empty = simulate"),
              param_text("scene", std::string("bin"), {"bin", "bin_over_rim", "bin_flat", "drum", "drum_empty"}, "simulated scene kind"),
@@ -91,6 +92,9 @@ class PicoFlexxSource final : public crease::Source {
         cloud.origin = truth->spec.id();
         if (camera_pose_) cloud.X_WS = perturbed(truth->X_WC, truth->spec.seed);
         sim::remember_scene(truth);
+        scene_ = SceneRef{truth->spec.id(), file.parent_path().string()};
+      } else {
+        scene_.reset();  // a recording: no scene to judge in
       }
       return true;
     }
@@ -101,8 +105,10 @@ class PicoFlexxSource final : public crease::Source {
     cloud = picoflexx::render_truth(*sensor_, *truth, spec.seed);
     if (camera_pose_) cloud.X_WS = perturbed(truth->X_WC, spec.seed);
     name_ = std::string(sim::scene_kind_name(spec.kind)) + "_" + std::to_string(spec.seed);
+    scene_ = SceneRef{truth->spec.id(), ""};
     return true;
   }
+  std::optional<crease::SceneRef> scene() const override { return scene_; }
   std::string frame_name() const override { return name_; }
   std::optional<crease::CameraModel> camera() const override {
     crease::CameraModel c;
@@ -161,6 +167,7 @@ class PicoFlexxSource final : public crease::Source {
   std::unique_ptr<crease::picoflexx::Sensor> sensor_;
   crease::picoflexx::Intrinsics lens_;
   crease::picoflexx::UseCase mode_;
+  std::optional<crease::SceneRef> scene_;
 };
 
 CREASE_PLUGIN(PicoFlexxSource)
