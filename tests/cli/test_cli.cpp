@@ -501,3 +501,19 @@ TEST(Cli, EmptyBinSuiteAtASmallSize) {
     EXPECT_GE(e["bin_attempts"].get<int>(), e["bin_grasps"].get<int>());
   }
 }
+
+// Suite (c) at a small size: a hanging small towel, at most two pushes (the suite allows six).
+// Every step is a look at the door; the episode is complete exactly when nothing hangs out.
+TEST(Cli, InsertHangingSuiteAtASmallSize) {
+  const auto dir = temp_dir("insert_hanging");
+  auto r = run("task " + std::string(CREASE_TEST_FIXTURES) + "/tasks/insert_hanging_small.yaml --quiet --output " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto e = read_json(dir / "episode_1" / "episode.json");
+  ASSERT_GE(e["steps"].size(), 1u);
+  EXPECT_LE(e["steps"].size(), 2u);
+  for (const auto& s : e["steps"]) EXPECT_EQ(s["action"], "recover") << s.dump();
+  EXPECT_EQ(e["bin_grasps"], 0);
+  EXPECT_LE(e["recovery_grasps"].get<int>(), 2);
+  EXPECT_EQ(e["complete"].get<bool>(), e["hanging_out"].get<int>() == 0) << e.dump();
+  EXPECT_EQ(e["clothes"].size(), 1u);
+}

@@ -228,6 +228,7 @@ class Episode {
       spec.seed = seed;
       machine_ = crease::sim::World::generate(spec)->truth();
       clothes_.push_back(task.hanging);
+      loaded_ = 1;  // already at the machine, partly in
     } else if (task.machine) {
       machine_ = crease::sim::empty_machine(seed);
     }
@@ -653,7 +654,7 @@ int run(int argc, char** argv) {
   if (output.empty()) output = "out/" + task.name;
   const std::uint64_t first = seed.value_or(task.seed);
   fs::create_directories(output);
-  json all = json::array();
+  json all = json::array(), excluded = json::array();
   const auto t0 = std::chrono::steady_clock::now();
   for (int e = 0; e < episodes; ++e) {
     const std::uint64_t s = first + static_cast<std::uint64_t>(e);
@@ -666,15 +667,25 @@ int run(int argc, char** argv) {
                   e == 0 ? "" : (", ETA " + fmt(el / e * (episodes - e) / 60.0, 1) + " min").c_str());
       std::fflush(stdout);
     }
-    Episode ep(task, s, clothes, dir, quiet);
-    all.push_back(ep.run());
+    // A seed whose world cannot be generated (a drum load that never leaves a cloth hanging) is
+    // excluded and counted, as the benchmark suites do; it is not an episode that failed.
+    std::unique_ptr<Episode> ep;
+    try {
+      ep = std::make_unique<Episode>(task, s, clothes, dir, quiet);
+    } catch (const crease::Error& err) {
+      if (!quiet) std::printf("  [seed %llu] excluded: %s\n", static_cast<unsigned long long>(s), err.what());
+      excluded.push_back({{"seed", s}, {"reason", err.what()}});
+      continue;
+    }
+    all.push_back(ep->run());
   }
   // Summary over the episodes.
   json sum;
   sum["task"] = task.name;
   sum["descriptor"] = file;
   sum["pipelines"] = task.pipelines;
-  sum["episodes"] = episodes;
+  sum["episodes"] = static_cast<int>(all.size());
+  sum["excluded_no_scene"] = excluded;
   sum["first_seed"] = first;
   sum["clothes"] = clothes;
   int complete = 0;
@@ -701,7 +712,8 @@ int run(int argc, char** argv) {
     for (double x : v) s += x;
     return v.empty() ? 0.0 : s / static_cast<double>(v.size());
   };
-  const auto ci = crease::wilson_interval(complete, episodes);
+  const int ran = static_cast<int>(all.size());
+  const auto ci = crease::wilson_interval(complete, ran);
   sum["complete"] = complete;
   sum["complete_wilson95"] = {ci.first, ci.second};
   sum["mean_bin_grasps"] = mean(bin_grasps);
@@ -719,8 +731,9 @@ int run(int argc, char** argv) {
   sum["results"] = all;
   std::ofstream(output + "/summary.json") << sum.dump(2) << "\n";
   std::ostringstream md;
-  md << "# " << task.name << ": " << episodes << " episode" << (episodes == 1 ? "" : "s") << " (seeds " << first << "-"
-     << first + static_cast<std::uint64_t>(episodes - 1) << ")\n\n"
+  md << "# " << task.name << ": " << ran << " episode" << (ran == 1 ? "" : "s") << " (seeds " << first << "-"
+     << first + static_cast<std::uint64_t>(episodes - 1) << (excluded.empty() ? "" : ", " + std::to_string(excluded.size()) + " excluded: no scene")
+     << ")\n\n"
      << "| seed | bin grasps | attempts | single | multi | recoveries | grasps per cloth | left in bin | hanging out | complete | simulated s |\n"
      << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& e : all)
@@ -728,7 +741,7 @@ int run(int argc, char** argv) {
        << e["single_picks"].get<int>() << " | " << e["multi_picks"].get<int>() << " | " << e["recovery_grasps"].get<int>() << " | "
        << fmt(e["grasps_per_cloth"].get<double>()) << " | " << e["left_in_bin"].get<int>() << " | " << e["hanging_out"].get<int>() << " | "
        << (e["complete"].get<bool>() ? "yes" : "no") << " | " << fmt(e["simulated_s"].get<double>(), 1) << " |\n";
-  md << "\nComplete (bin empty, nothing hanging out, nothing dropped): " << complete << "/" << episodes << " (Wilson 95% "
+  md << "\nComplete (bin empty, nothing hanging out, nothing dropped): " << complete << "/" << ran << " (Wilson 95% "
      << fmt(ci.first) << "-" << fmt(ci.second) << "). Mean bin grasps " << fmt(mean(bin_grasps)) << " (attempts " << fmt(mean(attempts))
      << "), recovery grasps " << fmt(mean(recoveries)) << ", all grasps " << fmt(mean(grasps)) << " (" << fmt(mean(per_cloth))
      << " per cloth). The paper: 5.2 grasps to empty a bin of 4 clothes; 1.8 (small towel) and 3.2 (big towel) to insert a hanging cloth.\n";
