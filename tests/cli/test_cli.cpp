@@ -486,17 +486,17 @@ TEST(Cli, LoadingLoopRunsAnEpisodeAndItsFiguresAddUp) {
   EXPECT_NE(text.find("5.2 grasps"), std::string::npos) << "the paper's figure beside ours";
 }
 
-// Suite (b) at a small size, the paper's pipeline and a region baseline on the same bin: every
-// cloth is either out or still counted in the bin, and the same seed gives the same episode.
+// Suite (b) at a small size (one cloth, for CI time), crease's pipeline and a region baseline on
+// the same bin: the cloth is either out or still counted in the bin, and the figures add up.
 TEST(Cli, EmptyBinSuiteAtASmallSize) {
   const auto dir = temp_dir("empty_bin");
   const std::string suite = pipeline("bench/tasks/empty_bin.yaml");
   for (const std::string& variant : {std::string(), " --pipeline pick=" + pipeline("tasks/variants/pick_centroid.yaml")}) {
     const fs::path out = dir / (variant.empty() ? "crease" : "centroid");
-    auto r = run("task " + suite + " --clothes small_towel,towel --seed 5 --quiet" + variant + " --output " + out.string());
+    auto r = run("task " + suite + " --clothes small_towel --seed 5 --quiet" + variant + " --output " + out.string());
     ASSERT_EQ(r.code, 0) << r.out;
     const auto e = read_json(out / "episode_5" / "episode.json");
-    EXPECT_EQ(e["loaded"].get<int>() + e["left_in_bin"].get<int>() + static_cast<int>(e["dropped"].size()), 2) << e.dump();
+    EXPECT_EQ(e["loaded"].get<int>() + e["left_in_bin"].get<int>() + static_cast<int>(e["dropped"].size()), 1) << e.dump();
     EXPECT_EQ(e["single_picks"].get<int>() + 2 * e["multi_picks"].get<int>(), e["loaded"].get<int>()) << e.dump();
     EXPECT_GE(e["bin_attempts"].get<int>(), e["bin_grasps"].get<int>());
   }

@@ -74,9 +74,10 @@ TEST(Episode, ClothsLoadedIntoTheMachineGoIntoTheDrum) {
   EXPECT_LE(a.inside + a.hanging, 1.0 + 1e-9);
   EXPECT_EQ(hanging_fractions(a.scene).size(), 1u);
   EXPECT_DOUBLE_EQ(hanging_fractions(a.scene)[0], a.hanging);
-  const LoadUpdate b = load_into_machine(a.scene, "towel", 0.25, 2, "load2");
+  const LoadUpdate b = load_into_machine(a.scene, "small_towel", 0.25, 2, "load2", 31 * 15 + 15);  // held mid-sheet
   ASSERT_EQ(b.scene.cloth_names.size(), 2u);
-  EXPECT_EQ(b.scene.cloth_names[1], "towel");
+  EXPECT_EQ(b.scene.cloth_names[1], "small_towel");
+  EXPECT_GT(b.inside, 0.9) << "a towel held mid-sheet goes in whole";
   EXPECT_GT(fraction_inside_drum(*b.scene.machine, b.scene.cloth_nodes[0]), 0.3) << "the first cloth stays in";
   EXPECT_GT(b.simulated_s, 1.0);
   // A changed scene cannot be regenerated from its id: it must be read from where it was saved.
