@@ -1,5 +1,6 @@
 add_subdirectory(common)
 add_subdirectory(sim)
+add_subdirectory(ros1)  # only when the ROS 1 packages are present (plugins/ros1/CMakeLists.txt)
 foreach(kind sources segmenters cues paths poses selectors planners judges)
   file(GLOB dirs LIST_DIRECTORIES true "${CMAKE_CURRENT_SOURCE_DIR}/${kind}/*")
   foreach(d ${dirs})

@@ -102,3 +102,20 @@ endif()
 if(CREASE_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# ROS 1 (mirror plugins/ros1 and robots/baxter_ros): a master per test process, bags written
+# from recordings, a fake Baxter node checking the driver's commands. Only when ROS 1 is built.
+if(CREASE_HAVE_ROS1)
+  add_executable(crease_fake_baxter ros1/fake_baxter.cpp)
+  target_link_libraries(crease_fake_baxter PRIVATE crease::ros1 nlohmann_json::nlohmann_json)
+  add_executable(crease_ros1_tests ros1/test_ros1.cpp)
+  target_link_libraries(crease_ros1_tests PRIVATE crease::ros1 crease_cloud_io nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_compile_definitions(crease_ros1_tests PRIVATE
+    CREASE_EXE="$<TARGET_FILE:crease>"
+    CREASE_FAKE_BAXTER="$<TARGET_FILE:crease_fake_baxter>"
+    CREASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    CREASE_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
+  add_dependencies(crease_ros1_tests crease crease-sim crease_fake_baxter crease_sensor_rosbag crease_sensor_ros_topic
+    crease_stage_ros_grasp_publisher crease_robot_baxter_ros)
+  gtest_discover_tests(crease_ros1_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endif()

@@ -43,6 +43,7 @@ commands:
   model             fuse captures of an empty washing machine into the recovery task's model
   judge             judge any grasp on a saved simulated scene; validate the judge
   task              run a task descriptor (bin -> machine loading loop) in simulation, episode by episode
+  ros               ROS 1 tools: write PicoFlexx recordings into a bag (when built with ROS 1)
 
 'crease <command> --help' tells more. Plugins are searched in $CREASE_PLUGIN_PATH, then next to
 the executable (../lib/crease/plugins), then the install prefix.
@@ -409,10 +410,15 @@ int main(int argc, char** argv) {
     return argc < 2 ? kUsage : kOk;
   }
   std::string cmd = argv[1];
-  if (cmd == "sim" || cmd == "model" || cmd == "judge" || cmd == "task") {
+  if (cmd == "sim" || cmd == "model" || cmd == "judge" || cmd == "task" || cmd == "ros") {
     // git-style: `crease sim ...` runs the `crease-sim` next to this executable (and `crease
     // model` runs `crease-model`), so the core CLI links neither the physics engine nor PCL.
     const auto exe = std::filesystem::read_symlink("/proc/self/exe").parent_path() / ("crease-" + cmd);
+    if (cmd == "ros" && !std::filesystem::exists(exe)) {
+      std::cerr << "crease ros: not built: the ROS 1 packages were missing when crease was configured "
+                   "(bash scripts/install-deps.sh installs them; then rebuild)\n";
+      return kRuntime;
+    }
     std::vector<char*> args;
     std::string path = exe.string();
     args.push_back(path.data());

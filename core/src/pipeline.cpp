@@ -398,12 +398,19 @@ class DescriptorLoader {
     // Source.
     YAML::Node src = root[source_key];
     if (options.input_override) {
-      // --input reads with the file source; a descriptor whose source is already `file` keeps its
-      // other parameters (max_points, frame_id, ...).
+      // --input reads with the file source. A descriptor whose source reads recordings from a
+      // `path` itself (file, rosbag) keeps it and its other parameters (max_points, topic, ...).
       YAML::Node n;
-      const bool own_file = src && src.IsMap() && src["plugin"] && src["plugin"].IsScalar() && src["plugin"].Scalar() == "file";
-      if (own_file) n = YAML::Clone(src);
-      n["plugin"] = "file";
+      bool own = false;
+      if (src && src.IsMap() && src["plugin"] && src["plugin"].IsScalar() && registry.has(src["plugin"].Scalar())) {
+        try {
+          for (const auto& param : registry.load(src["plugin"].Scalar()).info.params)
+            own |= param.name == "path" && param.type == ParamType::text;
+        } catch (const Error&) {  // reported where the source is loaded below
+        }
+      }
+      if (own) n = YAML::Clone(src);
+      else n["plugin"] = "file";
       if (!n["params"] || !n["params"].IsMap()) n["params"] = YAML::Node(YAML::NodeType::Map);
       n["params"]["path"] = *options.input_override;
       src = n;

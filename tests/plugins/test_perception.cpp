@@ -569,6 +569,8 @@ TEST(Descriptors, RecoveryAndBinPickingShareEveryStageAfterSegmentation) {
 }
 
 TEST(Reference, GeneratedDocsAreUpToDate) {
+  // The reference lists every plugin of a full build, the ROS 1 ones included.
+  if (!registry().has("rosbag")) GTEST_SKIP() << "built without ROS 1: docs/reference/plugins.md lists its plugins too";
   std::vector<PluginInfo> infos;
   for (const auto& n : registry().names()) infos.push_back(registry().load(n).info);
   fs::path doc = fs::path(CREASE_SOURCE_DIR) / "docs/reference/plugins.md";
