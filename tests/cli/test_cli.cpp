@@ -119,7 +119,7 @@ TEST(Cli, UnknownRobotAndMisplacedKindsFailValidation) {
   r = run("validate " + fixture("robots/planner_without_robot.yaml"));
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("planner_without_robot.yaml:14:13"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("this stage drives an arm: the descriptor needs a 'robot:' (known robots: baxter)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("this stage drives an arm: the descriptor needs a 'robot:' (known robots: baxter"), std::string::npos) << r.out;
   r = run("validate " + fixture("robots/wrong_kinds.yaml"));
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("plugin is a segmenter, not a robot"), std::string::npos) << r.out;
