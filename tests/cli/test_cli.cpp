@@ -502,6 +502,37 @@ TEST(Cli, EmptyBinSuiteAtASmallSize) {
   }
 }
 
+// `crease task --jobs` and `--shard I/N` + `merge`: the figures of one run, whatever the split.
+TEST(Cli, TaskJobsAndMergedShardsGiveTheFiguresOfOneRun) {
+  const auto dir = temp_dir("task_shards");
+  const std::string task = "task " + pipeline("bench/tasks/empty_bin.yaml") + " --clothes small_towel --seed 1 --episodes 3 --quiet";
+  auto r = run(task + " --jobs 2 --output " + (dir / "jobs").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* shard : {"0/2", "1/2"}) {
+    r = run(task + " --shard " + shard + " --output " + (dir / ("shard" + std::string(1, shard[0]))).string());
+    ASSERT_EQ(r.code, 0) << r.out;
+  }
+  EXPECT_TRUE(fs::exists(dir / "shard0" / "episode_3")) << "shard 0/2 runs seeds 1 and 3";
+  EXPECT_FALSE(fs::exists(dir / "shard0" / "episode_2"));
+  r = run("task merge --quiet --output " + (dir / "merged").string() + " " + (dir / "shard1").string() + " " + (dir / "shard0").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  // Wall times differ from run to run; every other figure must not.
+  auto figures = [](nlohmann::json j) {
+    for (auto& e : j["results"]) e.erase("wall_s");
+    return j;
+  };
+  const auto one = figures(read_json(dir / "jobs" / "summary.json")), merged = figures(read_json(dir / "merged" / "summary.json"));
+  EXPECT_EQ(one["results"].size(), 3u);
+  EXPECT_EQ(one, merged) << one.dump(1) << "\n---\n" << merged.dump(1);
+  // A seed in two shards, or a bad shard, is refused.
+  r = run("task merge --quiet --output " + (dir / "twice").string() + " " + (dir / "shard0").string() + " " + (dir / "shard0").string());
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.out.find("seed 1 is in two shards"), std::string::npos) << r.out;
+  r = run(task + " --shard 2/2 --output " + (dir / "bad").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("--shard needs I/N with 0 <= I < N, got '2/2'"), std::string::npos) << r.out;
+}
+
 // Suite (c) at a small size: a hanging small towel, at most two pushes (the suite allows six).
 // Every step is a look at the door; the episode is complete exactly when nothing hangs out.
 TEST(Cli, InsertHangingSuiteAtASmallSize) {

@@ -9,6 +9,7 @@
 #include <crease/perception/debug_image.hpp>
 #include <crease/picoflexx/simulated.hpp>
 #include <crease/pipeline.hpp>
+#include <crease/processes.hpp>
 #include <crease/result.hpp>
 #include <crease/sim/episode.hpp>
 #include <crease/stats.hpp>
@@ -39,6 +40,7 @@ struct UsageError : crease::Error {
 
 const char* kHelp =
     "usage: crease task TASK.yaml [options]\n"
+    "       crease task merge SHARD_DIR... --output DIR\n"
     "Runs a task descriptor (a behaviour tree of pick / load / recover over the bin and machine\n"
     "pipelines) in the simulated world, episode after episode.\n"
     "  --seed N           first episode seed (default: the descriptor's)\n"
@@ -46,6 +48,9 @@ const char* kHelp =
     "  --clothes A,B,..   the bin's clothes (default: the descriptor's)\n"
     "  --pipeline K=FILE  use FILE for the descriptor's pipeline K (a variant: pick=..., recover=...)\n"
     "  --output DIR       where to write (default out/<task name>)\n"
+    "  --jobs N           run episodes in N processes at once (default 1); the figures do not change\n"
+    "  --shard I/N        run only episodes I, I+N, I+2N, ... (0 <= I < N) of the seed range, as\n"
+    "                     `crease bench` does; `crease task merge SHARD_DIR... --output DIR` combines them\n"
     "  --quiet            no progress lines\n"
     "Writes DIR/episode_<seed>/ (one folder per step with the scene, the pipeline's result.json\n"
     "and pictures; episode.json; episode.png, the run as a strip of frames) and DIR/summary.json,\n"
@@ -595,6 +600,24 @@ std::string fmt(double v, int decimals = 2) {
   return b;
 }
 
+/// What a summary says it summarises (merged shards must agree on it).
+struct Meta {
+  std::string task, descriptor;
+  std::map<std::string, std::string> pipelines;
+  std::vector<std::string> clothes;
+};
+void write_summary(const Meta& meta, const json& all, const json& excluded, const std::string& output, bool quiet);
+int merge(const std::vector<std::string>& args);
+
+json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  try {
+    return json::parse(in);
+  } catch (const std::exception& e) {
+    throw crease::InputError("cannot read '" + p.string() + "': " + e.what());
+  }
+}
+
 int run(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty()) throw UsageError("task needs a TASK.yaml");
@@ -602,9 +625,10 @@ int run(int argc, char** argv) {
     std::cout << kHelp;
     return kOk;
   }
+  if (args[0] == "merge") return merge({args.begin() + 1, args.end()});
   std::string file, output;
   std::optional<std::uint64_t> seed;
-  int episodes = 1;
+  int episodes = 1, jobs = 1, shard_index = 0, shard_count = 1;
   bool quiet = false;
   std::vector<std::string> clothes;
   std::map<std::string, std::string> overrides;
@@ -624,7 +648,17 @@ int run(int argc, char** argv) {
     else if (a == "--episodes") episodes = static_cast<int>(number(value(), 1, 10000));
     else if (a == "--output") output = value();
     else if (a == "--quiet") quiet = true;
-    else if (a == "--clothes") {
+    else if (a == "--jobs") jobs = static_cast<int>(number(value(), 1, 256));
+    else if (a == "--shard") {
+      const std::string v = value();
+      const auto slash = v.find('/');
+      long long i = 0, n = 0;
+      if (slash == std::string::npos || !crease::yaml::parse_integer(v.substr(0, slash), i) ||
+          !crease::yaml::parse_integer(v.substr(slash + 1), n) || n < 1 || i < 0 || i >= n)
+        throw UsageError("--shard needs I/N with 0 <= I < N, got '" + v + "'");
+      shard_index = static_cast<int>(i);
+      shard_count = static_cast<int>(n);
+    } else if (a == "--clothes") {
       std::stringstream ss(value());
       for (std::string c; std::getline(ss, c, ',');) {
         try {
@@ -654,40 +688,115 @@ int run(int argc, char** argv) {
   if (output.empty()) output = "out/" + task.name;
   const std::uint64_t first = seed.value_or(task.seed);
   fs::create_directories(output);
-  json all = json::array(), excluded = json::array();
+  // The episodes this process runs (a shard's share), dealt out to the jobs; each writes its
+  // episode folder (episode.json, or excluded.json for a seed with no world), and the summary
+  // is read back from the folders, so jobs and shards give the same figures as one run.
+  std::vector<std::uint64_t> seeds;
+  for (int e = shard_index; e < episodes; e += shard_count) seeds.push_back(first + static_cast<std::uint64_t>(e));
   const auto t0 = std::chrono::steady_clock::now();
-  for (int e = 0; e < episodes; ++e) {
-    const std::uint64_t s = first + static_cast<std::uint64_t>(e);
-    const std::string dir = output + "/episode_" + std::to_string(s);
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    if (!quiet) {
-      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      std::printf("episode %d/%d (seed %llu)%s\n", e + 1, episodes, static_cast<unsigned long long>(s),
-                  e == 0 ? "" : (", ETA " + fmt(el / e * (episodes - e) / 60.0, 1) + " min").c_str());
-      std::fflush(stdout);
+  auto work = [&](int job) {
+    const int mine = (static_cast<int>(seeds.size()) - job + jobs - 1) / jobs;
+    int done = 0;
+    for (std::size_t k = static_cast<std::size_t>(job); k < seeds.size(); k += static_cast<std::size_t>(jobs)) {
+      const std::uint64_t s = seeds[k];
+      const std::string dir = output + "/episode_" + std::to_string(s);
+      fs::remove_all(dir);
+      fs::create_directories(dir);
+      if (!quiet) {
+        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::printf("%sepisode %d/%d (seed %llu)%s\n", jobs > 1 ? ("[job " + std::to_string(job + 1) + "] ").c_str() : "", done + 1, mine,
+                    static_cast<unsigned long long>(s), done == 0 ? "" : (", ETA " + fmt(el / done * (mine - done) / 60.0, 1) + " min").c_str());
+        std::fflush(stdout);
+      }
+      // A seed whose world cannot be generated (a drum load that never leaves a cloth hanging) is
+      // excluded and counted, as the benchmark suites do; it is not an episode that failed.
+      std::unique_ptr<Episode> ep;
+      try {
+        ep = std::make_unique<Episode>(task, s, clothes, dir, quiet);
+      } catch (const crease::Error& err) {
+        if (!quiet) std::printf("  [seed %llu] excluded: %s\n", static_cast<unsigned long long>(s), err.what());
+        std::ofstream(dir + "/excluded.json") << json{{"seed", s}, {"reason", err.what()}}.dump(2) << "\n";
+        ++done;
+        continue;
+      }
+      ep->run();
+      ++done;
     }
-    // A seed whose world cannot be generated (a drum load that never leaves a cloth hanging) is
-    // excluded and counted, as the benchmark suites do; it is not an episode that failed.
-    std::unique_ptr<Episode> ep;
-    try {
-      ep = std::make_unique<Episode>(task, s, clothes, dir, quiet);
-    } catch (const crease::Error& err) {
-      if (!quiet) std::printf("  [seed %llu] excluded: %s\n", static_cast<unsigned long long>(s), err.what());
-      excluded.push_back({{"seed", s}, {"reason", err.what()}});
-      continue;
-    }
-    all.push_back(ep->run());
+  };
+  if (const int failed = crease::run_in_processes(std::min<int>(jobs, std::max<int>(1, static_cast<int>(seeds.size()))), work, "crease task"))
+    throw crease::Error(std::to_string(failed) + " of " + std::to_string(jobs) + " jobs failed (their errors are above)");
+  json all = json::array(), excluded = json::array();
+  for (const std::uint64_t s : seeds) {
+    const fs::path dir = fs::path(output) / ("episode_" + std::to_string(s));
+    if (fs::exists(dir / "excluded.json")) excluded.push_back(read_json(dir / "excluded.json"));
+    else all.push_back(read_json(dir / "episode.json"));
   }
-  // Summary over the episodes.
+  Meta meta{task.name, file, task.pipelines, clothes};
+  write_summary(meta, all, excluded, output, quiet);
+  return kOk;
+}
+
+/// `crease task merge --output DIR SHARD_DIR...`: one summary over the shards' episodes.
+int merge(const std::vector<std::string>& args) {
+  std::string output;
+  std::vector<std::string> shards;
+  bool quiet = false;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--output") {
+      if (i + 1 >= args.size()) throw UsageError("--output needs a value");
+      output = args[++i];
+    } else if (args[i] == "--quiet") quiet = true;
+    else if (args[i].rfind("--", 0) == 0) throw UsageError("merge: unknown option '" + args[i] + "'");
+    else shards.push_back(args[i]);
+  }
+  if (output.empty() || shards.empty()) throw UsageError("merge needs --output DIR and at least one SHARD_DIR");
+  std::optional<Meta> meta;
+  std::map<std::uint64_t, json> results, excluded;
+  for (const auto& d : shards) {
+    const fs::path summary = fs::path(d) / "summary.json";
+    if (!fs::exists(summary)) throw crease::InputError("shard '" + d + "' has no summary.json (did it finish?)");
+    const json j = read_json(summary);
+    Meta m{j.at("task").get<std::string>(), j.at("descriptor").get<std::string>(),
+           j.at("pipelines").get<std::map<std::string, std::string>>(), j.at("clothes").get<std::vector<std::string>>()};
+    if (meta && (m.task != meta->task || m.pipelines != meta->pipelines || m.clothes != meta->clothes))
+      throw crease::InputError("shard '" + d + "' ran another task, pipelines or clothes than the first shard");
+    meta = m;
+    for (const auto& r : j.at("results")) {
+      const auto s = r.at("seed").get<std::uint64_t>();
+      if (results.count(s) || excluded.count(s)) throw crease::InputError("seed " + std::to_string(s) + " is in two shards");
+      results[s] = r;
+    }
+    for (const auto& x : j.at("excluded_no_scene")) {
+      const auto s = x.at("seed").get<std::uint64_t>();
+      if (results.count(s) || excluded.count(s)) throw crease::InputError("seed " + std::to_string(s) + " is in two shards");
+      excluded[s] = x;
+    }
+  }
+  json all = json::array(), ex = json::array();
+  for (const auto& [s, r] : results) all.push_back(r);
+  for (const auto& [s, x] : excluded) ex.push_back(x);
+  fs::create_directories(output);
+  write_summary(*meta, all, ex, output, quiet);
+  return kOk;
+}
+
+/// The summary over episodes (each an episode.json), as summary.json and summary.md.
+void write_summary(const Meta& meta, const json& all, const json& excluded, const std::string& output, bool quiet) {
+  std::uint64_t first = ~0ull, last = 0;
+  for (const auto* list : {&all, &excluded})
+    for (const auto& e : *list) {
+      first = std::min(first, e.at("seed").get<std::uint64_t>());
+      last = std::max(last, e.at("seed").get<std::uint64_t>());
+    }
+  if (first == ~0ull) first = last = 0;
   json sum;
-  sum["task"] = task.name;
-  sum["descriptor"] = file;
-  sum["pipelines"] = task.pipelines;
+  sum["task"] = meta.task;
+  sum["descriptor"] = meta.descriptor;
+  sum["pipelines"] = meta.pipelines;
   sum["episodes"] = static_cast<int>(all.size());
   sum["excluded_no_scene"] = excluded;
   sum["first_seed"] = first;
-  sum["clothes"] = clothes;
+  sum["clothes"] = meta.clothes;
   int complete = 0;
   std::vector<double> bin_grasps, attempts, grasps, per_cloth, recoveries, sim_s;
   std::map<std::string, int> failures;
@@ -731,8 +840,8 @@ int run(int argc, char** argv) {
   sum["results"] = all;
   std::ofstream(output + "/summary.json") << sum.dump(2) << "\n";
   std::ostringstream md;
-  md << "# " << task.name << ": " << ran << " episode" << (ran == 1 ? "" : "s") << " (seeds " << first << "-"
-     << first + static_cast<std::uint64_t>(episodes - 1) << (excluded.empty() ? "" : ", " + std::to_string(excluded.size()) + " excluded: no scene")
+  md << "# " << meta.task << ": " << ran << " episode" << (ran == 1 ? "" : "s") << " (seeds " << first << "-"
+     << last << (excluded.empty() ? "" : ", " + std::to_string(excluded.size()) + " excluded: no scene")
      << ")\n\n"
      << "| seed | bin grasps | attempts | single | multi | recoveries | grasps per cloth | left in bin | hanging out | complete | simulated s |\n"
      << "|---|---|---|---|---|---|---|---|---|---|---|\n";
@@ -752,7 +861,6 @@ int run(int argc, char** argv) {
   }
   std::ofstream(output + "/summary.md") << md.str();
   if (!quiet) std::cout << "\n" << md.str() << "\nwrote " << output << "/summary.json, summary.md, episode_*/\n";
-  return kOk;
 }
 }  // namespace
 
