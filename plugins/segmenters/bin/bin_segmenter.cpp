@@ -274,23 +274,101 @@ class BinSegmenter final : public Stage {
   void process(StageContext& ctx) override {
     const Cloud& c = ctx.input<Cloud>("cloud");
     if (!c.organized()) throw InputError("the bin segmenter needs an organised cloud (got " + std::to_string(c.width) + " x " + std::to_string(c.height) + ")");
-    const int W = static_cast<int>(c.width), H = static_cast<int>(c.height);
-    const std::size_t n = c.size();
-    const float nan = std::numeric_limits<float>::quiet_NaN();
+    Work w(c);
+    // The steps of the file's header comment; each returns why there is no bin, if there is none.
+    fit_ground(w);
+    std::optional<std::string> no_bin = find_rim_height(w);
+    if (!no_bin) {
+      refine_up_from_rim(w);
+      no_bin = find_rim_rectangle(w);
+    }
+    if (!no_bin) no_bin = find_floor(w);
+    if (!no_bin && w.interior.size() < 100) no_bin = "the rim encloses almost no visible points";
+    if (no_bin) {
+      if (ctx.debug()) {
+        std::vector<std::uint8_t> m(w.n, 0);
+        for (std::size_t i = 0; i < w.n; ++i)
+          m[i] = w.rim_mask.at<uchar>(static_cast<int>(i / w.W) / w.sub, static_cast<int>(i % w.W) / w.sub) != 0;
+        vis::save_png(ctx.debug_path("segmentation.png"), vis::mask_image(c, m, {40, 40, 230}));
+      }
+      w.report.set_text("reason", *no_bin);
+      ctx.output("bin", w.report);
+      return ctx.end_frame("no_bin", "no bin found: " + *no_bin);
+    }
+    segment_cloth(w);
+    Polygon contour = rim_contour(w);
+    if (ctx.debug()) draw(ctx, w, contour);
+    const std::size_t cloth_count = w.cloth_count;
+    ctx.output("inside", std::move(w.inside));
+    ctx.output("plane", w.floor);
+    ctx.output("contour", std::move(contour));
+    ctx.output("height", std::move(w.height));
+    ctx.output("cloth", std::move(w.cloth));
+    ctx.output("bin", w.report);
+    if (cloth_count < static_cast<std::size_t>(w.thin ? 1 : p_.integer("min_cloth_points")))
+      ctx.end_frame("nothing_to_grasp", "the bin is empty: " + std::to_string(cloth_count) + " points rise more than " +
+                                            std::to_string(static_cast<int>(p_.real("min_cloth_height") * 100)) +
+                                            " cm above its floor, and no thin cloth lies on it");
+  }
+
+ private:
+  /// One frame's state, handed from step to step.
+  struct Work {
+    explicit Work(const Cloud& cloud)
+        : c(cloud), W(static_cast<int>(cloud.width)), H(static_cast<int>(cloud.height)), n(cloud.size()),
+          // The rim's image work (mask, components, fits) is done on every `sub`-th pixel of both
+          // axes: as many pixels at 640x480 as at 224x171 (sub = 1 there).
+          sub(std::max(1, W / 224)), Ws((W + sub - 1) / sub), Hs((H + sub - 1) / sub), rim_mask(Hs, Ws, CV_8U, cv::Scalar(0)) {}
+    const Cloud& c;
+    const int W, H;
+    const std::size_t n;
+    const int sub, Ws, Hs;
     Report report;
+    Plane ground;                        // 1, then 2b: "up" and the heights' zero
+    std::vector<float> h;                // heights above `ground`
+    std::vector<std::size_t> edge_index; // 2: occluding edges high above the ground
+    double h_rim = 0;                    // 2
+    cv::Mat rim_mask;                    // 3: pixels at rim height (`sub` lattice)
+    Eigen::Vector3d u, v;                // in-plane axes of `ground`
+    RimFit fit;                          // 4
+    Plane rim_plane;                     // 4
+    std::vector<std::size_t> inner, interior;  // 5: inside the walls; kept interior
+    Plane floor;                         // 5
+    std::string floor_source = "fitted"; // 5
+    PointMask inside, cloth;             // 6
+    ScalarField height;                  // 6
+    std::size_t cloth_count = 0;         // 6
+    bool thin = false;                   // 6
+    Eigen::Vector2d rect_coords(std::size_t i) const {
+      const Eigen::Vector3d q = c.points[i].cast<double>();
+      return fit.to_rect(q.dot(u), q.dot(v));
+    }
+    void measure_heights() {
+      h.assign(n, std::numeric_limits<float>::quiet_NaN());
+      for (std::size_t i = 0; i < n; ++i)
+        if (c.valid(i)) h[i] = static_cast<float>(ground.signed_distance(c.points[i].cast<double>()));
+    }
+  };
 
-    // 1. Ground. RANSAC on every 3rd pixel of both axes (~4k points of a 224x171 frame; the
-    // plane only gives "up" and the heights' zero).
-    Plane ground = ransac_plane(c, p_.real("plane_threshold"), std::max(3, W / 75));
-    std::vector<float> h(n, nan);
-    for (std::size_t i = 0; i < n; ++i)
-      if (c.valid(i)) h[i] = static_cast<float>(ground.signed_distance(c.points[i].cast<double>()));
+  // 1. Ground. RANSAC on every 3rd pixel of both axes (~4k points of a 224x171 frame; the
+  // plane only gives "up" and the heights' zero).
+  void fit_ground(Work& w) const {
+    w.ground = ransac_plane(w.c, p_.real("plane_threshold"), std::max(3, w.W / 75));
+    w.measure_heights();
+  }
 
-    // 2. Near side of occluding edges, high above the dominant plane, vote for the rim height.
+  // 2. Near side of occluding edges, high above the dominant plane, vote for the rim height.
+  std::optional<std::string> find_rim_height(Work& w) const {
+    const Cloud& c = w.c;
+    const int W = w.W, H = w.H, sub = w.sub, Ws = w.Ws, Hs = w.Hs;
+    const std::size_t n = w.n;
+    const auto& h = w.h;
+    Report& report = w.report;
+    const Plane& ground = w.ground;
     const double jump = p_.real("edge_jump"), hmin = p_.real("min_bin_height"), hmax = p_.real("max_bin_height");
     const double bin_w = 0.005;
     std::vector<int> hist(static_cast<std::size_t>(hmax / bin_w) + 2, 0);
-    std::vector<std::size_t> edge_index;
+    std::vector<std::size_t>& edge_index = w.edge_index;
     std::vector<float> range(n);  // once per pixel, not once per neighbour test
     for (std::size_t i = 0; i < n; ++i) range[i] = c.valid(i) ? c.points[i].norm() : std::numeric_limits<float>::quiet_NaN();
     for (int r = 1; r + 1 < H; ++r)
@@ -308,22 +386,8 @@ class BinSegmenter final : public Stage {
       int s = hist[b - 1] + hist[b] + hist[b + 1];
       if (s > best_count) best_count = s, best = static_cast<int>(b);
     }
-    // The rim's image work (mask, components, fits) is done on every `sub`-th pixel of both axes:
-    // as many pixels at 640x480 as at 224x171 (sub = 1 there).
-    const int sub = std::max(1, W / 224), Ws = (W + sub - 1) / sub, Hs = (H + sub - 1) / sub;
-    cv::Mat rim_mask(Hs, Ws, CV_8U, cv::Scalar(0));
     const int gap_px = static_cast<int>(p_.integer("rim_gap_px"));
-    auto no_bin = [&](const std::string& why) {
-      if (ctx.debug()) {
-        std::vector<std::uint8_t> m(n, 0);
-        for (std::size_t i = 0; i < n; ++i) m[i] = rim_mask.at<uchar>(static_cast<int>(i / W) / sub, static_cast<int>(i % W) / sub) != 0;
-        vis::save_png(ctx.debug_path("segmentation.png"), vis::mask_image(c, m, {40, 40, 230}));
-      }
-      report.set_text("reason", why);
-      ctx.output("bin", report);
-      ctx.end_frame("no_bin", "no bin found: " + why);
-    };
-    if (best < 0 || best_count < 50) return no_bin("no rim-like depth edges high above the dominant plane");
+    if (best < 0 || best_count < 50) return std::string("no rim-like depth edges high above the dominant plane");
     // A tall crumpled pile has occluding edges too, and may out-vote the rim. Candidates: local
     // maxima of the vote with at least 30% of the best count; the highest one whose points at that
     // height form a ring (its largest image component fits a rim of plausible size) wins; else the
@@ -374,34 +438,44 @@ class BinSegmenter final : public Stage {
     double rim_sum = 0;
     int rim_n = 0;
     for (int b = best - 1; b <= best + 1; ++b) rim_sum += hist[b] * (b + 0.5) * bin_w, rim_n += hist[b];
-    double h_rim = rim_sum / rim_n;
-    // 2b. "Up" from the rim itself. The dominant plane can tilt a few degrees (a floor covered by
-    // one flat cloth, a sloped table), and then the rim's height varies by centimetres along it.
-    // The occluding rim edges near the voted height give the rim plane; heights are re-measured
-    // along its normal, the rim at h_rim.
-    {
-      pcl::PointCloud<pcl::PointXYZ>::Ptr rim_edges(new pcl::PointCloud<pcl::PointXYZ>);
-      for (std::size_t i : edge_index)
-        if (std::abs(h[i] - h_rim) < 0.03) rim_edges->push_back({c.points[i].x(), c.points[i].y(), c.points[i].z()});
-      Plane rp;
-      std::size_t inliers = 0;
-      if (rim_edges->size() >= 100 && sac_plane(rim_edges, 0.008, rp, &inliers) && inliers >= 0.5 * rim_edges->size()) {
-        {
-          Eigen::Vector3d rn = rp.normal;
-          double rd = rp.offset;
-          if (rn.dot(ground.normal) < 0) rn = -rn, rd = -rd;
-          if (rn.dot(ground.normal) > std::cos(0.26)) {  // within 15 deg of the ground's up
-            ground.normal = rn;
-            ground.offset = rd + h_rim;
-            for (std::size_t i = 0; i < n; ++i)
-              if (c.valid(i)) h[i] = static_cast<float>(ground.signed_distance(c.points[i].cast<double>()));
-            report.set("up_from_rim", 1);
-          }
-        }
+    w.h_rim = rim_sum / rim_n;
+    return std::nullopt;
+  }
+
+  // 2b. "Up" from the rim itself. The dominant plane can tilt a few degrees (a floor covered by
+  // one flat cloth, a sloped table), and then the rim's height varies by centimetres along it.
+  // The occluding rim edges near the voted height give the rim plane; heights are re-measured
+  // along its normal, the rim at h_rim.
+  void refine_up_from_rim(Work& w) const {
+    const Cloud& c = w.c;
+    pcl::PointCloud<pcl::PointXYZ>::Ptr rim_edges(new pcl::PointCloud<pcl::PointXYZ>);
+    for (std::size_t i : w.edge_index)
+      if (std::abs(w.h[i] - w.h_rim) < 0.03) rim_edges->push_back({c.points[i].x(), c.points[i].y(), c.points[i].z()});
+    Plane rp;
+    std::size_t inliers = 0;
+    if (rim_edges->size() >= 100 && sac_plane(rim_edges, 0.008, rp, &inliers) && inliers >= 0.5 * rim_edges->size()) {
+      Eigen::Vector3d rn = rp.normal;
+      double rd = rp.offset;
+      if (rn.dot(w.ground.normal) < 0) rn = -rn, rd = -rd;
+      if (rn.dot(w.ground.normal) > std::cos(0.26)) {  // within 15 deg of the ground's up
+        w.ground.normal = rn;
+        w.ground.offset = rd + w.h_rim;
+        w.measure_heights();
+        w.report.set("up_from_rim", 1);
       }
     }
+  }
 
-    // 3. Rim points: connected image components at rim height.
+  // 3. Rim points: connected image components at rim height; 4. the rim rectangle from them.
+  std::optional<std::string> find_rim_rectangle(Work& w) const {
+    const Cloud& c = w.c;
+    const int W = w.W, sub = w.sub, Ws = w.Ws, Hs = w.Hs;
+    const auto& h = w.h;
+    const double h_rim = w.h_rim;
+    cv::Mat& rim_mask = w.rim_mask;
+    Report& report = w.report;
+    const Plane& ground = w.ground;
+    const int gap_px = static_cast<int>(p_.integer("rim_gap_px"));
     const double tol = p_.real("rim_tolerance");
     for (int lr = 0; lr < Hs; ++lr) {
       std::uint8_t* row = rim_mask.ptr<std::uint8_t>(lr);
@@ -419,9 +493,10 @@ class BinSegmenter final : public Stage {
     for (int l = 1; l < nl; ++l)
       if (stats.at<int>(l, cv::CC_STAT_AREA) >= 30) order.push_back(l);
     std::sort(order.begin(), order.end(), [&](int a, int b) { return stats.at<int>(a, cv::CC_STAT_AREA) > stats.at<int>(b, cv::CC_STAT_AREA); });
-    if (order.empty()) return no_bin("no connected rim at height " + std::to_string(h_rim) + " m");
+    if (order.empty()) return "no connected rim at height " + std::to_string(h_rim) + " m";
 
-    Eigen::Vector3d u, v;
+    Eigen::Vector3d& u = w.u;
+    Eigen::Vector3d& v = w.v;
     ground.basis(u, v);
     std::vector<std::vector<cv::Point2f>> pieces(nl);
     std::vector<std::vector<std::size_t>> piece_index(nl);
@@ -440,7 +515,8 @@ class BinSegmenter final : public Stage {
     auto plausible = [&](const RimFit& f) { return f.ring_fraction >= p_.real("min_ring_fraction") && f.long_side() <= p_.real("max_side"); };
     std::vector<cv::Point2f> rim2d = pieces[order[0]];
     std::vector<std::size_t> rim_index = piece_index[order[0]];
-    RimFit fit = fit_rim(rim2d, band, prior_);
+    RimFit& fit = w.fit;
+    fit = fit_rim(rim2d, band, prior_);
     for (std::size_t k = 1; k < order.size(); ++k) {
       std::vector<cv::Point2f> merged = rim2d;
       merged.insert(merged.end(), pieces[order[k]].begin(), pieces[order[k]].end());
@@ -461,52 +537,64 @@ class BinSegmenter final : public Stage {
     report.set("bin_width_m", fit.short_side());
     report.set("ring_fraction", fit.ring_fraction);
     if (fit.short_side() < p_.real("min_side") || fit.long_side() > p_.real("max_side"))
-      return no_bin("rim rectangle " + std::to_string(fit.long_side()) + " x " + std::to_string(fit.short_side()) +
-                    " m is outside the accepted sizes");
+      return "rim rectangle " + std::to_string(fit.long_side()) + " x " + std::to_string(fit.short_side()) +
+                    " m is outside the accepted sizes";
     if (fit.ring_fraction < p_.real("min_ring_fraction"))
-      return no_bin("points at rim height form a blob, not a ring (" + std::to_string(int(100 * fit.ring_fraction)) +
-                    "% on the border)");
+      return "points at rim height form a blob, not a ring (" + std::to_string(int(100 * fit.ring_fraction)) +
+                    "% on the border)";
     if (fit.sides_seen < p_.integer("min_sides_seen"))
-      return no_bin("only " + std::to_string(fit.sides_seen) + " side(s) of the rim seen (" + std::to_string(int(100 * fit.rim_seen)) +
-                    "% of it)");
-    auto rect_coords = [&](std::size_t i) {
-      const Eigen::Vector3d q = c.points[i].cast<double>();
-      return fit.to_rect(q.dot(u), q.dot(v));
-    };
+      return "only " + std::to_string(fit.sides_seen) + " side(s) of the rim seen (" + std::to_string(int(100 * fit.rim_seen)) +
+                    "% of it)";
     // The rim plane: through the rim points on the border (tilt of the rim, not of the ground).
-    Plane rim_plane = ground;
+    Plane& rim_plane = w.rim_plane;
+    rim_plane = ground;
     rim_plane.offset = ground.offset - h_rim;
     {
       std::vector<Eigen::Vector3d> on_border;
       for (std::size_t i : rim_index) {
-        const Eigen::Vector2d r = rect_coords(i);
+        const Eigen::Vector2d r = w.rect_coords(i);
         if (std::abs(std::min(fit.half[0] - std::abs(r.x()), fit.half[1] - std::abs(r.y()))) < 0.5 * band)
           on_border.push_back(c.points[i].cast<double>());
       }
       Plane fitted;
       if (on_border.size() > 200 && fit_plane(on_border, ground, fitted)) rim_plane = fitted;
     }
+    return std::nullopt;
+  }
 
-    // 5. Floor, looked for inside the walls (its margins along them count), below the rim; one
-    // pass also collects the kept interior (step 6). Floor statistics use the `sub` lattice.
+  // 5. Floor, looked for inside the walls (its margins along them count), below the rim; one
+  // pass also collects the kept interior (step 6). Floor statistics use the `sub` lattice.
+  std::optional<std::string> find_floor(Work& w) const {
+    const Cloud& c = w.c;
+    const int W = w.W, sub = w.sub;
+    const std::size_t n = w.n;
+    const auto& h = w.h;
+    const double h_rim = w.h_rim, tol = p_.real("rim_tolerance"), hmin = p_.real("min_bin_height");
+    const RimFit& fit = w.fit;
+    const Plane& ground = w.ground;
+    const Plane& rim_plane = w.rim_plane;
+    const Eigen::Vector3d &u = w.u, &v = w.v;
+    Report& report = w.report;
+    std::vector<std::size_t>& inner = w.inner;
+    std::vector<std::size_t>& interior = w.interior;
     const double clearance = p_.real("rim_clearance"), wall = p_.real("wall_thickness"), margin = p_.real("wall_margin");
-    std::vector<std::size_t> inner, interior;
     for (std::size_t i = 0; i < n; ++i) {
       if (!std::isfinite(h[i]) || h[i] > h_rim - tol - clearance) continue;
-      const Eigen::Vector2d r = rect_coords(i);
+      const Eigen::Vector2d r = w.rect_coords(i);
       const double dx = fit.half[0] - std::abs(r.x()), dy = fit.half[1] - std::abs(r.y());
       if (dx > margin && dy > margin) interior.push_back(i);
       if (dx > wall && dy > wall && (i / W) % sub == 0 && (i % W) % sub == 0) inner.push_back(i);
     }
-    if (inner.size() < 100) return no_bin("the rim encloses almost no visible points");
+    if (inner.size() < 100) return std::string("the rim encloses almost no visible points");
     std::vector<float> hi;
     hi.reserve(inner.size());
     for (auto i : inner) hi.push_back(h[i]);
     const std::size_t q = static_cast<std::size_t>(p_.real("floor_percentile") * (hi.size() - 1));
     std::nth_element(hi.begin(), hi.begin() + q, hi.end());
     const double floor_level = hi[q];
-    if (h_rim - floor_level < hmin) return no_bin("the inside is not lower than the rim (" + std::to_string(h_rim - floor_level) + " m)");
-    Plane floor = ground;
+    if (h_rim - floor_level < hmin) return "the inside is not lower than the rim (" + std::to_string(h_rim - floor_level) + " m)";
+    Plane& floor = w.floor;
+    floor = ground;
     floor.offset = ground.offset - floor_level;  // parallel fallback
     const double floor_band = p_.real("floor_band");
     {
@@ -528,7 +616,7 @@ class BinSegmenter final : public Stage {
         }
       }
     }
-    std::string floor_source = "fitted";
+    std::string& floor_source = w.floor_source;
     // Depth of a floor below the rim, at the bin centre.
     const Eigen::Vector3d rim_centre = rim_plane.project(fit.centre.x * u + fit.centre.y * v - ground.offset * ground.normal);
     const double depth = p_.real("bin_depth");
@@ -540,17 +628,27 @@ class BinSegmenter final : public Stage {
     }
     report.set("floor_depth_m", floor.signed_distance(rim_centre));
     report.set_text("floor_source", floor_source);
+    return std::nullopt;
+  }
 
-    // 6. Kept interior, heights above the floor, cloth.
-    if (interior.size() < 100) return no_bin("the rim encloses almost no visible points");
-    PointMask inside, cloth;
+  // 6. Kept interior, heights above the floor, cloth.
+  void segment_cloth(Work& w) const {
+    const Cloud& c = w.c;
+    const int W = w.W, H = w.H;
+    const std::size_t n = w.n;
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const auto& interior = w.interior;
+    const Plane& floor = w.floor;
+    Report& report = w.report;
+    PointMask &inside = w.inside, &cloth = w.cloth;
+    ScalarField& height = w.height;
+    std::size_t& cloth_count = w.cloth_count;
+    bool& thin = w.thin;
     inside.values.assign(n, 0);
     cloth.values.assign(n, 0);
-    ScalarField height;
     height.unit = "m";
     height.values.assign(n, nan);
     const double min_cloth = p_.real("min_cloth_height");
-    std::size_t cloth_count = 0;
     for (auto i : interior) {
       double hf = floor.signed_distance(c.points[i].cast<double>());
       if (hf < -0.02) continue;  // below the floor: noise or flying pixel
@@ -558,7 +656,6 @@ class BinSegmenter final : public Stage {
       height.values[i] = static_cast<float>(hf);
       if (hf >= min_cloth) cloth.values[i] = 1, ++cloth_count;
     }
-    bool thin = false;
     const double thin_h = p_.real("thin_cloth_height");
     if (cloth_count < static_cast<std::size_t>(p_.integer("min_cloth_points")) && thin_h > 0) {
       // A thin cloth lying flat rises a few mm: the height averaged over 5 x 5 pixels (noise
@@ -607,37 +704,38 @@ class BinSegmenter final : public Stage {
       report.set(std::string(name) + "_separation", static_cast<double>(out) / on_cloth.size());
     }
     report.set("cloth_points", static_cast<double>(cloth_count));
-    Polygon contour;
-    for (auto [sx, sy] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
-      const cv::Point2f k = fit.corner(sx, sy);
-      Eigen::Vector3d p = k.x * u + k.y * v;               // on the plane through the origin
-      p += (-ground.offset + h_rim) * ground.normal;       // lifted onto the rim
-      contour.vertices.push_back(p);
-    }
-    if (ctx.debug()) {
-      cv::Mat img = vis::mask_image(c, inside.values, {60, 200, 60});
-      for (int lr = 0; lr < Hs; ++lr)
-        for (int lk = 0; lk < Ws; ++lk)
-          if (rim_mask.at<uchar>(lr, lk)) cv::rectangle(img, {3 * sub * lk, 3 * sub * lr}, {3 * sub * lk + 2, 3 * sub * lr + 2}, {40, 40, 230}, cv::FILLED);
-      for (std::size_t i = 0; i < n; ++i)
-        if (thin && cloth.values[i]) cv::rectangle(img, {3 * static_cast<int>(i % W), 3 * static_cast<int>(i / W)}, {3 * static_cast<int>(i % W) + 1, 3 * static_cast<int>(i / W) + 1}, {230, 160, 40}, cv::FILLED);
-      if (auto K = estimate_pinhole(c)) vis::draw_polyline(img, *K, contour.vertices, {0, 230, 255}, 3, true, 2);
-      cv::putText(img, "rim seen " + std::to_string(static_cast<int>(std::lround(100 * fit.rim_seen))) + "%, floor " + floor_source + (thin ? ", thin cloth" : ""),
-                  {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {255, 255, 255}, 2);
-      vis::save_png(ctx.debug_path("segmentation.png"), img);
-    }
-    ctx.output("inside", std::move(inside));
-    ctx.output("plane", floor);
-    ctx.output("contour", std::move(contour));
-    ctx.output("height", std::move(height));
-    ctx.output("cloth", std::move(cloth));
-    ctx.output("bin", report);
-    if (cloth_count < static_cast<std::size_t>(thin ? 1 : p_.integer("min_cloth_points")))
-      ctx.end_frame("nothing_to_grasp", "the bin is empty: " + std::to_string(cloth_count) + " points rise more than " +
-                                            std::to_string(static_cast<int>(min_cloth * 100)) + " cm above its floor, and no thin cloth lies on it");
   }
 
- private:
+  // The rim rectangle's corners, lifted onto the rim: the bin's outline for stages after.
+  Polygon rim_contour(const Work& w) const {
+    Polygon contour;
+    for (auto [sx, sy] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
+      const cv::Point2f k = w.fit.corner(sx, sy);
+      Eigen::Vector3d p = k.x * w.u + k.y * w.v;                   // on the plane through the origin
+      p += (-w.ground.offset + w.h_rim) * w.ground.normal;         // lifted onto the rim
+      contour.vertices.push_back(p);
+    }
+    return contour;
+  }
+
+  void draw(StageContext& ctx, const Work& w, const Polygon& contour) const {
+    const Cloud& c = w.c;
+    const int W = w.W, sub = w.sub, Ws = w.Ws, Hs = w.Hs;
+    const std::size_t n = w.n;
+    const auto& rim_mask = w.rim_mask;
+    const RimFit& fit = w.fit;
+    cv::Mat img = vis::mask_image(c, w.inside.values, {60, 200, 60});
+    for (int lr = 0; lr < Hs; ++lr)
+      for (int lk = 0; lk < Ws; ++lk)
+        if (rim_mask.at<uchar>(lr, lk)) cv::rectangle(img, {3 * sub * lk, 3 * sub * lr}, {3 * sub * lk + 2, 3 * sub * lr + 2}, {40, 40, 230}, cv::FILLED);
+    for (std::size_t i = 0; i < n; ++i)
+      if (w.thin && w.cloth.values[i]) cv::rectangle(img, {3 * static_cast<int>(i % W), 3 * static_cast<int>(i / W)}, {3 * static_cast<int>(i % W) + 1, 3 * static_cast<int>(i / W) + 1}, {230, 160, 40}, cv::FILLED);
+    if (auto K = estimate_pinhole(c)) vis::draw_polyline(img, *K, contour.vertices, {0, 230, 255}, 3, true, 2);
+    cv::putText(img, "rim seen " + std::to_string(static_cast<int>(std::lround(100 * fit.rim_seen))) + "%, floor " + w.floor_source + (w.thin ? ", thin cloth" : ""),
+                {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {255, 255, 255}, 2);
+    vis::save_png(ctx.debug_path("segmentation.png"), img);
+  }
+
   ParamValues p_;
   RimPrior prior_;
 };
