@@ -162,6 +162,8 @@ class DrumRegistration final : public Stage {
     rep.set("accepted", reg.ok ? 1 : 0);
     rep.set("fell_back", reg.fell_back ? 1 : 0);
     rep.set("see_through", reg.see_through);
+    rep.set("in_front", reg.in_front);
+    rep.set("front_fitness", reg.front_fitness);
     rep.set("scene_points", reg.scene_points);
     rep.set("features_ms", reg.features_ms);
     rep.set("global_ms", reg.global_ms);

@@ -308,16 +308,23 @@ struct Registrar::Impl {
   }
 
   void accept(RegistrationResult& r) const {
-    const bool see_ok = r.see_through <= p.max_see_through && r.fitness - r.see_through >= p.min_fitness_minus_see_through;
-    r.ok = r.fitness >= p.min_fitness && r.rmse_m <= p.max_rmse_m && see_ok;
-    if (!r.ok && r.fitness >= p.min_fitness && r.rmse_m <= p.max_rmse_m) {
+    const double f = r.front_fitness;
+    const bool see_ok = r.see_through <= p.max_see_through && f - r.see_through >= p.min_fitness_minus_see_through;
+    if (r.in_front > p.max_in_front) {
+      r.ok = false;
+      r.reason = std::to_string(static_cast<int>(100 * r.in_front)) + "% of the scene lies in front of the aligned machine front (max " +
+                 std::to_string(static_cast<int>(100 * p.max_in_front)) + "%): too little of the machine is seen to trust the fit";
+      return;
+    }
+    r.ok = f >= p.min_fitness && r.rmse_m <= p.max_rmse_m && see_ok;
+    if (!r.ok && f >= p.min_fitness && r.rmse_m <= p.max_rmse_m) {
       r.reason = "the camera sees through " + std::to_string(static_cast<int>(100 * r.see_through)) + "% of the aligned model (max " +
                  std::to_string(static_cast<int>(100 * p.max_see_through)) + "%, and fitness minus that at least " +
                  std::to_string(p.min_fitness_minus_see_through).substr(0, 4) + "): the model is off where the scene is open";
       return;
     }
     if (!r.ok)
-      r.reason = "fitness " + std::to_string(r.fitness).substr(0, 5) + " (min " + std::to_string(p.min_fitness).substr(0, 4) +
+      r.reason = "fitness " + std::to_string(f).substr(0, 5) + " over the points not in front of the machine (min " + std::to_string(p.min_fitness).substr(0, 4) +
                  "), inlier RMSE " + std::to_string(r.rmse_m * 1000).substr(0, 5) + " mm (max " +
                  std::to_string(p.max_rmse_m * 1000).substr(0, 4) + " mm)";
   }
@@ -380,6 +387,13 @@ RegistrationResult Registrar::refine(const Cloud& cloud, const Eigen::Isometry3d
   const Eigen::Isometry3d X_MC = I.icp_with(p, src, X_CM_initial.inverse(), r.fitness, r.rmse_m);
   r.X_CM = X_MC.inverse();
   r.see_through = I.see_through(cloud, r.X_CM);
+  {
+    // Scene points in front of the aligned front plane (toward the camera): the cloth out of place.
+    std::size_t in_front = 0;
+    for (const auto& q : src) in_front += I.model.front.signed_distance(X_MC * q.cast<double>()) > I.p.in_front_distance_m;
+    r.in_front = src.empty() ? 0.0 : static_cast<double>(in_front) / static_cast<double>(src.size());
+    r.front_fitness = r.in_front < 1.0 ? r.fitness / (1.0 - r.in_front) : 0.0;
+  }
   r.icp_ms = ms_since(t0);
   I.accept(r);
   return r;

@@ -42,7 +42,13 @@ struct RegistrationParams {
   double robust_scale_m = 0.003;    // Cauchy weight scale of the point-to-plane residuals
   // Acceptance.
   double inlier_distance_m = 0.01;  // fitness = fraction of scene points this close to the model
+  // Fitness is tested over the scene points that are not in front of the aligned model's front
+  // plane: cloth hanging out of the door is what the task looks for, not a sign of a bad fit.
+  // A model slid or turned within its own front plane gains nothing from it (the see-through
+  // test catches those); `in_front_distance_m` is how far in front a point counts.
   double min_fitness = 0.8;         // right registrations score 0.85-0.97 here, the cloth and unmodelled floor being the rest
+  double in_front_distance_m = 0.02;
+  double max_in_front = 0.6;        // more of the scene than this in front: refused (the view shows too little machine)
   double max_rmse_m = 0.006;
   double max_see_through = 0.13;    // free-space check: fraction of visible model points the camera sees through
   double min_fitness_minus_see_through = 0.75;  // right registrations: 0.82-0.96 here; slid ones 0.61-0.69
@@ -57,6 +63,8 @@ struct RegistrationResult {
   double rmse_m = 0;                // point-to-plane RMS over those inliers
   int scene_points = 0;
   double see_through = 0;           // fraction of the visible model the camera sees through (free-space check)
+  double in_front = 0;              // fraction of the scene's ICP points in front of the aligned front plane (cloth out of place)
+  double front_fitness = 0;         // fitness over the points not in front: what acceptance tests
   double features_ms = 0, global_ms = 0, icp_ms = 0;
   bool fell_back = false;           // a warm / known-pose start failed and the global step ran
 };
