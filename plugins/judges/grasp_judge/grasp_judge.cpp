@@ -32,8 +32,11 @@ class GraspJudge final : public crease::Stage {
              param_real("node_stiffness", d.node_stiffness_N_per_m, "N/m", 1.0, 1e5, "force_limited: stiffness of one resting 1 cm cloth cell under a tip"),
              param_real("grip_force", d.grip_force_N, "N", 0.1, 200.0, "force_limited: the gripper's squeeze force"),
              param_real("pad_friction", d.pad_friction, "", 0.01, 2.0, "force_limited: pad-cloth friction coefficient"),
-             param_real("node_grip", d.node_grip_N, "N", 0.001, 10.0,
-                        "force_limited calibration: effective normal force on one pinched 1 cm cell facing the pads"),
+             param_real("bite_min", d.bite_min, "cells", 0.0, 50.0,
+                        "force_limited calibration: the pinch's bite (sum over pinched 1 cm cells of abs(sheet normal . closing)) "
+                        "below which the pads clamp nothing (a sliver or an edge-on sheet pulls out)"),
+             param_real("bite_full", d.bite_full, "cells", 0.01, 50.0,
+                        "force_limited calibration: the bite at which the pads take the gripper's whole squeeze (smoothstep between)"),
              param_real_list("hand_eye_error", {0.0, 0.0}, "m, deg", 0.0, 90.0,
                              "execution noise: the arm maps the camera-frame grasp to the world through a hand-eye transform off by "
                              "this translation and rotation (random direction, fixed per scene)"),
@@ -64,7 +67,11 @@ class GraspJudge final : public crease::Stage {
     params_.node_stiffness_N_per_m = p.real("node_stiffness");
     params_.grip_force_N = p.real("grip_force");
     params_.pad_friction = p.real("pad_friction");
-    params_.node_grip_N = p.real("node_grip");
+    params_.bite_min = p.real("bite_min");
+    params_.bite_full = p.real("bite_full");
+    if (params_.bite_full <= params_.bite_min)
+      throw crease::Error("grasp_judge: bite_full (" + std::to_string(params_.bite_full) + ") must be above bite_min (" +
+                          std::to_string(params_.bite_min) + ")");
     hand_eye_error_ = p.real_list("hand_eye_error");
     if (hand_eye_error_.size() != 2) throw crease::Error("grasp_judge: hand_eye_error needs 2 numbers (m, deg)");
     params_.depth_below_target_m = p.real("depth_below_target");

@@ -72,6 +72,16 @@ class GraspWaypoints final : public crease::Stage {
              param_text("task", std::string("bin"), {"bin", "recovery"}, "bin: lift; recovery: push toward the drum"),
              param_real("pregrasp_distance", 0.10, "m", 0.0, 0.5, "pre-grasp stand-off along the approach axis"),
              param_real("depth_below_target", 0.015, "m", -0.05, 0.1, "jaw tips go this far past the target (as the judge)"),
+             param_real("grasp_tolerance", 0.012, "m", 0.0, 0.05,
+                        "a grasp way-point the arm stalls short of, within this distance (and 2 deg), is kept: the jaws close "
+                        "where the arm got to, which the judge's descent then aims at (the tips go 15 mm past the target, so a "
+                        "few mm short still reaches the cloth); 0 = the controller's own 2 mm"),
+             param_real("via_tolerance", 0.03, "m", 0.0, 0.2,
+                        "via points (pre-grasp, back-off, in front of the opening) the arm stalls short of, within this distance "
+                        "(and 2 deg), are passed on from where the arm got to: they only line up the next segment"),
+             param_real("min_lift", 0.25, "m", 0.0, 2.0,
+                        "bin task: a lift that stalls after rising at least this much is kept (the judge decides whether the "
+                        "cloth cleared the rim), as a push that stalls after 5 cm is"),
              param_real("lift_height", 0.0, "m", 0.0, 2.0, "bin task: lift after closing; 0 = the robot's lift (what its reach allows)"),
              param_real_list("push", {0.0, 0.0, 0.25}, "m", -1.0, 1.0,
                              "recovery task: displacement after closing, in the grasp frame (closing, sliding, approach)"),
@@ -95,6 +105,9 @@ class GraspWaypoints final : public crease::Stage {
     X_EC_ = robot_->hand_eye();
     recovery_ = p.text("task") == "recovery";
     pregrasp_ = p.real("pregrasp_distance");
+    grasp_tolerance_ = p.real("grasp_tolerance");
+    via_tolerance_ = p.real("via_tolerance");
+    min_lift_ = p.real("min_lift");
     tip_ = robot_->gripper().finger_length_m - p.real("depth_below_target");
     lift_ = p.real("lift_height") > 0 ? p.real("lift_height") : robot_->lift_height_m();
     push_ = p.real_list("push");
@@ -178,7 +191,12 @@ class GraspWaypoints final : public crease::Stage {
       report.set(name + "_time_s", r.time_s);
       report.set(name + "_position_error_m", r.position_error_m);
       report.set(name + "_orientation_error_rad", r.orientation_error_rad);
-      if (name == "grasp") {
+      // The grasp way-point: a stall a few mm short (a joint held at its limit band) is kept, the
+      // jaws close where the arm is, and the judge descends there, not to the perceived target.
+      const bool grasp_short = !r.reached && name == "grasp" && r.trajectory.size() > 1 && r.position_error_m <= grasp_tolerance_ &&
+                               r.orientation_error_rad <= 0.035;
+      if (grasp_short) report.set("grasp_short_of_target_m", r.position_error_m);
+      if (name == "grasp" && (r.reached || grasp_short)) {
         arm.set_gripper(true);
         next_tip_sample = t;
       }
@@ -189,7 +207,19 @@ class GraspWaypoints final : public crease::Stage {
         report.set("push_short_of_centre_m", r.position_error_m);
         continue;
       }
-      if (!r.reached) {
+      // Via points only line up the next segment: a stall within `via_tolerance` goes on from there.
+      const bool via = name == "pregrasp" || name == "back_off" || name == "to_opening";
+      if (!r.reached && via && r.position_error_m <= via_tolerance_ && r.orientation_error_rad <= 0.035) {
+        report.set(name + "_short_of_target_m", r.position_error_m);
+        continue;
+      }
+      // A lift that stalls high enough is kept: whether the cloth cleared the rim is the judge's call.
+      if (!r.reached && name == "lift" && r.trajectory.size() > 1 &&
+          model_.forward(r.trajectory.back()).translation().z() - model_.forward(r.trajectory.front()).translation().z() >= min_lift_) {
+        report.set("lift_short_of_target_m", r.position_error_m);
+        continue;
+      }
+      if (!r.reached && !grasp_short) {
         traj.reachable = false;
         traj.reason = name + ": " + r.reason;
         break;
@@ -221,7 +251,7 @@ class GraspWaypoints final : public crease::Stage {
   Vector q_observe_;
   Eigen::Isometry3d X_EC_ = Eigen::Isometry3d::Identity();
   bool recovery_ = false;
-  double pregrasp_ = 0.1, lift_ = 1.0, band_ = 0.15, tip_ = 0.1, standoff_ = 0.34;
+  double pregrasp_ = 0.1, grasp_tolerance_ = 0.012, via_tolerance_ = 0.03, min_lift_ = 0.25, lift_ = 1.0, band_ = 0.15, tip_ = 0.1, standoff_ = 0.34;
   std::vector<double> push_;
 };
 

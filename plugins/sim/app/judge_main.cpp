@@ -21,6 +21,8 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -35,7 +37,8 @@ constexpr int kOk = 0, kUsage = 2, kRuntime = 3;
 const char* kUsageText =
     "usage: crease judge --scene DIR --grasp GRASP.json [--pinch-model M] [--frame camera|world]\n"
     "       crease judge --validate [--scenes N] [--seed S] [--cloth K] [--per-class K]\n"
-    "                    [--pinch-model force_limited|kinematic|both] [--jobs N] [--output DIR]\n"
+    "                    [--pinch-model force_limited|kinematic|both] [--bite MIN,FULL] [--jobs N]\n"
+    "                    [--output DIR]\n"
     "Judging: DIR is a `crease sim` scene folder (truth.json + cloth_<i>.ply). GRASP.json holds a\n"
     "grasp as in result.json's `grasp` (position, orientation_xyzw; camera optical frame unless\n"
     "--frame world), or a whole result.json. Prints the outcome as JSON: success (0/1) and reason\n"
@@ -43,7 +46,10 @@ const char* kUsageText =
     "Validation: N bin scenes (default 10) from seed S (default 500) with cloth K (default towel);\n"
     "per scene up to K grasps of each scripted class (default 1): ridge across, ridge along, flat\n"
     "single layer, single-layer edge, a one- or two-node pinch, empty. Prints a Markdown table with\n"
-    "Wilson 95% intervals; --output DIR writes validation.json (every trial) and validation.md.\n";
+    "Wilson 95% intervals; --output DIR writes validation.json (every trial) and validation.md.\n"
+    "--bite MIN,FULL overrides the force-limited pinch's calibration (the bite, in face-on 1 cm\n"
+    "cells, where the pads start to clamp and where they take the whole squeeze; default the\n"
+    "grasp_judge plugin's) to see how the verdicts move with it.\n";
 
 struct UsageError : Error {
   using Error::Error;
@@ -116,7 +122,7 @@ std::vector<PinchModel> models_from(const std::string& name) {
   return {pinch_model_from_name(name)};
 }
 
-int judge_one(const std::string& scene_dir, const std::string& grasp_file, const std::string& model, const std::string& frame) {
+int judge_one(const std::string& scene_dir, const std::string& grasp_file, const std::string& model, const std::string& frame, const std::pair<double, double>& bite) {
   if (frame != "camera" && frame != "world") throw UsageError("--frame must be camera or world");
   const Truth truth = load_truth(scene_dir);
   std::ifstream in(grasp_file);
@@ -134,6 +140,7 @@ int judge_one(const std::string& scene_dir, const std::string& grasp_file, const
   }
   JudgeParams p;
   p.pinch_model = pinch_model_from_name(model);
+  if (bite.second > 0) std::tie(p.bite_min, p.bite_full) = bite;
   const auto o = judge_grasp(truth, g, p);
   json out = outcome_json(o, p);
   out["scene"] = truth.spec.id();
@@ -142,7 +149,7 @@ int judge_one(const std::string& scene_dir, const std::string& grasp_file, const
 }
 
 // One scene's validation trials, as JSON records.
-std::vector<json> validate_scene(const SceneSpec& spec, int per_class, const std::vector<PinchModel>& models) {
+std::vector<json> validate_scene(const SceneSpec& spec, int per_class, const std::vector<PinchModel>& models, const std::pair<double, double>& bite) {
   const auto truth = cached_scene(spec);
   std::vector<json> records;
   for (const auto k : scripted_classes())
@@ -153,6 +160,7 @@ std::vector<json> validate_scene(const SceneSpec& spec, int per_class, const std
         JudgeParams p;
         p.pinch_model = model;
         p.max_pinched_nodes = g->max_pinched_nodes;
+        if (bite.second > 0) std::tie(p.bite_min, p.bite_full) = bite;
         const auto o = judge_grasp(*truth, g->pose_W, p);
         json r = outcome_json(o, p);
         r["scene"] = spec.id();
@@ -172,8 +180,8 @@ std::string fmt(const char* f, double a, double b = 0, double c = 0) {
   return text;
 }
 
-int validate(int scenes, std::uint64_t seed, const std::string& cloth, int per_class, const std::string& model, int jobs,
-             const std::string& output) {
+int validate(int scenes, std::uint64_t seed, const std::string& cloth, int per_class, const std::string& model, const std::pair<double, double>& bite,
+             int jobs, const std::string& output) {
   if (scenes < 1 || per_class < 1 || jobs < 1) throw UsageError("--scenes, --per-class and --jobs must be at least 1");
   const auto models = models_from(model);
   cloth_kind(cloth);
@@ -191,7 +199,7 @@ int validate(int scenes, std::uint64_t seed, const std::string& cloth, int per_c
   const auto t0 = std::chrono::steady_clock::now();
   auto work = [&](int jid) {
     for (int i = jid; i < scenes; i += jobs) {
-      const auto recs = validate_scene(spec_of(i), per_class, models);
+      const auto recs = validate_scene(spec_of(i), per_class, models, bite);
       std::ofstream f(tmp / ("scene_" + std::to_string(i) + ".json"));
       f << json(recs).dump();
       f.close();
@@ -249,6 +257,7 @@ int run(int argc, char** argv) {
   std::string scene, grasp, model = "force_limited", frame = "camera", cloth = "towel", output;
   bool do_validate = false;
   int scenes = 10, per_class = 1, jobs = 1;
+  std::pair<double, double> bite{0, 0};  // {0, 0}: the default
   std::uint64_t seed = 500;
   auto integer = [](const std::string& opt, const std::string& v) {
     std::size_t used = 0;
@@ -279,11 +288,27 @@ int run(int argc, char** argv) {
     else if (a == "--per-class") per_class = static_cast<int>(integer(a, value()));
     else if (a == "--jobs") jobs = static_cast<int>(integer(a, value()));
     else if (a == "--output") output = value();
+    else if (a == "--bite") {
+      const std::string v = value();
+      std::size_t used = 0, used2 = 0;
+      const auto comma = v.find(',');
+      try {
+        if (comma != std::string::npos) {
+          bite.first = std::stod(v.substr(0, comma), &used);
+          bite.second = std::stod(v.substr(comma + 1), &used2);
+        }
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (comma == std::string::npos || used != comma || used2 != v.size() - comma - 1 || !(bite.first >= 0) || !(bite.second > bite.first) ||
+          !std::isfinite(bite.second))
+        throw UsageError("--bite needs MIN,FULL with 0 <= MIN < FULL (face-on cells), got '" + v + "'");
+    }
     else throw UsageError("unknown option '" + a + "'");
   }
-  if (do_validate) return validate(scenes, seed, cloth, per_class, model, jobs, output);
+  if (do_validate) return validate(scenes, seed, cloth, per_class, model, bite, jobs, output);
   if (scene.empty() || grasp.empty()) throw UsageError("give --scene DIR and --grasp GRASP.json, or --validate");
-  return judge_one(scene, grasp, model, frame);
+  return judge_one(scene, grasp, model, frame, bite);
 }
 
 }  // namespace

@@ -80,6 +80,11 @@ std::vector<std::vector<char>> resting_nodes(const World::Impl& w, const Eigen::
 
 }  // namespace
 
+double pinch_capacity_N(double bite, const JudgeParams& P) {
+  const double u = std::clamp((bite - P.bite_min) / std::max(1e-9, P.bite_full - P.bite_min), 0.0, 1.0);
+  return 2 * P.pad_friction * P.grip_force_N * u * u * (3 - 2 * u);
+}
+
 JudgeOutcome judge_grasp(const Truth& scene, const GraspPose& pose, const JudgeParams& P) {
   const auto t0 = std::chrono::steady_clock::now();
   const Gripper& g = P.gripper;
@@ -151,7 +156,10 @@ JudgeOutcome judge_grasp(const Truth& scene, const GraspPose& pose, const JudgeP
   // model: the tips stop `tip_clearance` short of the reference surface. Force-limited: they
   // stop where the contact force reaches the limit (or `min_tip_clearance` short of the surface).
   const double tip_extent = std::abs(c.dot(ref.normal)) * (g.open_gap_m / 2 + g.finger_thickness_m) + std::abs(s.dot(ref.normal)) * g.pad_width_m / 2;
-  const Eigen::Vector3d tip_goal = pose.position + a * P.depth_below_target_m;
+  // With a planner's path, the descent aims where the arm put the tips when the jaws closed (it
+  // may have stalled a few mm short of the target); otherwise `depth_below_target` past the target.
+  const Eigen::Vector3d tip_goal = P.tip_path_after_close.empty() ? Eigen::Vector3d(pose.position + a * P.depth_below_target_m)
+                                                                  : P.tip_path_after_close.front();
   const Eigen::Vector3d start = tip_goal - a * P.approach_distance_m;
   double travel = P.approach_distance_m;
   const double descent_rate = -a.dot(ref.normal);  // clearance lost per metre of travel
@@ -189,6 +197,7 @@ JudgeOutcome judge_grasp(const Truth& scene, const GraspPose& pose, const JudgeP
     }
   }
   o.tip_height_m = ref.signed_distance(tip);
+  o.tip_stop_depth_m = (tip - pose.position).dot(a);
 
   // Close; attach the nodes between the pads when the gap passes anchor_gap.
   const int close_steps = std::max(1, static_cast<int>(std::lround(P.close_time_s / World::kStep)));
@@ -256,8 +265,7 @@ JudgeOutcome judge_grasp(const Truth& scene, const GraspPose& pose, const JudgeP
     if (anchored[ci] > 0 && (o.grasped_cloth < 0 || anchored[ci] > anchored[static_cast<std::size_t>(o.grasped_cloth)]))
       o.grasped_cloth = static_cast<int>(ci);
   }
-  o.hold_capacity_N = force_limited ? 2 * P.pad_friction * std::min(P.grip_force_N, o.pinch_face_on * P.node_grip_N)
-                                    : std::numeric_limits<double>::infinity();
+  o.hold_capacity_N = force_limited ? pinch_capacity_N(o.pinch_face_on, P) : std::numeric_limits<double>::infinity();
 
   // The load on the pinch: the weight of the held cloths' nodes that rest on nothing. Above
   // the capacity the cloth slips out of the pads: every anchor is released.

@@ -308,12 +308,13 @@ struct Registrar::Impl {
   }
 
   void accept(RegistrationResult& r) const {
+    const double max_in_front = p.max_in_front;
     const double f = r.front_fitness;
     const bool see_ok = r.see_through <= p.max_see_through && f - r.see_through >= p.min_fitness_minus_see_through;
-    if (r.in_front > p.max_in_front) {
+    if (r.in_front > max_in_front) {
       r.ok = false;
       r.reason = std::to_string(static_cast<int>(100 * r.in_front)) + "% of the scene lies in front of the aligned machine front (max " +
-                 std::to_string(static_cast<int>(100 * p.max_in_front)) + "%): too little of the machine is seen to trust the fit";
+                 std::to_string(static_cast<int>(100 * max_in_front)) + "%): too little of the machine is seen to trust the fit";
       return;
     }
     r.ok = f >= p.min_fitness && r.rmse_m <= p.max_rmse_m && see_ok;
@@ -388,9 +389,18 @@ RegistrationResult Registrar::refine(const Cloud& cloud, const Eigen::Isometry3d
   r.X_CM = X_MC.inverse();
   r.see_through = I.see_through(cloud, r.X_CM);
   {
-    // Scene points in front of the aligned front plane (toward the camera): the cloth out of place.
+    // Scene points in front of the aligned front plane (toward the camera) that the model does
+    // not explain: the cloth out of place. The open door and the door ring stand proud of the
+    // front too, but lie on the model (inliers), so they count for the fit, not against it.
     std::size_t in_front = 0;
-    for (const auto& q : src) in_front += I.model.front.signed_distance(X_MC * q.cast<double>()) > I.p.in_front_distance_m;
+    const float in2 = static_cast<float>(I.p.inlier_distance_m * I.p.inlier_distance_m);
+    for (const auto& q : src) {
+      const Eigen::Vector3f qm = (X_MC * q.cast<double>()).cast<float>();
+      if (I.model.front.signed_distance(qm.cast<double>()) <= I.p.in_front_distance_m) continue;
+      float d2 = 0;
+      I.nearest(qm, d2);
+      in_front += d2 > in2;
+    }
     r.in_front = src.empty() ? 0.0 : static_cast<double>(in_front) / static_cast<double>(src.size());
     r.front_fitness = r.in_front < 1.0 ? r.fitness / (1.0 - r.in_front) : 0.0;
   }

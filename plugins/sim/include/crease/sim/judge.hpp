@@ -14,11 +14,12 @@
 //    rests) pushes back; each such node under a tip is a spring of `node_stiffness_N_per_m`
 //    compressed through the cloth's contact margin. Loose cloth above the tips (a ridge standing
 //    up) is pushed aside, not pressed. Hold: the pinch carries at most
-//    2 * pad_friction * min(grip_force_N, node_grip_N * sum_i |n_i . closing|): Coulomb friction
-//    on both pads, with the normal force limited by the gripper and by how much cloth is squeezed
-//    face-on (n_i: the sheet normal at pinched node i). A sliver of one or two 1 cm cells pulls
-//    out of the pads; more layers between the pads mean more cells; a sheet caught edge-on (jaws
-//    closing along a crest, or on a flat sheet) buckles instead of being pressed. The load is the weight of the grasped cloth's nodes that rest on nothing
+//    2 * pad_friction * grip_force_N * smoothstep((b - bite_min) / (bite_full - bite_min)),
+//    b = sum_i |n_i . closing| the pinch's *bite* (n_i: the sheet normal at pinched node i, so b
+//    counts the 1 cm cells pressed face-on). Coulomb friction on both pads under the gripper's
+//    squeeze, once the pads clamp cloth: a sliver of one or two cells, or a sheet caught edge-on
+//    (jaws closing along a crest, or on a flat sheet), buckles and pulls out instead of being
+//    clamped; a bite of a few face-on cells takes the whole squeeze. The load is the weight of the grasped cloth's nodes that rest on nothing
 //    (checked every `load_check_s`); above the capacity, the cloth slips out: every anchor goes.
 //  * `kinematic` (the earlier model, kept to compare with). The jaw tips stop `tip_clearance_m`
 //    short of the reference surface whatever lies on it, and an anchored pinch never slips.
@@ -50,7 +51,10 @@ struct JudgeParams {
   double node_stiffness_N_per_m = 300.0;  // one resting 1 cm cloth cell under a tip
   double grip_force_N = 20.0;             // Rethink electric gripper squeeze (moving-force limit)
   double pad_friction = 0.5;              // rubber pad on cotton
-  double node_grip_N = 0.2;               // calibration: effective normal force on one face-on pinched 1 cm cell
+  // Calibration (seeds 500-509, docs/simulation.md): the bite where the pads start to clamp and
+  // where they take the whole squeeze, in face-on 1 cm cells.
+  double bite_min = 2.0;
+  double bite_full = 2.6;
   double load_check_s = 0.05;
   /// Scripted judge validation only: keep at most this many pinched nodes (those nearest the
   /// jaw centre), to pose "a pinch of one or two nodes". 0 = no limit.
@@ -70,7 +74,8 @@ struct JudgeParams {
   double settle_s = 1.0;               // recovery: after release
   double min_inside_gain = 0.05;       // recovery success: inside fraction grows by this much
   /// Optional end-effector (jaw-tip) path after closing, world frame, replacing the built-in
-  /// task motion (a planner's trajectory); sampled every `path_dt_s`.
+  /// task motion (a planner's trajectory); sampled every `path_dt_s`. Its first point, where the
+  /// arm had the tips when the jaws closed, is also where the descent aims.
   std::vector<Eigen::Vector3d> tip_path_after_close;
   double path_dt_s = World::kStep;
 };
@@ -107,6 +112,9 @@ struct JudgeOutcome {
   /// The pinched nodes (cloth, node), nearest the jaws' centre first: where the cloth is held.
   std::vector<std::pair<int, int>> pinched_nodes;
 };
+
+/// The force-limited pinch's hold capacity for a bite of `bite` face-on cells (the model above).
+double pinch_capacity_N(double bite, const JudgeParams& params);
 
 /// Judges `pose_W` (world frame; columns closing, sliding, approach) in a fresh copy of the
 /// scene. Deterministic.

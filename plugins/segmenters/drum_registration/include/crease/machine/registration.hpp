@@ -63,7 +63,7 @@ struct RegistrationResult {
   double rmse_m = 0;                // point-to-plane RMS over those inliers
   int scene_points = 0;
   double see_through = 0;           // fraction of the visible model the camera sees through (free-space check)
-  double in_front = 0;              // fraction of the scene's ICP points in front of the aligned front plane (cloth out of place)
+  double in_front = 0;              // fraction of the scene's ICP points in front of the aligned front plane and off the model (cloth out of place)
   double front_fitness = 0;         // fitness over the points not in front: what acceptance tests
   double features_ms = 0, global_ms = 0, icp_ms = 0;
   bool fell_back = false;           // a warm / known-pose start failed and the global step ran
