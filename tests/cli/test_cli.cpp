@@ -228,6 +228,36 @@ TEST(Cli, SimulatedGraspIsPlannedAndJudged) {
   EXPECT_TRUE(fs::exists(dir / "execute_joints.png"));
 }
 
+// A lift beyond the arm's reach: kept when the arm rose at least `min_lift` before it stalled
+// (whether the cloth cleared the rim is the judge's call), refused as unreachable otherwise.
+TEST(Cli, ALiftThatStallsHighEnoughIsKeptAndOneThatDoesNotIsRefused) {
+  auto dir = temp_dir("lift");
+  auto descriptor = [&](const std::string& name, const std::string& execute_params) {
+    const fs::path file = dir / (name + ".yaml");
+    std::ofstream(file) << "crease: 1\nname: " << name << "\nrobot: {plugin: baxter}\n"
+                        << "sensor: {plugin: picoflexx, params: {scene: bin, cloth: towel, seed: 1, frames: 1}}\n"
+                        << "stages:\n"
+                        << "  - {id: segment, plugin: bin, params: {bin_length: 0.54, bin_width: 0.42, bin_depth: 0.10}}\n"
+                        << "  - {include: " << CREASE_SOURCE_DIR << "/pipelines/common/cues.yaml, params: {entropy: {threshold: 0.65}}}\n"
+                        << "  - {include: " << CREASE_SOURCE_DIR << "/pipelines/common/wrinkle_grasps.yaml}\n"
+                        << "  - {id: select, plugin: highest_above_floor}\n"
+                        << "  - {id: execute, plugin: grasp_waypoints, params: " << execute_params << "}\n";
+    return file.string();
+  };
+  auto r = run("run " + descriptor("kept", "{lift_height: 1.45}") + " --output " + (dir / "kept").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  auto j = nlohmann::json::parse(std::ifstream(dir / "kept" / "result.json"));
+  const auto& e = j["reports"]["execute.execution"];
+  EXPECT_EQ(e["reachable"], 1) << e.dump();
+  ASSERT_TRUE(e.contains("lift_short_of_target_m")) << "1.45 m is beyond what the Baxter tracks from the bin: " << e.dump();
+  EXPECT_GT(e["lift_short_of_target_m"].get<double>(), 0.002);
+  EXPECT_LT(e["lift_short_of_target_m"].get<double>(), 1.45 - 0.25) << "it rose at least min_lift";
+  r = run("run " + descriptor("refused", "{lift_height: 1.45, min_lift: 1.4}") + " --output " + (dir / "refused").string());
+  j = nlohmann::json::parse(std::ifstream(dir / "refused" / "result.json"));
+  EXPECT_EQ(j["status"], "unreachable") << j.dump();
+  EXPECT_EQ(j["reason"].get<std::string>().rfind("lift: ", 0), 0u) << j["reason"];  // stalled or timed out on the lift
+}
+
 // `crease judge` on a saved scene: the pipeline's own result.json, a hand-written grasp in the
 // air (world frame), and bad input.
 TEST(Cli, JudgeAnyGraspOnASavedScene) {

@@ -66,7 +66,7 @@ class GraspWaypoints final : public crease::Stage {
              port<Transform>("drum", "recovery: the perceived drum frame (origin = drum centre, z = axis into the drum); "
                              "when connected the push goes to the opening on that axis, then along it to the centre", true)},
             {port<JointTrajectory>("trajectory", "joint positions of the arm over time (100 Hz)"),
-             port<PoseList>("tip_path", "jaw-tip poses after the jaws close, every 10 ms, camera optical frame (for the judge)"),
+             port<PoseList>("tip_path", "the grasp point after the jaws close, every 10 ms, camera optical frame (for the judge; the jaw tips are depth_below_target beyond it along the approach axis)"),
              port<Report>("execution", "reachable, per-segment times, final errors, limit margins")},
             {param_text("controller", std::string(""), {}, "task hierarchy YAML; empty = the built-in default (task_priority.yaml)"),
              param_text("task", std::string("bin"), {"bin", "recovery"}, "bin: lift; recovery: push toward the drum"),

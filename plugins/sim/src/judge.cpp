@@ -156,10 +156,11 @@ JudgeOutcome judge_grasp(const Truth& scene, const GraspPose& pose, const JudgeP
   // model: the tips stop `tip_clearance` short of the reference surface. Force-limited: they
   // stop where the contact force reaches the limit (or `min_tip_clearance` short of the surface).
   const double tip_extent = std::abs(c.dot(ref.normal)) * (g.open_gap_m / 2 + g.finger_thickness_m) + std::abs(s.dot(ref.normal)) * g.pad_width_m / 2;
-  // With a planner's path, the descent aims where the arm put the tips when the jaws closed (it
-  // may have stalled a few mm short of the target); otherwise `depth_below_target` past the target.
-  const Eigen::Vector3d tip_goal = P.tip_path_after_close.empty() ? Eigen::Vector3d(pose.position + a * P.depth_below_target_m)
-                                                                  : P.tip_path_after_close.front();
+  // The descent aims `depth_below_target` past the target; with a planner's path, past where the
+  // arm put the target point when the jaws closed (it may have stalled a few mm short of it; the
+  // planner's tip path is of the target point, the tips being depth_below_target beyond).
+  const Eigen::Vector3d tip_goal =
+      (P.tip_path_after_close.empty() ? pose.position : P.tip_path_after_close.front()) + a * P.depth_below_target_m;
   const Eigen::Vector3d start = tip_goal - a * P.approach_distance_m;
   double travel = P.approach_distance_m;
   const double descent_rate = -a.dot(ref.normal);  // clearance lost per metre of travel

@@ -74,8 +74,9 @@ struct JudgeParams {
   double settle_s = 1.0;               // recovery: after release
   double min_inside_gain = 0.05;       // recovery success: inside fraction grows by this much
   /// Optional end-effector (jaw-tip) path after closing, world frame, replacing the built-in
-  /// task motion (a planner's trajectory); sampled every `path_dt_s`. Its first point, where the
-  /// arm had the tips when the jaws closed, is also where the descent aims.
+  /// task motion (a planner's trajectory); sampled every `path_dt_s`. It is the grasp point's path
+  /// (the tips `depth_below_target` beyond it); its first point, where the arm had it when the
+  /// jaws closed, is what the descent aims past.
   std::vector<Eigen::Vector3d> tip_path_after_close;
   double path_dt_s = World::kStep;
 };
