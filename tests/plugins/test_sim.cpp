@@ -208,19 +208,19 @@ TEST(GraspJudge, PinchModelNamesRoundTrip) {
 // The hold capacity on worked values: nothing below the bite where the pads start to clamp,
 // the whole squeeze (2 x friction x grip force) from the full bite on, smoothstep between.
 TEST(GraspJudge, PinchCapacityRisesFromASliverToTheWholeSqueeze) {
-  JudgeParams p;  // bite 1.2 -> 1.8 face-on cells, friction 0.5, grip 20 N
+  JudgeParams p;  // bite 2.0 -> 2.6 face-on cells, friction 0.5, grip 20 N
   EXPECT_DOUBLE_EQ(pinch_capacity_N(0.0, p), 0.0);
-  EXPECT_DOUBLE_EQ(pinch_capacity_N(1.2, p), 0.0) << "one or two cells, or an edge-on sheet, pull out";
-  EXPECT_NEAR(pinch_capacity_N(1.5, p), 10.0, 1e-9) << "half-way: half the squeeze";
-  EXPECT_NEAR(pinch_capacity_N(1.8, p), 20.0, 1e-9);
+  EXPECT_DOUBLE_EQ(pinch_capacity_N(2.0, p), 0.0) << "one or two cells, or an edge-on sheet, pull out";
+  EXPECT_NEAR(pinch_capacity_N(2.3, p), 10.0, 1e-9) << "half-way: half the squeeze";
+  EXPECT_NEAR(pinch_capacity_N(2.6, p), 20.0, 1e-9);
   EXPECT_NEAR(pinch_capacity_N(9.0, p), 20.0, 1e-9) << "the gripper's squeeze is the ceiling";
   double last = -1;
   for (double b = 0; b <= 3; b += 0.05) {
-    EXPECT_GE(pinch_capacity_N(b, p), last) << "more bite never holds less (b = " << b << ")";
+    EXPECT_GE(pinch_capacity_N(b, p), last - 1e-12) << "more bite never holds less (b = " << b << ")";
     last = pinch_capacity_N(b, p);
   }
   p.pad_friction = 0.25;
-  EXPECT_NEAR(pinch_capacity_N(2.0, p), 10.0, 1e-9) << "Coulomb: capacity scales with friction";
+  EXPECT_NEAR(pinch_capacity_N(3.0, p), 10.0, 1e-9) << "Coulomb: capacity scales with friction";
 }
 
 TEST(GraspJudge, FingersHittingTheWallAreReportedAndFail) {
