@@ -16,6 +16,7 @@ endfunction()
 crease_test_plugin(crease_test_probe probe stage fixtures/plugins/probe_stage.cpp)
 crease_test_plugin(crease_test_probe_source probe_source source fixtures/plugins/probe_source.cpp)
 crease_test_plugin(crease_test_plane_maker plane_maker stage fixtures/plugins/plane_maker.cpp)
+crease_test_plugin(crease_test_unreachable_first unreachable_first selector fixtures/plugins/unreachable_first.cpp)
 crease_test_plugin(crease_test_no_entry "" "" fixtures/plugins/no_entry.cpp)
 crease_test_plugin(crease_test_bad_abi "" "" fixtures/plugins/probe_stage.cpp)
 target_compile_definitions(crease_test_bad_abi PRIVATE "CREASE_ABI_TAG_OVERRIDE=\"crease-0.0.0|other-compiler\"")
@@ -48,7 +49,8 @@ target_compile_definitions(crease_cli_tests PRIVATE
   CREASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   CREASE_TEST_PLUGIN_DIR="${TEST_PLUGIN_DIR}"
   CREASE_TEST_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
-add_dependencies(crease_cli_tests crease crease-sim crease-judge crease-task crease_test_probe crease_test_probe_source)
+add_dependencies(crease_cli_tests crease crease-sim crease-judge crease-task crease_test_probe crease_test_probe_source
+  crease_test_unreachable_first)
 gtest_discover_tests(crease_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1500)
 
 # The strict cloud readers (mirror plugins/sources/file); light enough for the sanitized build.

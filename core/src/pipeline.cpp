@@ -634,14 +634,18 @@ class DescriptorLoader {
 
   // ------------------------------------------------------------------ select
   void select() {
-    // Which outputs are the result: the grasp of the last stage that outputs one (the selector);
-    // the candidates are what that stage chose from (its pose-list input), else the last pose
-    // list made before it. Never a later stage's pose list (a planner's tool path).
+    // Which outputs are the result: the grasp of the last stage that outputs one (the selector,
+    // or a planner that says which grasp it executed); the candidates are what the first of them
+    // (the selector) chose from (its pose-list input), else the last pose list made before it.
+    // Never a later stage's pose list (a planner's tool path).
     const StageSpec* grasp_stage = nullptr;
     for (const auto& st : spec.stages)
       for (const auto& o : st.loaded->info.outputs) {
         if (!st.fallback_for.empty()) continue;  // writes its target's keys
-        if (o.type == PortType::grasp) spec.grasp_key = st.id + "." + o.name, grasp_stage = &st;
+        if (o.type == PortType::grasp) {
+          spec.grasp_key = st.id + "." + o.name;
+          if (!grasp_stage) grasp_stage = &st;
+        }
       }
     if (grasp_stage) {
       for (const auto& [port, in] : grasp_stage->binding.inputs)

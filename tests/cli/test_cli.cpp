@@ -1,6 +1,7 @@
 // The crease executable's exit codes and outputs, run as a user would.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <array>
@@ -256,6 +257,47 @@ TEST(Cli, ALiftThatStallsHighEnoughIsKeptAndOneThatDoesNotIsRefused) {
   j = nlohmann::json::parse(std::ifstream(dir / "refused" / "result.json"));
   EXPECT_EQ(j["status"], "unreachable") << j.dump();
   EXPECT_EQ(j["reason"].get<std::string>().rfind("lift: ", 0), 0u) << j["reason"];  // stalled or timed out on the lift
+}
+
+// The planner falls back along the selector's ranking: two poses out of reach ranked first, the
+// arm executes the first real candidate it reaches (rehearsed on the model first), and the result
+// names the grasp executed; with max_candidates 1 the selected grasp alone is tried, and refused.
+TEST(Cli, APlannerFallsBackAlongTheRankingWhenTheSelectedGraspIsOutOfReach) {
+  auto dir = temp_dir("ranked");
+  auto descriptor = [&](const std::string& name, const std::string& execute_params) {
+    const fs::path file = dir / (name + ".yaml");
+    std::ofstream(file) << "crease: 1\nname: " << name << "\nrobot: {plugin: baxter}\n"
+                        << "sensor: {plugin: picoflexx, params: {scene: bin, cloth: towel, seed: 1, frames: 1}}\n"
+                        << "stages:\n"
+                        << "  - {id: segment, plugin: bin, params: {bin_length: 0.54, bin_width: 0.42, bin_depth: 0.10}}\n"
+                        << "  - {include: " << CREASE_SOURCE_DIR << "/pipelines/common/cues.yaml, params: {entropy: {threshold: 0.65}}}\n"
+                        << "  - {include: " << CREASE_SOURCE_DIR << "/pipelines/common/wrinkle_grasps.yaml}\n"
+                        << "  - {id: select, plugin: unreachable_first, params: {unreachable: 2}}\n"
+                        << "  - {id: execute, plugin: grasp_waypoints, params: " << execute_params << "}\n";
+    return file.string();
+  };
+  auto r = run("run " + descriptor("ranked", "{}") + " --output " + (dir / "ranked").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  auto j = nlohmann::json::parse(std::ifstream(dir / "ranked" / "result.json"));
+  ASSERT_EQ(j["status"], "ok") << j.dump();
+  const auto& e = j["reports"]["execute.execution"];
+  EXPECT_EQ(e["reachable"], 1) << e.dump();
+  EXPECT_EQ(e["candidate_rank"], 2) << "the first two are 2.5 m away: " << e.dump();
+  EXPECT_EQ(e["candidates_tried"], 3) << e.dump();
+  EXPECT_NE(e["selected_grasp_failure"].get<std::string>().find("unreachable"), std::string::npos) << e.dump();
+  // The result's grasp is the one executed: the first candidate the selector was given.
+  ASSERT_FALSE(j["candidates"].empty());
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NEAR(j["grasp"]["position"][k].get<double>(), j["candidates"][0]["position"][k].get<double>(), 1e-9) << j["grasp"].dump();
+  EXPECT_LT(j["grasp"]["position"][2].get<double>(), 2.0) << "the executed grasp is not one of the far poses";
+  r = run("run " + descriptor("alone", "{max_candidates: 1}") + " --output " + (dir / "alone").string());
+  j = nlohmann::json::parse(std::ifstream(dir / "alone" / "result.json"));
+  EXPECT_EQ(j["status"], "unreachable") << j.dump();
+  EXPECT_EQ(j["reason"].get<std::string>().find("next-ranked"), std::string::npos) << "only the selected grasp was tried: " << j["reason"];
+  r = run("run " + descriptor("none", "{max_candidates: 2}") + " --output " + (dir / "none").string());
+  j = nlohmann::json::parse(std::ifstream(dir / "none" / "result.json"));
+  EXPECT_EQ(j["status"], "unreachable") << j.dump();
+  EXPECT_NE(j["reason"].get<std::string>().find("the 1 next-ranked candidates are out of reach too"), std::string::npos) << j["reason"];
 }
 
 // `crease judge` on a saved scene: the pipeline's own result.json, a hand-written grasp in the
@@ -577,4 +619,20 @@ TEST(Cli, InsertHangingSuiteAtASmallSize) {
   EXPECT_LE(e["recovery_grasps"].get<int>(), 2);
   EXPECT_EQ(e["complete"].get<bool>(), e["hanging_out"].get<int>() == 0) << e.dump();
   EXPECT_EQ(e["clothes"].size(), 1u);
+  // The door is seen from the robot's door observation pose (camera 15 deg down), the machine
+  // standing 0.56 m ahead with its opening 4 cm below the camera, within the 2 cm / 3 deg
+  // placement error: not from the +-10 cm, +-15 deg poses the registration is tested on.
+  const auto t = read_json(dir / "episode_1" / e["steps"][0]["folder"].get<std::string>() / "scene" / "truth.json");
+  const auto& cam = t["camera_optical_frame_in_world"];
+  const Eigen::Vector3d c(cam["position"][0].get<double>(), cam["position"][1].get<double>(), cam["position"][2].get<double>());
+  const auto& q = cam["quaternion_xyzw"];
+  const Eigen::Quaterniond R(q[3].get<double>(), q[0].get<double>(), q[1].get<double>(), q[2].get<double>());
+  const Eigen::Vector3d axis = R.toRotationMatrix().col(2);
+  const auto& m = t["machine"];
+  const Eigen::Vector3d o(m["opening_centre"][0].get<double>(), m["opening_centre"][1].get<double>(), m["opening_centre"][2].get<double>());
+  const Eigen::Vector3d n(m["front_normal"][0].get<double>(), m["front_normal"][1].get<double>(), m["front_normal"][2].get<double>());
+  EXPECT_NEAR((c - o).dot(n), 0.56, 0.035) << "camera distance to the door";
+  EXPECT_NEAR(c.z() - o.z(), 0.04, 0.025) << "camera height above the opening centre";
+  EXPECT_NEAR(std::asin(-axis.z()) * 180 / M_PI, 15.0, 1.5) << "the door pose looks 15 deg down";
+  EXPECT_GT(-axis.dot(n), std::cos(20 * M_PI / 180)) << "the camera faces the front";
 }

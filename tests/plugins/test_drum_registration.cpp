@@ -313,6 +313,13 @@ TEST(RecoveryPipeline, SelectorsAndResultOnASimulatedScene) {
       const Eigen::Vector3d c = f.get<Transform>("segment.drum").origin();
       for (const auto& cand : f.get<PoseList>("poses.poses").poses)
         EXPECT_LE((cand.position - c).norm(), (g.position - c).norm() + 1e-9) << "a candidate lies farther from the drum centre";
+      // The ranking a planner falls back along: the chosen grasp first, then farther to nearer.
+      const auto& ranked = f.get<PoseList>("select.ranked").poses;
+      ASSERT_FALSE(ranked.empty());
+      EXPECT_LT((ranked.front().position - g.position).norm(), 1e-12);
+      for (std::size_t i = 1; i < ranked.size(); ++i)
+        EXPECT_GE((ranked[i - 1].position - c).norm(), (ranked[i].position - c).norm() - 1e-12) << "rank " << i << " out of order";
+      EXPECT_LE(ranked.size(), f.get<PoseList>("poses.poses").poses.size());
     } else {
       const Cloud& c = f.get<Cloud>(spec_p.source.id + ".cloud");
       const auto& mask = f.get<PointMask>("segment.cloth").values;

@@ -5,6 +5,7 @@
 // The arm, its observation pose, hand-eye and gripper come from the descriptor's `robot:`.
 #include <crease/control/task_priority.hpp>
 #include <crease/error.hpp>
+#include <crease/param_struct.hpp>
 #include <crease/plugin.hpp>
 
 #include <opencv2/imgcodecs.hpp>
@@ -53,6 +54,41 @@ void write_plot(const std::string& path, const crease::JointTrajectory& t, const
               {60, 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   if (!cv::imwrite(path, img)) throw crease::Error("cannot write " + path);
 }
+// The planner's parameters, declared once (crease/param_struct.hpp).
+struct Params {
+  std::string controller;
+  std::string task = "bin";
+  int max_candidates = 8;
+  double pregrasp_distance = 0.10, depth_below_target = 0.015, grasp_tolerance = 0.012, via_tolerance = 0.03, min_lift = 0.25,
+         lift_height = 0.0, push_standoff = 0.34, joint_limit_band = 0.15;
+  std::vector<double> push = {0.0, 0.0, 0.25};
+
+  template <class A>
+  void describe(A& a) {
+    a.text("controller", controller, {}, "task hierarchy YAML; empty = the built-in default (task_priority.yaml)");
+    a.text("task", task, {"bin", "recovery"}, "bin: lift; recovery: push toward the drum");
+    a.integer("max_candidates", max_candidates, 1, 1000,
+              "how many of the selector's ranked candidates to try, the selected one first; 1 = the selected grasp only, as published");
+    a.real("pregrasp_distance", pregrasp_distance, "m", 0.0, 0.5, "pre-grasp stand-off along the approach axis");
+    a.real("depth_below_target", depth_below_target, "m", -0.05, 0.1, "jaw tips go this far past the target (as the judge)");
+    a.real("grasp_tolerance", grasp_tolerance, "m", 0.0, 0.05,
+           "a grasp way-point the arm stalls short of, within this distance (and 2 deg), is kept: the jaws close where the arm got "
+           "to, which the judge's descent then aims at (the tips go 15 mm past the target, so a few mm short still reaches the "
+           "cloth); 0 = the controller's own 2 mm");
+    a.real("via_tolerance", via_tolerance, "m", 0.0, 0.2,
+           "via points (pre-grasp, back-off, in front of the opening) the arm stalls short of, within this distance (and 2 deg), are "
+           "passed on from where the arm got to: they only line up the next segment");
+    a.real("min_lift", min_lift, "m", 0.0, 2.0,
+           "bin task: a lift that stalls after rising at least this much is kept (the judge decides whether the cloth cleared the "
+           "rim), as a push that stalls after 5 cm is");
+    a.real("lift_height", lift_height, "m", 0.0, 2.0, "bin task: lift after closing; 0 = the robot's lift (what its reach allows)");
+    a.real_list("push", push, "m", -1.0, 1.0, "recovery task: displacement after closing, in the grasp frame (closing, sliding, approach)");
+    a.real("push_standoff", push_standoff, "m", 0.0, 1.0,
+           "recovery with a drum frame: after backing off 5 cm the jaw tips go to the axis this far before the drum centre, clear "
+           "of the door ring (the simulated machine: centre 0.22 m behind the front, ring 0.07 m proud)");
+    a.real("joint_limit_band", joint_limit_band, "rad", 0.0, 1.0, "shaded in the plot (match the controller file)");
+  }
+};
 }  // namespace
 
 class GraspWaypoints final : public crease::Stage {
@@ -63,62 +99,105 @@ class GraspWaypoints final : public crease::Stage {
             PluginKind::planner,
             "Way-points of the grasp (pre-grasp, grasp, lift by the robot's lift height / push, release) tracked by the task-priority controller on the robot's driver",
             {port<GraspPose>("grasp", "the selected grasp, camera optical frame"),
+             port<PoseList>("ranked", "the selector's candidates, best first: when the selected grasp is out of reach the next "
+                            "ones are tried in turn (each rehearsed on the arm model before the robot moves)", true),
              port<Transform>("drum", "recovery: the perceived drum frame (origin = drum centre, z = axis into the drum); "
                              "when connected the push goes to the opening on that axis, then along it to the centre", true)},
-            {port<JointTrajectory>("trajectory", "joint positions of the arm over time (100 Hz)"),
+            {port<GraspPose>("grasp", "the grasp executed: the selected one, or the first next-ranked candidate the arm reaches"),
+             port<JointTrajectory>("trajectory", "joint positions of the arm over time (100 Hz)"),
              port<PoseList>("tip_path", "the grasp point after the jaws close, every 10 ms, camera optical frame (for the judge; the jaw tips are depth_below_target beyond it along the approach axis)"),
              port<Report>("execution", "reachable, per-segment times, final errors, limit margins")},
-            {param_text("controller", std::string(""), {}, "task hierarchy YAML; empty = the built-in default (task_priority.yaml)"),
-             param_text("task", std::string("bin"), {"bin", "recovery"}, "bin: lift; recovery: push toward the drum"),
-             param_real("pregrasp_distance", 0.10, "m", 0.0, 0.5, "pre-grasp stand-off along the approach axis"),
-             param_real("depth_below_target", 0.015, "m", -0.05, 0.1, "jaw tips go this far past the target (as the judge)"),
-             param_real("grasp_tolerance", 0.012, "m", 0.0, 0.05,
-                        "a grasp way-point the arm stalls short of, within this distance (and 2 deg), is kept: the jaws close "
-                        "where the arm got to, which the judge's descent then aims at (the tips go 15 mm past the target, so a "
-                        "few mm short still reaches the cloth); 0 = the controller's own 2 mm"),
-             param_real("via_tolerance", 0.03, "m", 0.0, 0.2,
-                        "via points (pre-grasp, back-off, in front of the opening) the arm stalls short of, within this distance "
-                        "(and 2 deg), are passed on from where the arm got to: they only line up the next segment"),
-             param_real("min_lift", 0.25, "m", 0.0, 2.0,
-                        "bin task: a lift that stalls after rising at least this much is kept (the judge decides whether the "
-                        "cloth cleared the rim), as a push that stalls after 5 cm is"),
-             param_real("lift_height", 0.0, "m", 0.0, 2.0, "bin task: lift after closing; 0 = the robot's lift (what its reach allows)"),
-             param_real_list("push", {0.0, 0.0, 0.25}, "m", -1.0, 1.0,
-                             "recovery task: displacement after closing, in the grasp frame (closing, sliding, approach)"),
-             param_real("push_standoff", 0.34, "m", 0.0, 1.0,
-                        "recovery with a drum frame: after backing off 5 cm the jaw tips go to the axis this far before the drum centre, "
-                        "clear of the door ring (the simulated machine: centre 0.22 m behind the front, ring 0.07 m proud)"),
-             param_real("joint_limit_band", 0.15, "rad", 0.0, 1.0, "shaded in the plot (match the controller file)")},
+            crease::param_specs<Params>(),
             /*needs_robot=*/true};
   }
 
   void connect(const crease::Hardware& hw) override { robot_ = hw.robot; }
 
-  void configure(const crease::ParamValues& p) override {
+  void configure(const crease::ParamValues& values) override {
     if (!robot_) throw crease::Error("grasp_waypoints needs a robot (the descriptor's `robot:`)");
+    const Params p = crease::read_params<Params>(values);
     // Arm, observation pose, hand-eye and gripper come from the robot: one description.
     model_ = robot_->arm();
-    const std::string file = p.text("controller");
     controller_ = std::make_unique<crease::control::TaskPriorityController>(
-        file.empty() ? crease::control::default_controller() : crease::control::load_controller(file));
-    q_observe_ = p.text("task") == "recovery" ? robot_->door_observation_joints() : robot_->observation_joints();
+        p.controller.empty() ? crease::control::default_controller() : crease::control::load_controller(p.controller));
+    recovery_ = p.task == "recovery";
+    q_observe_ = recovery_ ? robot_->door_observation_joints() : robot_->observation_joints();
     X_EC_ = robot_->hand_eye();
-    recovery_ = p.text("task") == "recovery";
-    pregrasp_ = p.real("pregrasp_distance");
-    grasp_tolerance_ = p.real("grasp_tolerance");
-    via_tolerance_ = p.real("via_tolerance");
-    min_lift_ = p.real("min_lift");
-    tip_ = robot_->gripper().finger_length_m - p.real("depth_below_target");
-    lift_ = p.real("lift_height") > 0 ? p.real("lift_height") : robot_->lift_height_m();
-    push_ = p.real_list("push");
+    pregrasp_ = p.pregrasp_distance;
+    max_candidates_ = p.max_candidates;
+    grasp_tolerance_ = p.grasp_tolerance;
+    via_tolerance_ = p.via_tolerance;
+    min_lift_ = p.min_lift;
+    tip_ = robot_->gripper().finger_length_m - p.depth_below_target;
+    lift_ = p.lift_height > 0 ? p.lift_height : robot_->lift_height_m();
+    push_ = p.push;
     if (push_.size() != 3) throw crease::Error("grasp_waypoints: push needs 3 values");
-    band_ = p.real("joint_limit_band");
-    standoff_ = p.real("push_standoff");
+    band_ = p.joint_limit_band;
+    standoff_ = p.push_standoff;
   }
 
   void process(crease::StageContext& ctx) override {
     using namespace crease;
-    const GraspPose& g = ctx.input<GraspPose>("grasp");
+    // What to try, best first: the selector's choice, then its other candidates in its own order
+    // (when it ranks them), up to max_candidates. An arm that cannot reach the best grasp takes
+    // the next one, as a grasp planner does, instead of failing the frame on the first.
+    const GraspPose& chosen = ctx.input<GraspPose>("grasp");
+    std::vector<GraspPose> tries = {chosen};
+    if (const PoseList* ranked = ctx.optional_input<PoseList>("ranked"))
+      for (const auto& g : ranked->poses) {
+        if (static_cast<int>(tries.size()) >= max_candidates_) break;
+        if ((g.position - chosen.position).norm() < 1e-9 && g.rotation.isApprox(chosen.rotation, 1e-9)) continue;
+        tries.push_back(g);
+      }
+    const Transform* drum = ctx.optional_input<Transform>("drum");
+    const std::unique_ptr<robot::ArmDriver> driver = robot_->driver(q_observe_);
+    // Rehearse on a simulated arm of the same model and rate (the controller is deterministic),
+    // so the robot moves once, for the grasp it can reach; on a real arm a failed attempt would
+    // leave it wherever it stalled.
+    std::size_t pick = 0;
+    int tried = 1;
+    std::string first_failure;
+    if (tries.size() > 1) {
+      tried = 0;
+      bool found = false;
+      for (std::size_t i = 0; i < tries.size() && !found; ++i) {
+        robot::SimulatedArm rehearsal(model_, q_observe_, 1.0 / driver->period_s());
+        const Attempt a = attempt(tries[i], drum, rehearsal);
+        ++tried;
+        if (a.traj.reachable) pick = i, found = true;
+        else if (i == 0) first_failure = a.traj.reason;
+      }
+    }
+    Attempt a = attempt(tries[pick], drum, *driver);
+    a.report.set("candidate_rank", static_cast<double>(pick));
+    a.report.set("candidates_tried", tried);
+    if (pick > 0) a.report.set_text("selected_grasp_failure", first_failure);
+    if (!a.traj.reachable && tried > 1)
+      a.traj.reason += " (and the " + std::to_string(tried - 1) + " next-ranked candidates are out of reach too)";
+    a.report.set_text("reason", a.traj.reason);
+    if (ctx.debug()) {
+      write_csv(ctx.debug_path("trajectory.csv"), a.traj);
+      write_plot(ctx.debug_path("joints.png"), a.traj, model_, band_);
+    }
+    const bool reachable = a.traj.reachable;
+    const std::string why = a.traj.reason;
+    ctx.output("trajectory", std::move(a.traj));
+    ctx.output("tip_path", std::move(a.tip_path));
+    ctx.output("grasp", tries[pick]);
+    // A grasp the arm cannot execute ends the frame: nothing downstream (a judge) pretends it ran.
+    if (!reachable) ctx.end_frame("unreachable", why);
+    ctx.output("execution", std::move(a.report));
+  }
+
+  struct Attempt {
+    crease::JointTrajectory traj;
+    crease::PoseList tip_path;
+    crease::Report report;
+  };
+
+  // One grasp's way-points tracked on `arm` from the observation pose.
+  Attempt attempt(const crease::GraspPose& g, const crease::Transform* drum, crease::robot::ArmDriver& arm) const {
+    using namespace crease;
     const Eigen::Isometry3d X_BC = model_.forward(q_observe_) * X_EC_;
     const Eigen::Vector3d p = X_BC * g.position;
     const Eigen::Matrix3d R = X_BC.linear() * g.rotation;  // columns closing, sliding, approach
@@ -146,7 +225,6 @@ class GraspWaypoints final : public crease::Stage {
                                             : Eigen::Vector3d(p_ee + Eigen::Vector3d(0, 0, lift_));
     std::vector<std::pair<std::string, Eigen::Isometry3d>> waypoints = {
         {"pregrasp", pose(p_ee - a * pregrasp_)}, {"grasp", pose(p_ee)}, {recovery_ ? "push" : "lift", pose(after)}};
-    const Transform* drum = ctx.optional_input<Transform>("drum");
     if (recovery_ && drum) {
       // The paper: move toward the drum centre. Tips to the axis in front of the opening, then
       // along the axis to the perceived centre (base frame).
@@ -157,17 +235,16 @@ class GraspWaypoints final : public crease::Stage {
       waypoints.push_back({"push", pose(c_B - a * tip_)});
     }
 
-    const std::unique_ptr<robot::ArmDriver> driver = robot_->driver(q_observe_);
-    robot::ArmDriver& arm = *driver;
-    JointTrajectory traj;
+    Attempt out;
+    JointTrajectory& traj = out.traj;
     for (const auto& j : model_.joints) traj.joint_names.push_back(j.name);
     traj.times_s.push_back(0);
     traj.positions.emplace_back(q_observe_.data(), q_observe_.data() + q_observe_.size());
-    Report report;
+    Report& report = out.report;
     report.set_text("task", recovery_ ? "recovery" : "bin");
     traj.reachable = true;
     double t = 0, worst_margin = 1e9, next_tip_sample = 0;
-    PoseList tip_path;
+    PoseList& tip_path = out.tip_path;
     const Eigen::Isometry3d X_CB = X_BC.inverse();
     for (const auto& [name, X] : waypoints) {
       const auto r = control::reach(arm, X, controller_.get(), control::Method::task_priority);
@@ -231,17 +308,7 @@ class GraspWaypoints final : public crease::Stage {
     report.set("duration_s", t);
     report.set("min_joint_limit_margin_rad", worst_margin);
     report.set_text("reason", traj.reason);
-    if (ctx.debug()) {
-      write_csv(ctx.debug_path("trajectory.csv"), traj);
-      write_plot(ctx.debug_path("joints.png"), traj, model_, band_);
-    }
-    const bool reachable = traj.reachable;
-    const std::string why = traj.reason;
-    ctx.output("trajectory", std::move(traj));
-    ctx.output("tip_path", std::move(tip_path));
-    // A grasp the arm cannot execute ends the frame: nothing downstream (a judge) pretends it ran.
-    if (!reachable) ctx.end_frame("unreachable", why);
-    ctx.output("execution", std::move(report));
+    return out;
   }
 
  private:
@@ -252,6 +319,7 @@ class GraspWaypoints final : public crease::Stage {
   Eigen::Isometry3d X_EC_ = Eigen::Isometry3d::Identity();
   bool recovery_ = false;
   double pregrasp_ = 0.1, grasp_tolerance_ = 0.012, via_tolerance_ = 0.03, min_lift_ = 0.25, lift_ = 1.0, band_ = 0.15, tip_ = 0.1, standoff_ = 0.34;
+  int max_candidates_ = 8;
   std::vector<double> push_;
 };
 

@@ -16,6 +16,12 @@ inline std::vector<PortSpec> region_inputs() {
           port<PointMask>("cloth", "the cloth region (points high enough above the floor)")};
 }
 inline std::vector<PortSpec> grasp_outputs() { return {port<GraspPose>("grasp", "the chosen grasp frame")}; }
+/// Selectors that choose among candidate frames also say how they rank the rest, best first
+/// (the chosen one first), so a planner can fall back to the next when the arm cannot reach it.
+inline std::vector<PortSpec> ranked_grasp_outputs() {
+  return {port<GraspPose>("grasp", "the chosen grasp frame"),
+          port<PoseList>("ranked", "the candidates that pass the selector's tests, best first (the chosen one first)")};
+}
 
 inline ParamSpec neighbourhood_param() {
   return param_real("neighbourhood_radius", 0.03, "m", 0.005, 0.3, "radius of the neighbourhood whose principal direction sets the sliding axis");

@@ -3,7 +3,21 @@
 // of the cloth that hangs out the most; pushing it toward the centre takes the rest along.
 #include "common/region_pose.hpp"
 
+#include <crease/param_struct.hpp>
+
+#include <algorithm>
+
 using namespace crease;
+
+namespace {
+struct Params {
+  double min_height = 0.0;
+  template <class A>
+  void describe(A& a) {
+    a.real("min_height", min_height, "m", 0.0, 1.0, "candidates closer than this to the machine front are not grasps");
+  }
+};
+}  // namespace
 
 class FarthestFromDrumCentre final : public Stage {
  public:
@@ -13,28 +27,28 @@ class FarthestFromDrumCentre final : public Stage {
             "The paper's recovery rule: the candidate pose farthest from the drum centre",
             {port<Cloud>("cloud", "organised cloud (for the debug picture)"), port<PoseList>("poses", "candidate poses"),
              port<Transform>("drum", "drum frame in the camera (origin = drum centre)")},
-            selectors::grasp_outputs(),
-            {param_real("min_height", 0.0, "m", 0.0, 1.0, "candidates closer than this to the machine front are not grasps")}};
+            selectors::ranked_grasp_outputs(),
+            param_specs<Params>()};
   }
-  void configure(const ParamValues& p) override { p_ = p; }
+  void configure(const ParamValues& p) override { p_ = read_params<Params>(p); }
   void process(StageContext& ctx) override {
     const auto& poses = ctx.input<PoseList>("poses").poses;
     const Eigen::Vector3d centre = ctx.input<Transform>("drum").origin();
-    const GraspPose* best = nullptr;
-    double best_d = -1;
+    PoseList ranked;
     for (const auto& g : poses) {
-      if (g.height_above_floor_m < p_.real("min_height")) continue;
-      const double d = (g.position - centre).norm();
-      if (d > best_d) best_d = d, best = &g;
+      if (g.height_above_floor_m < p_.min_height) continue;
+      ranked.poses.push_back(g);
+      ranked.poses.back().score = (g.position - centre).norm();
     }
-    if (!best) return ctx.end_frame("nothing_to_grasp", "no candidate lies at least min_height in front of the machine");
-    GraspPose g = *best;
-    g.score = best_d;
+    if (ranked.poses.empty()) return ctx.end_frame("nothing_to_grasp", "no candidate lies at least min_height in front of the machine");
+    std::stable_sort(ranked.poses.begin(), ranked.poses.end(), [](const GraspPose& a, const GraspPose& b) { return a.score > b.score; });
+    const GraspPose g = ranked.poses.front();
     selectors::draw_choice(ctx, ctx.input<Cloud>("cloud"), g);
     ctx.output("grasp", g);
+    ctx.output("ranked", std::move(ranked));
   }
 
  private:
-  ParamValues p_;
+  Params p_;
 };
 CREASE_PLUGIN(FarthestFromDrumCentre)

@@ -1,9 +1,28 @@
 // Selector `highest_above_floor` (the paper's bin rule): the candidate farthest above the floor.
 #include "common/region_pose.hpp"
 
+#include <crease/param_struct.hpp>
+
 #include <algorithm>
 
 using namespace crease;
+
+namespace {
+struct Params {
+  double min_height = 0.01, jaw_reach = 0.045, wall_clearance = 0.03;
+  bool avoid_walls = true;
+  template <class A>
+  void describe(A& a) {
+    a.real("min_height", min_height, "m", 0.0, 1.0, "candidates lower than this above the floor are not grasps");
+    a.boolean("avoid_walls", avoid_walls,
+              "beyond the paper: skip candidates whose open jaws would land on or outside the rim (finger collision with the bin "
+              "wall); when every candidate would, the paper's choice stands");
+    a.real("jaw_reach", jaw_reach, "m", 0.0, 0.3, "half the open jaws' outer width along the closing axis (70 mm gap + 10 mm fingers)");
+    a.real("wall_clearance", wall_clearance, "m", 0.0, 0.2,
+           "the open jaws keep this far inside the rim contour (its outer edge: a 2 cm wall top plus 1 cm)");
+  }
+};
+}  // namespace
 
 class HighestAboveFloor final : public Stage {
  public:
@@ -14,21 +33,15 @@ class HighestAboveFloor final : public Stage {
             {port<Cloud>("cloud", "organised cloud (for the debug picture)"), port<PoseList>("poses", "candidate poses"),
              port<Plane>("plane", "bin-floor plane (for the wall check)", true),
              port<Polygon>("contour", "the bin's rim (for the wall check)", true)},
-            selectors::grasp_outputs(),
-            {param_real("min_height", 0.01, "m", 0.0, 1.0, "candidates lower than this above the floor are not grasps"),
-             param_bool("avoid_walls", true,
-                        "beyond the paper: skip candidates whose open jaws would land on or outside the rim (finger collision with "
-                        "the bin wall); when every candidate would, the paper's choice stands"),
-             param_real("jaw_reach", 0.045, "m", 0.0, 0.3, "half the open jaws' outer width along the closing axis (70 mm gap + 10 mm fingers)"),
-             param_real("wall_clearance", 0.03, "m", 0.0, 0.2,
-                        "the open jaws keep this far inside the rim contour (its outer edge: a 2 cm wall top plus 1 cm)")}};
+            selectors::ranked_grasp_outputs(),
+            param_specs<Params>()};
   }
-  void configure(const ParamValues& p) override { p_ = p; }
+  void configure(const ParamValues& p) override { p_ = read_params<Params>(p); }
   void process(StageContext& ctx) override {
     const auto& poses = ctx.input<PoseList>("poses").poses;
     const Plane* plane = ctx.optional_input<Plane>("plane");
     const Polygon* rim = ctx.optional_input<Polygon>("contour");
-    const bool check = p_.boolean("avoid_walls") && plane && rim && rim->vertices.size() >= 3;
+    const bool check = p_.avoid_walls && plane && rim && rim->vertices.size() >= 3;
     auto clear_of_walls = [&](const GraspPose& g) {
       if (!check) return true;
       Eigen::Vector3d u, v;
@@ -36,7 +49,7 @@ class HighestAboveFloor final : public Stage {
       std::vector<Eigen::Vector2d> poly;
       for (const auto& x : rim->vertices) poly.emplace_back(x.dot(u), x.dot(v));
       for (double side : {-1.0, 1.0}) {
-        const Eigen::Vector3d tip = plane->project(g.position + side * p_.real("jaw_reach") * g.closing_axis());
+        const Eigen::Vector3d tip = plane->project(g.position + side * p_.jaw_reach * g.closing_axis());
         const Eigen::Vector2d q(tip.dot(u), tip.dot(v));
         bool inside = false;
         double edge = 1e9;
@@ -46,24 +59,30 @@ class HighestAboveFloor final : public Stage {
           const double t = std::clamp((q - a).dot(b - a) / std::max(1e-12, (b - a).squaredNorm()), 0.0, 1.0);
           edge = std::min(edge, (q - (a + t * (b - a))).norm());
         }
-        if (!inside || edge < p_.real("wall_clearance")) return false;
+        if (!inside || edge < p_.wall_clearance) return false;
       }
       return true;
     };
-    const GraspPose* best = nullptr;
-    for (int pass = 0; pass < 2 && !best; ++pass)  // pass 0: clear of the walls; pass 1: the paper's rule alone
-      for (const auto& g : poses)
-        if (g.height_above_floor_m >= p_.real("min_height") && (pass == 1 || clear_of_walls(g)) &&
-            (!best || g.height_above_floor_m > best->height_above_floor_m))
-          best = &g;
-    if (!best) return ctx.end_frame("nothing_to_grasp", "no candidate lies at least min_height above the floor");
-    GraspPose g = *best;
-    g.score = g.height_above_floor_m;
+    // Ranked: the candidates clear of the walls by height, then (the paper's rule alone) the others.
+    PoseList ranked;
+    std::vector<GraspPose> against_walls;
+    for (const auto& g : poses) {
+      if (g.height_above_floor_m < p_.min_height) continue;
+      (clear_of_walls(g) ? ranked.poses : against_walls).push_back(g);
+    }
+    auto higher = [](const GraspPose& a, const GraspPose& b) { return a.height_above_floor_m > b.height_above_floor_m; };
+    std::stable_sort(ranked.poses.begin(), ranked.poses.end(), higher);
+    std::stable_sort(against_walls.begin(), against_walls.end(), higher);
+    ranked.poses.insert(ranked.poses.end(), against_walls.begin(), against_walls.end());
+    if (ranked.poses.empty()) return ctx.end_frame("nothing_to_grasp", "no candidate lies at least min_height above the floor");
+    for (auto& r : ranked.poses) r.score = r.height_above_floor_m;
+    const GraspPose g = ranked.poses.front();
     selectors::draw_choice(ctx, ctx.input<Cloud>("cloud"), g);
     ctx.output("grasp", g);
+    ctx.output("ranked", std::move(ranked));
   }
 
  private:
-  ParamValues p_;
+  Params p_;
 };
 CREASE_PLUGIN(HighestAboveFloor)

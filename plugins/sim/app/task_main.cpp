@@ -27,6 +27,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <random>
 #include <sstream>
 
 namespace fs = std::filesystem;
@@ -72,6 +73,11 @@ struct Task {
   std::string stiffness = "default";
   bool machine = false;              // an empty machine beside the bin
   std::string hanging;               // a machine with this cloth left hanging (suite c)
+  // Where the machine stands for the robot at its door observation pose: the opening centre this
+  // far ahead of the camera (horizontally, on its heading) and this far below it; installed
+  // within this much (m per axis, deg of yaw).
+  double door_distance_m = 0.56, door_below_camera_m = 0.04;
+  std::vector<double> placement_error = {0.02, 3.0};
   std::uint64_t seed = 1;
   std::map<std::string, std::string> pipelines;  // pick, recover
   Node tree;
@@ -167,13 +173,26 @@ Task load_task(const std::string& path, const std::map<std::string, std::string>
           bool on = false;
           if (!crease::yaml::parse_bool(m.Scalar(), on)) c.add(m, "machine", "expected true, false or a map {hanging: CLOTH}");
           t.machine = on;
-        } else if (c.keys(m, {"hanging"}, {"hanging"}, "the machine")) {
+        } else if (c.keys(m, {"hanging", "door_distance", "door_below_camera", "placement_error"}, {}, "the machine")) {
           t.machine = true;
-          t.hanging = c.text(m, "hanging").value_or("");
-          try {
-            crease::sim::cloth_kind(t.hanging);
-          } catch (const crease::Error& e) {
-            c.add(m["hanging"], "hanging", e.what());
+          t.hanging = c.text(m, "hanging", false).value_or("");
+          if (!t.hanging.empty()) try {
+              crease::sim::cloth_kind(t.hanging);
+            } catch (const crease::Error& e) {
+              c.add(m["hanging"], "hanging", e.what());
+            }
+          if (auto v = c.real(m, "door_distance", false)) {
+            if (*v < 0.2 || *v > 2.0) c.add(m["door_distance"], "door_distance", "expected 0.2-2.0 m");
+            t.door_distance_m = *v;
+          }
+          if (auto v = c.real(m, "door_below_camera", false)) {
+            if (std::abs(*v) > 1.0) c.add(m["door_below_camera"], "door_below_camera", "expected -1.0-1.0 m");
+            t.door_below_camera_m = *v;
+          }
+          if (auto v = c.reals(m, "placement_error", 2, false)) {
+            if ((*v)[0] < 0 || (*v)[0] > 0.2 || (*v)[1] < 0 || (*v)[1] > 30)
+              c.add(m["placement_error"], "placement_error", "expected [metres 0-0.2, degrees 0-30]");
+            t.placement_error = *v;
           }
         }
       }
@@ -237,6 +256,39 @@ class Episode {
     } else if (task.machine) {
       machine_ = crease::sim::empty_machine(seed);
     }
+    if (machine_) place_door_camera(*machine_);
+  }
+
+  // The camera the robot looks at the door with. A machine scene on its own views the door from
+  // a pose drawn around a nominal one (+-10 cm, +-15 deg: the registration's test); in a task the
+  // robot stands where the cell puts it and looks from its door observation pose, so the camera
+  // is that pose's forward kinematics and hand-eye, and the machine stands `door_distance` ahead
+  // of it, its front facing the robot, within the placement error. Without that the arm plans
+  // from its door pose toward a machine that may lie 10 cm and 15 deg off what it was designed
+  // to reach (the loop's recovery grasps stalled at full elbow extension).
+  void place_door_camera(crease::sim::Truth& m) const {
+    if (!task_.pipelines.count("recover") || !m.machine) return;
+    const crease::PipelineSpec spec = crease::load_pipeline(task_.pipelines.at("recover"), crease::Registry::instance(), {std::string("/dev/null")});
+    if (!spec.robot.loaded) return;  // no robot: the scene's own view
+    const std::shared_ptr<crease::Robot> robot = spec.robot.loaded->create_robot();
+    robot->configure(spec.robot.params);
+    const Eigen::Isometry3d X_BC = robot->arm().forward(robot->door_observation_joints()) * robot->hand_eye();
+    const Eigen::Vector3d c_B = X_BC.translation(), axis = X_BC.linear().col(2);
+    Eigen::Vector3d heading(axis.x(), axis.y(), 0);
+    if (heading.norm() < 1e-6) throw crease::Error("the door observation pose looks straight up or down: no heading to place the machine on");
+    heading.normalize();
+    const Eigen::Vector3d opening_B = c_B + heading * task_.door_distance_m - Eigen::Vector3d::UnitZ() * task_.door_below_camera_m;
+    // Base to world: the heading onto the machine's inward normal (-front_normal), up onto up.
+    const Eigen::Vector3d in_W = -m.machine->front_normal_W;
+    const double yaw = std::atan2(in_W.y(), in_W.x()) - std::atan2(heading.y(), heading.x());
+    std::mt19937_64 gen(seed_ * 0x9E3779B97F4A7C15ull + 0xD00Dull);
+    auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * std::uniform_real_distribution<double>(0.0, 1.0)(gen); };
+    const double e = task_.placement_error[0], deg = task_.placement_error[1] * M_PI / 180.0;
+    Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+    X_WB.linear() = Eigen::AngleAxisd(yaw + uniform(-deg, deg), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    X_WB.translation() = m.machine->opening_centre_W - X_WB.linear() * opening_B +
+                         Eigen::Vector3d(uniform(-e, e), uniform(-e, e), uniform(-e, e));
+    m.X_WC = X_WB * X_BC;
   }
 
   json run() {
