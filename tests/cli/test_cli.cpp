@@ -513,7 +513,9 @@ TEST(Cli, TaskDescriptorMistakesAreReportedWithTheirPlace) {
   const std::string bad = std::string(CREASE_TEST_FIXTURES) + "/tasks/bad_task.yaml";
   auto r = run("task " + bad);
   EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("3 problems"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("4 problems"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bad_task.yaml:7:28"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("expected 0.2-2.0 m"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("bad_task.yaml:12:12"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("unknown condition 'bin_emptied'; known: bin_empty, nothing_hangs, holding"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("bad_task.yaml:16:11"), std::string::npos) << r.out;
@@ -617,7 +619,7 @@ TEST(Cli, InsertHangingSuiteAtASmallSize) {
   for (const auto& s : e["steps"]) EXPECT_EQ(s["action"], "recover") << s.dump();
   EXPECT_EQ(e["bin_grasps"], 0);
   EXPECT_LE(e["recovery_grasps"].get<int>(), 2);
-  EXPECT_EQ(e["complete"].get<bool>(), e["hanging_out"].get<int>() == 0) << e.dump();
+  EXPECT_EQ(e["complete"].get<bool>(), e["hanging_out"].get<int>() == 0 && e["on_floor"].get<int>() == 0) << e.dump();
   EXPECT_EQ(e["clothes"].size(), 1u);
   // The door is seen from the robot's door observation pose (camera 15 deg down), the machine
   // standing 0.56 m ahead with its opening 4 cm below the camera, within the 2 cm / 3 deg

@@ -10,8 +10,9 @@ std::string lib(const std::string& name) { return std::string(CREASE_TEST_PLUGIN
 TEST(Registry, ScansManifests) {
   Registry r({CREASE_TEST_PLUGIN_DIR});
   auto names = r.names();
-  EXPECT_EQ(names, (std::vector<std::string>{"plane_maker", "probe", "probe_source"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"plane_maker", "probe", "probe_source", "unreachable_first"}));
   EXPECT_EQ(r.manifest("probe").kind, PluginKind::stage);
+  EXPECT_EQ(r.manifest("unreachable_first").kind, PluginKind::selector);
 }
 
 TEST(Registry, LoadsARealPluginByPathAndCreatesIt) {

@@ -4,9 +4,25 @@
 // from each other). Output (convex - concave) / voters in [-1, 1]; 0 where nobody votes (flat).
 #include <crease/perception/debug_image.hpp>
 #include <crease/perception/organized.hpp>
+#include <crease/param_struct.hpp>
 #include <crease/plugin.hpp>
 
 using namespace crease;
+
+namespace {
+// The plugin's parameters, declared once (crease/param_struct.hpp).
+struct Params {
+  double neighbour_distance = 0.005;
+  double min_angle = 5.0 * M_PI / 180.0;
+
+  template <class A>
+  void describe(A& a) {
+    a.real("neighbour_distance", neighbour_distance, "m", 0.001, 0.05,
+           "distance to the 8 neighbours at the median depth (method: 8 nearest on a 5 mm grid)");
+    a.real("min_angle", min_angle, "rad", 0.0, 1.5, "neighbours whose normals differ less do not vote (method: 5 deg)");
+  }
+};
+}  // namespace
 
 class Convexity final : public Stage {
  public:
@@ -17,19 +33,18 @@ class Convexity final : public Stage {
             {port<Cloud>("cloud", "organised cloud"), port<NormalField>("normals", "normals facing the camera"),
              port<PointMask>("inside", "compute only here (optional)", true)},
             {port<ScalarField>("convexity", "(convex - concave votes) / voters, in [-1, 1]; NaN outside the mask")},
-            {param_real("neighbour_distance", 0.005, "m", 0.001, 0.05, "distance to the 8 neighbours at the median depth (method: 8 nearest on a 5 mm grid)"),
-             param_real("min_angle", 5.0 * M_PI / 180.0, "rad", 0.0, 1.5, "neighbours whose normals differ less do not vote (method: 5 deg)")}};
+            crease::param_specs<Params>()};
   }
-  void configure(const ParamValues& p) override { p_ = p; }
+  void configure(const ParamValues& p) override { p_ = crease::read_params<Params>(p); }
   void process(StageContext& ctx) override {
     const Cloud& c = ctx.input<Cloud>("cloud");
     const auto& nf = ctx.input<NormalField>("normals").normals;
     const PointMask* mask = ctx.optional_input<PointMask>("inside");
     if (nf.size() != c.size()) throw StageError("normals and cloud sizes differ");
     const int W = static_cast<int>(c.width), H = static_cast<int>(c.height);
-    const int s = organized::pixel_radius(p_.real("neighbour_distance"),
+    const int s = organized::pixel_radius(p_.neighbour_distance,
                                           organized::median_depth(c, mask ? mask->values : std::vector<std::uint8_t>{}), organized::focal_px(c));
-    const float cos_min = static_cast<float>(std::cos(p_.real("min_angle")));
+    const float cos_min = static_cast<float>(std::cos(p_.min_angle));
     ScalarField f;
     f.values.assign(c.size(), std::numeric_limits<float>::quiet_NaN());
     const int dr[8] = {-1, -1, -1, 0, 0, 1, 1, 1}, dc[8] = {-1, 0, 1, -1, 1, -1, 0, 1};
@@ -52,6 +67,6 @@ class Convexity final : public Stage {
   }
 
  private:
-  ParamValues p_;
+  Params p_;
 };
 CREASE_PLUGIN(Convexity)

@@ -2,11 +2,28 @@
 // method weights entropy by it, favouring the top of the pile), set to 0 on and near depth
 // discontinuities (a jump there is an occlusion edge, not a wrinkle).
 #include <crease/perception/debug_image.hpp>
+#include <crease/param_struct.hpp>
 #include <crease/plugin.hpp>
 
 #include <opencv2/imgproc.hpp>
 
 using namespace crease;
+
+namespace {
+// The plugin's parameters, declared once (crease/param_struct.hpp).
+struct Params {
+  double edge_jump = 0.02;
+  long long edge_dilation_px = 2;
+  double scale = 100.0;
+
+  template <class A>
+  void describe(A& a) {
+    a.real("edge_jump", edge_jump, "m", 0.002, 0.2, "range jump to a 4-neighbour that marks an edge (method: ~2 cm)");
+    a.integer("edge_dilation_px", edge_dilation_px, 0, 10, "edges are widened by this many pixels");
+    a.real("scale", scale, "1/m", 0.001, 1e4, "height multiplier (100 = centimetres, the method's unit)");
+  }
+};
+}  // namespace
 
 class DepthEdges final : public Stage {
  public:
@@ -18,17 +35,15 @@ class DepthEdges final : public Stage {
              port<PointMask>("inside", "compute only here (optional)", true)},
             {port<ScalarField>("depth", "height above the plane in cm (0 at edges); NaN outside the mask"),
              port<PointMask>("edges", "depth-discontinuity pixels (dilated)")},
-            {param_real("edge_jump", 0.02, "m", 0.002, 0.2, "range jump to a 4-neighbour that marks an edge (method: ~2 cm)"),
-             param_int("edge_dilation_px", 2, 0, 10, "edges are widened by this many pixels"),
-             param_real("scale", 100.0, "1/m", 0.001, 1e4, "height multiplier (100 = centimetres, the method's unit)")}};
+            crease::param_specs<Params>()};
   }
-  void configure(const ParamValues& p) override { p_ = p; }
+  void configure(const ParamValues& p) override { p_ = crease::read_params<Params>(p); }
   void process(StageContext& ctx) override {
     const Cloud& c = ctx.input<Cloud>("cloud");
     const Plane& pl = ctx.input<Plane>("plane");
     const PointMask* mask = ctx.optional_input<PointMask>("inside");
     const int W = static_cast<int>(c.width), H = static_cast<int>(c.height);
-    const float jump = static_cast<float>(p_.real("edge_jump"));
+    const float jump = static_cast<float>(p_.edge_jump);
     cv::Mat edge(H, W, CV_8U, cv::Scalar(0));
     std::vector<float> range(c.size());  // once per pixel, not once per neighbour test
     for (std::size_t i = 0; i < c.size(); ++i) range[i] = c.valid(i) ? c.points[i].norm() : std::numeric_limits<float>::quiet_NaN();
@@ -45,14 +60,14 @@ class DepthEdges final : public Stage {
         if (r > 0) e |= std::abs(range[i - W] - ri) > jump;
         if (e) edge.at<uchar>(r, k) = 255;
       }
-    int d = static_cast<int>(p_.integer("edge_dilation_px"));
+    int d = static_cast<int>(p_.edge_dilation_px);
     if (d > 0) cv::dilate(edge, edge, cv::getStructuringElement(cv::MORPH_RECT, {2 * d + 1, 2 * d + 1}));
     ScalarField f;
     f.unit = "cm";
     f.values.assign(c.size(), std::numeric_limits<float>::quiet_NaN());
     PointMask edges;
     edges.values.assign(c.size(), 0);
-    const double scale = p_.real("scale");
+    const double scale = p_.scale;
     const std::uint8_t* ed = edge.ptr<std::uint8_t>(0);  // continuous H x W
     for (std::size_t i = 0; i < c.size(); ++i) {
       edges.values[i] = ed[i] != 0;
@@ -66,6 +81,6 @@ class DepthEdges final : public Stage {
   }
 
  private:
-  ParamValues p_;
+  Params p_;
 };
 CREASE_PLUGIN(DepthEdges)

@@ -2,11 +2,37 @@
 // depth map, normalised by its maximum and thresholded (the entropy-map method); also
 // projected on the reference plane as a metric 2D image.
 #include <crease/perception/debug_image.hpp>
+#include <crease/param_struct.hpp>
 #include <crease/plugin.hpp>
 
 #include <opencv2/imgproc.hpp>
 
 using namespace crease;
+
+namespace {
+// The plugin's parameters, declared once (crease/param_struct.hpp).
+struct Params {
+  double min_convexity = 0.0;
+  double min_curvature = 0.01;
+  double wrinkledness_exponent = 1.0;
+  double depth_exponent = 1.0;
+  double min_peak = 1.0;
+  double threshold = 0.65;
+  double resolution = 0.005;
+
+  template <class A>
+  void describe(A& a) {
+    a.real("min_convexity", min_convexity, "", -1.0, 1.0, "gate: convexity must exceed this (convex votes outnumber concave)");
+    a.real("min_curvature", min_curvature, "", 0.0, 0.33, "gate: surface variation must reach this (method: 0.01)");
+    a.real("wrinkledness_exponent", wrinkledness_exponent, "", 0.0, 4.0, "weight of the wrinkledness term (exponent)");
+    a.real("depth_exponent", depth_exponent, "", 0.0, 4.0, "weight of the depth term (exponent; 0 = no depth weighting)");
+    a.real("min_peak", min_peak, "", 0.0, 1e6, "nothing to grasp when the unnormalised maximum is below this (method: 1.0)");
+    a.real("threshold", threshold, "", 0.0, 1.0,
+           "keep points whose normalised value exceeds this (method: 0.65 in a bin, 0.75 in a drum)");
+    a.real("resolution", resolution, "m", 0.001, 0.05, "cell size of the projected image");
+  }
+};
+}  // namespace
 
 class EntropyMap final : public Stage {
  public:
@@ -22,15 +48,9 @@ class EntropyMap final : public Stage {
             {port<ScalarField>("entropy", "normalised entropy map in [0, 1]; NaN where not defined"),
              port<PointMask>("segmented", "points whose normalised entropy exceeds the threshold"),
              port<Map2D>("entropy_image", "the normalised entropy map projected on the reference plane (max per cell)")},
-            {param_real("min_convexity", 0.0, "", -1.0, 1.0, "gate: convexity must exceed this (convex votes outnumber concave)"),
-             param_real("min_curvature", 0.01, "", 0.0, 0.33, "gate: surface variation must reach this (method: 0.01)"),
-             param_real("wrinkledness_exponent", 1.0, "", 0.0, 4.0, "weight of the wrinkledness term (exponent)"),
-             param_real("depth_exponent", 1.0, "", 0.0, 4.0, "weight of the depth term (exponent; 0 = no depth weighting)"),
-             param_real("min_peak", 1.0, "", 0.0, 1e6, "nothing to grasp when the unnormalised maximum is below this (method: 1.0)"),
-             param_real("threshold", 0.65, "", 0.0, 1.0, "keep points whose normalised value exceeds this (method: 0.65 in a bin, 0.75 in a drum)"),
-             param_real("resolution", 0.005, "m", 0.001, 0.05, "cell size of the projected image")}};
+            crease::param_specs<Params>()};
   }
-  void configure(const ParamValues& p) override { p_ = p; }
+  void configure(const ParamValues& p) override { p_ = crease::read_params<Params>(p); }
   void process(StageContext& ctx) override {
     const Cloud& c = ctx.input<Cloud>("cloud");
     const Plane& pl = ctx.input<Plane>("plane");
@@ -40,8 +60,8 @@ class EntropyMap final : public Stage {
     const ScalarField* depth = ctx.optional_input<ScalarField>("depth");
     const std::size_t n = c.size();
     const float nan = std::numeric_limits<float>::quiet_NaN();
-    const double min_conv = p_.real("min_convexity"), min_curv = p_.real("min_curvature");
-    const double we = p_.real("wrinkledness_exponent"), de = p_.real("depth_exponent");
+    const double min_conv = p_.min_convexity, min_curv = p_.min_curvature;
+    const double we = p_.wrinkledness_exponent, de = p_.depth_exponent;
     ScalarField e;
     e.values.assign(n, nan);
     double peak = 0;
@@ -56,7 +76,7 @@ class EntropyMap final : public Stage {
     }
     PointMask seg;
     seg.values.assign(n, 0);
-    const double thr = p_.real("threshold");
+    const double thr = p_.threshold;
     if (peak > 0)
       for (std::size_t i = 0; i < n; ++i)
         if (std::isfinite(e.values[i])) {
@@ -65,7 +85,7 @@ class EntropyMap final : public Stage {
         }
     // Projection on the plane: a grid over the bounding box of the defined points.
     Map2D img;
-    img.resolution_m = p_.real("resolution");
+    img.resolution_m = p_.resolution;
     Eigen::Vector3d u, v;
     pl.basis(u, v);
     img.u_axis = u;
@@ -108,13 +128,13 @@ class EntropyMap final : public Stage {
     std::size_t kept = seg.count();
     ctx.output("segmented", std::move(seg));
     ctx.output("entropy_image", std::move(img));
-    if (peak < p_.real("min_peak"))
+    if (peak < p_.min_peak)
       ctx.end_frame("nothing_to_grasp", "entropy map peak " + std::to_string(peak) + " is below min_peak: no wrinkle worth grasping");
     else if (kept == 0)
       ctx.end_frame("nothing_to_grasp", "no point of the entropy map exceeds the threshold");
   }
 
  private:
-  ParamValues p_;
+  Params p_;
 };
 CREASE_PLUGIN(EntropyMap)

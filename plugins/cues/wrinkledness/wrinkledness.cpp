@@ -12,6 +12,7 @@
 #include <crease/perception/debug_image.hpp>
 #include <crease/perception/organized.hpp>
 #include <crease/perception/surface.hpp>
+#include <crease/param_struct.hpp>
 #include <crease/plugin.hpp>
 
 using namespace crease;
@@ -71,6 +72,32 @@ class SlidingHistogram {
 
 }  // namespace
 
+namespace {
+// The plugin's parameters, declared once (crease/param_struct.hpp).
+struct Params {
+  long long inclination_bins = 64;
+  long long azimuth_bins = 64;
+  long long neighbours = 500;
+  double voxel_size = 0.005;
+  long long sample_stride = 0;
+  std::string normalisation = "sum";
+
+  template <class A>
+  void describe(A& a) {
+    a.integer("inclination_bins", inclination_bins, 2, 256, "histogram bins over inclination [0, pi/2] (method: 64)");
+    a.integer("azimuth_bins", azimuth_bins, 2, 256, "histogram bins over azimuth [-pi, pi) (method: 64)");
+    a.integer("neighbours", neighbours, 9, 20000, "neighbourhood size in points of a voxel_size grid (method: 500)");
+    a.real("voxel_size", voxel_size, "m", 0.001, 0.05, "grid spacing the neighbourhood size refers to (method: 5 mm)");
+    a.integer("sample_stride", sample_stride, 0, 64,
+              "window sampled every N pixels of both axes; 0 = as densely as the PicoFlexx samples the view (1 at 224x171, 3 at "
+              "640x480)");
+    a.text("normalisation", normalisation, {"sum", "max"},
+           "histogram normalisation: by its sum (Shannon entropy, as the method states) or by its largest bin (as the authors' "
+           "2019 code does)");
+  }
+};
+}  // namespace
+
 class Wrinkledness final : public Stage {
  public:
   static PluginInfo info() {
@@ -81,16 +108,12 @@ class Wrinkledness final : public Stage {
              port<Plane>("plane", "reference plane: orientations are measured from its normal"),
              port<PointMask>("inside", "neighbourhoods and output only here (optional)", true)},
             {port<ScalarField>("wrinkledness", "entropy (bits) per point; NaN outside the mask")},
-            {param_int("inclination_bins", 64, 2, 256, "histogram bins over inclination [0, pi/2] (method: 64)"),
-             param_int("azimuth_bins", 64, 2, 256, "histogram bins over azimuth [-pi, pi) (method: 64)"),
-             param_int("neighbours", 500, 9, 20000, "neighbourhood size in points of a voxel_size grid (method: 500)"),
-             param_real("voxel_size", 0.005, "m", 0.001, 0.05, "grid spacing the neighbourhood size refers to (method: 5 mm)"),
-             param_int("sample_stride", 0, 0, 64, "window sampled every N pixels of both axes; 0 = as densely as the PicoFlexx samples the view (1 at 224x171, 3 at 640x480)"),
-             param_text("normalisation", std::string("sum"), {"sum", "max"}, "histogram normalisation: by its sum (Shannon entropy, as the method states) or by its largest bin (as the authors' 2019 code does)")}};
+            crease::param_specs<Params>()};
   }
   void configure(const ParamValues& p) override {
-    p_ = p;
-    stride_ = static_cast<int>(p.integer("sample_stride"));
+    const Params params = crease::read_params<Params>(p);
+    p_ = crease::read_params<Params>(p);
+    stride_ = static_cast<int>(params.sample_stride);
   }
   void process(StageContext& ctx) override {
     const Cloud& c = ctx.input<Cloud>("cloud");
@@ -98,12 +121,12 @@ class Wrinkledness final : public Stage {
     const Plane& pl = ctx.input<Plane>("plane");
     const PointMask* mask = ctx.optional_input<PointMask>("inside");
     const int W = static_cast<int>(c.width), H = static_cast<int>(c.height);
-    const int bi = static_cast<int>(p_.integer("inclination_bins")), ba = static_cast<int>(p_.integer("azimuth_bins"));
-    const double side_m = std::sqrt(static_cast<double>(p_.integer("neighbours"))) * p_.real("voxel_size");
+    const int bi = static_cast<int>(p_.inclination_bins), ba = static_cast<int>(p_.azimuth_bins);
+    const double side_m = std::sqrt(static_cast<double>(p_.neighbours)) * p_.voxel_size;
     const double median = organized::median_depth(c, mask ? mask->values : std::vector<std::uint8_t>{});
     const double focal = organized::focal_px(c);
     const int r = organized::pixel_radius(0.5 * side_m, median, focal);
-    const bool by_max = p_.text("normalisation") == "max";
+    const bool by_max = p_.normalisation == "max";
 
     // The window is sampled on a pixel lattice as dense as the PicoFlexx's view (every pixel at
     // 224x171, every 3rd at 640x480), so that it holds about as many samples at any resolution.
@@ -168,7 +191,7 @@ class Wrinkledness final : public Stage {
   }
 
  private:
-  ParamValues p_;
+  Params p_;
   int stride_ = 0;
 };
 CREASE_PLUGIN(Wrinkledness)

@@ -1,6 +1,7 @@
 // Judge `grasp_judge`: replays the selected grasp in the simulated scene the cloud came from
 // and reports the outcome (model and criteria: crease/sim/judge.hpp, docs/simulation.md).
 #include <crease/error.hpp>
+#include <crease/param_struct.hpp>
 #include <crease/plugin.hpp>
 #include <crease/sim/judge.hpp>
 
@@ -10,11 +11,63 @@
 #include <map>
 #include <random>
 
+namespace {
+// The plugin's parameters, declared once (crease/param_struct.hpp).
+struct Params {
+  double anchor_gap = crease::sim::JudgeParams().gripper.anchor_gap_m;
+  std::string pinch_model = crease::sim::pinch_model_name(crease::sim::JudgeParams().pinch_model);
+  double descent_force_limit = crease::sim::JudgeParams().descent_force_limit_N;
+  double node_stiffness = crease::sim::JudgeParams().node_stiffness_N_per_m;
+  double grip_force = crease::sim::JudgeParams().grip_force_N;
+  double pad_friction = crease::sim::JudgeParams().pad_friction;
+  double bite_min = crease::sim::JudgeParams().bite_min;
+  double bite_full = crease::sim::JudgeParams().bite_full;
+  std::vector<double> hand_eye_error = {0.0, 0.0};
+  double tip_clearance = crease::sim::JudgeParams().tip_clearance_m;
+  double depth_below_target = crease::sim::JudgeParams().depth_below_target_m;
+  double approach_distance = crease::sim::JudgeParams().approach_distance_m;
+  double lift_height = 0.0;
+  double success_fraction = crease::sim::JudgeParams().bin_success_fraction;
+  double push_depth = crease::sim::JudgeParams().push_depth_m;
+  double min_inside_gain = crease::sim::JudgeParams().min_inside_gain;
+
+  template <class A>
+  void describe(A& a) {
+    a.real("anchor_gap", anchor_gap, "m", 0.001, 0.2, "calibration: at this gap the nodes between the pads are attached");
+    a.text("pinch_model", pinch_model, {"force_limited", "kinematic"},
+           "force_limited: the descent stops at a contact force and the pinch slips under too much load; kinematic: "
+           "the earlier model (tips stop tip_clearance above the surface, a pinch never slips)");
+    a.real("descent_force_limit", descent_force_limit, "N", 0.1, 100.0,
+           "force_limited: the descent stops at this contact force on the jaw tips");
+    a.real("node_stiffness", node_stiffness, "N/m", 1.0, 1e5,
+           "force_limited: stiffness of one resting 1 cm cloth cell under a tip");
+    a.real("grip_force", grip_force, "N", 0.1, 200.0, "force_limited: the gripper's squeeze force");
+    a.real("pad_friction", pad_friction, "", 0.01, 2.0, "force_limited: pad-cloth friction coefficient");
+    a.real("bite_min", bite_min, "cells", 0.0, 50.0,
+           "force_limited calibration: the pinch's bite (sum over pinched 1 cm cells of abs(sheet normal . closing)) "
+           "below which the pads clamp nothing (a sliver or an edge-on sheet pulls out)");
+    a.real("bite_full", bite_full, "cells", 0.01, 50.0,
+           "force_limited calibration: the bite at which the pads take the gripper's whole squeeze (smoothstep between)");
+    a.real_list("hand_eye_error", hand_eye_error, "m, deg", 0.0, 90.0,
+                "execution noise: the arm maps the camera-frame grasp to the world through a hand-eye transform off by "
+                "this translation and rotation (random direction, fixed per scene)");
+    a.real("tip_clearance", tip_clearance, "m", 0.0, 0.1,
+           "calibration: closest approach of the jaw tips to the bin floor / machine front");
+    a.real("depth_below_target", depth_below_target, "m", -0.05, 0.1, "tips aim this far past the target");
+    a.real("approach_distance", approach_distance, "m", 0.02, 0.5, "pre-grasp distance along the approach axis");
+    a.real("lift_height", lift_height, "m", 0.0, 2.0,
+           "bin task lift; 0 = the robot's lift (its reach), or the paper's 1 m when the descriptor has no robot");
+    a.real("success_fraction", success_fraction, "", 0.0, 1.0, "bin: fraction of the cloth above the rim");
+    a.real("push_depth", push_depth, "m", 0.0, 0.5, "recovery: push past the opening along the drum axis");
+    a.real("min_inside_gain", min_inside_gain, "", 0.0, 1.0, "recovery: inside fraction must grow by this");
+  }
+};
+}  // namespace
+
 class GraspJudge final : public crease::Stage {
  public:
   static crease::PluginInfo info() {
     using namespace crease;
-    const sim::JudgeParams d;
     return {"grasp_judge",
             PluginKind::judge,
             "Simulates the grasp (approach, close, lift / push into the drum) with the robot's gripper in the frame's simulated scene and reports success",
@@ -23,35 +76,12 @@ class GraspJudge final : public crease::Stage {
              port<PoseList>("tip_path", "optional: a planner's jaw-tip path after closing (camera frame, 10 ms apart); "
                             "followed instead of the built-in lift / push", true)},
             {port<Report>("outcome", "success, full_success, reason, anchored nodes, collisions, fractions, costs")},
-            {param_real("anchor_gap", d.gripper.anchor_gap_m, "m", 0.001, 0.2,
-                        "calibration: at this gap the nodes between the pads are attached"),
-             param_text("pinch_model", std::string(crease::sim::pinch_model_name(d.pinch_model)), {"force_limited", "kinematic"},
-                        "force_limited: the descent stops at a contact force and the pinch slips under too much load; kinematic: "
-                        "the earlier model (tips stop tip_clearance above the surface, a pinch never slips)"),
-             param_real("descent_force_limit", d.descent_force_limit_N, "N", 0.1, 100.0, "force_limited: the descent stops at this contact force on the jaw tips"),
-             param_real("node_stiffness", d.node_stiffness_N_per_m, "N/m", 1.0, 1e5, "force_limited: stiffness of one resting 1 cm cloth cell under a tip"),
-             param_real("grip_force", d.grip_force_N, "N", 0.1, 200.0, "force_limited: the gripper's squeeze force"),
-             param_real("pad_friction", d.pad_friction, "", 0.01, 2.0, "force_limited: pad-cloth friction coefficient"),
-             param_real("bite_min", d.bite_min, "cells", 0.0, 50.0,
-                        "force_limited calibration: the pinch's bite (sum over pinched 1 cm cells of abs(sheet normal . closing)) "
-                        "below which the pads clamp nothing (a sliver or an edge-on sheet pulls out)"),
-             param_real("bite_full", d.bite_full, "cells", 0.01, 50.0,
-                        "force_limited calibration: the bite at which the pads take the gripper's whole squeeze (smoothstep between)"),
-             param_real_list("hand_eye_error", {0.0, 0.0}, "m, deg", 0.0, 90.0,
-                             "execution noise: the arm maps the camera-frame grasp to the world through a hand-eye transform off by "
-                             "this translation and rotation (random direction, fixed per scene)"),
-             param_real("tip_clearance", d.tip_clearance_m, "m", 0.0, 0.1,
-                        "calibration: closest approach of the jaw tips to the bin floor / machine front"),
-             param_real("depth_below_target", d.depth_below_target_m, "m", -0.05, 0.1, "tips aim this far past the target"),
-             param_real("approach_distance", d.approach_distance_m, "m", 0.02, 0.5, "pre-grasp distance along the approach axis"),
-             param_real("lift_height", 0.0, "m", 0.0, 2.0, "bin task lift; 0 = the robot's lift (its reach), or the paper's 1 m when the descriptor has no robot"),
-             param_real("success_fraction", d.bin_success_fraction, "", 0.0, 1.0, "bin: fraction of the cloth above the rim"),
-             param_real("push_depth", d.push_depth_m, "m", 0.0, 0.5, "recovery: push past the opening along the drum axis"),
-             param_real("min_inside_gain", d.min_inside_gain, "", 0.0, 1.0, "recovery: inside fraction must grow by this")}};
+            crease::param_specs<Params>()};
   }
   // The fingers are the robot's gripper (one description); with no robot, the Rethink gripper.
   void connect(const crease::Hardware& hw) override { robot_ = hw.robot; }
   void configure(const crease::ParamValues& p) override {
+    const Params params = crease::read_params<Params>(p);
     if (robot_) {
       const auto& g = robot_->gripper();
       params_.gripper.finger_length_m = g.finger_length_m;
@@ -60,26 +90,26 @@ class GraspJudge final : public crease::Stage {
       params_.gripper.open_gap_m = g.open_gap_m;
       params_.gripper.closed_gap_m = g.closed_gap_m;
     }
-    params_.gripper.anchor_gap_m = p.real("anchor_gap");
-    params_.tip_clearance_m = p.real("tip_clearance");
-    params_.pinch_model = crease::sim::pinch_model_from_name(p.text("pinch_model"));
-    params_.descent_force_limit_N = p.real("descent_force_limit");
-    params_.node_stiffness_N_per_m = p.real("node_stiffness");
-    params_.grip_force_N = p.real("grip_force");
-    params_.pad_friction = p.real("pad_friction");
-    params_.bite_min = p.real("bite_min");
-    params_.bite_full = p.real("bite_full");
+    params_.gripper.anchor_gap_m = params.anchor_gap;
+    params_.tip_clearance_m = params.tip_clearance;
+    params_.pinch_model = crease::sim::pinch_model_from_name(params.pinch_model);
+    params_.descent_force_limit_N = params.descent_force_limit;
+    params_.node_stiffness_N_per_m = params.node_stiffness;
+    params_.grip_force_N = params.grip_force;
+    params_.pad_friction = params.pad_friction;
+    params_.bite_min = params.bite_min;
+    params_.bite_full = params.bite_full;
     if (params_.bite_full <= params_.bite_min)
       throw crease::Error("grasp_judge: bite_full (" + std::to_string(params_.bite_full) + ") must be above bite_min (" +
                           std::to_string(params_.bite_min) + ")");
-    hand_eye_error_ = p.real_list("hand_eye_error");
+    hand_eye_error_ = params.hand_eye_error;
     if (hand_eye_error_.size() != 2) throw crease::Error("grasp_judge: hand_eye_error needs 2 numbers (m, deg)");
-    params_.depth_below_target_m = p.real("depth_below_target");
-    params_.approach_distance_m = p.real("approach_distance");
-    params_.lift_height_m = p.real("lift_height") > 0 ? p.real("lift_height") : robot_ ? robot_->lift_height_m() : 1.0;
-    params_.bin_success_fraction = p.real("success_fraction");
-    params_.push_depth_m = p.real("push_depth");
-    params_.min_inside_gain = p.real("min_inside_gain");
+    params_.depth_below_target_m = params.depth_below_target;
+    params_.approach_distance_m = params.approach_distance;
+    params_.lift_height_m = params.lift_height > 0 ? params.lift_height : robot_ ? robot_->lift_height_m() : 1.0;
+    params_.bin_success_fraction = params.success_fraction;
+    params_.push_depth_m = params.push_depth;
+    params_.min_inside_gain = params.min_inside_gain;
     const auto& g = params_.gripper;
     if (!(g.closed_gap_m < g.anchor_gap_m && g.anchor_gap_m < g.open_gap_m))
       throw crease::Error("grasp_judge: need the gripper's closed_gap < anchor_gap < its open_gap (" + std::to_string(g.closed_gap_m) +

@@ -4,6 +4,7 @@
 // normal and the floor normal) and of local relief (height above the mean height of a window
 // around the point) over cloth points.
 #include <crease/perception/organized.hpp>
+#include <crease/param_struct.hpp>
 #include <crease/plugin.hpp>
 
 #include <algorithm>
@@ -20,6 +21,20 @@ double percentile(std::vector<double> v, double q) {
 }
 }  // namespace
 
+namespace {
+// The plugin's parameters, declared once (crease/param_struct.hpp).
+struct Params {
+  double relief_radius = 0.02;
+  long long min_points = 200;
+
+  template <class A>
+  void describe(A& a) {
+    a.real("relief_radius", relief_radius, "m", 0.005, 0.1, "half-size of the window whose mean height relief is measured from");
+    a.integer("min_points", min_points, 1, 1e6, "fewer cloth points: the frame has no statistics (reported as 0 points)");
+  }
+};
+}  // namespace
+
 class SurfaceStatistics final : public Stage {
  public:
   static PluginInfo info() {
@@ -30,10 +45,9 @@ class SurfaceStatistics final : public Stage {
              port<NormalField>("normals", "surface normals"), port<ScalarField>("height", "height above the floor (m)"),
              port<PointMask>("cloth", "cloth points")},
             {port<Report>("surface", "tilt_p25/p50/p75/p90 (deg), relief_p50/p75/p90 (m), height_p50/p90 (m), cloth_points")},
-            {param_real("relief_radius", 0.02, "m", 0.005, 0.1, "half-size of the window whose mean height relief is measured from"),
-             param_int("min_points", 200, 1, 1e6, "fewer cloth points: the frame has no statistics (reported as 0 points)")}};
+            crease::param_specs<Params>()};
   }
-  void configure(const ParamValues& p) override { p_ = p; }
+  void configure(const ParamValues& p) override { p_ = crease::read_params<Params>(p); }
   void process(StageContext& ctx) override {
     const Cloud& c = ctx.input<Cloud>("cloud");
     const Plane& pl = ctx.input<Plane>("plane");
@@ -42,7 +56,7 @@ class SurfaceStatistics final : public Stage {
     const auto& cloth = ctx.input<PointMask>("cloth").values;
     if (!c.organized()) throw InputError("surface_statistics needs an organised cloud");
     const int W = static_cast<int>(c.width), H = static_cast<int>(c.height);
-    const int r = organized::pixel_radius(p_.real("relief_radius"), organized::median_depth(c, cloth), organized::focal_px(c));
+    const int r = organized::pixel_radius(p_.relief_radius, organized::median_depth(c, cloth), organized::focal_px(c));
     // Mean height over the window by a summed-area table of the cloth heights (NaN-free cells).
     std::vector<double> sum(static_cast<std::size_t>((W + 1) * (H + 1)), 0.0), cnt(sum.size(), 0.0);
     for (int y = 0; y < H; ++y)
@@ -71,7 +85,7 @@ class SurfaceStatistics final : public Stage {
       }
     Report rep;
     rep.set("cloth_points", static_cast<double>(tilt.size()));
-    if (static_cast<long long>(tilt.size()) >= p_.integer("min_points")) {
+    if (static_cast<long long>(tilt.size()) >= p_.min_points) {
       for (double q : {0.25, 0.5, 0.75, 0.9}) rep.set("tilt_p" + std::to_string(static_cast<int>(q * 100)) + "_deg", percentile(tilt, q));
       for (double q : {0.5, 0.75, 0.9}) rep.set("relief_p" + std::to_string(static_cast<int>(q * 100)) + "_m", percentile(relief, q));
       for (double q : {0.5, 0.9}) rep.set("height_p" + std::to_string(static_cast<int>(q * 100)) + "_m", percentile(height, q));
@@ -80,6 +94,6 @@ class SurfaceStatistics final : public Stage {
   }
 
  private:
-  ParamValues p_;
+  Params p_;
 };
 CREASE_PLUGIN(SurfaceStatistics)

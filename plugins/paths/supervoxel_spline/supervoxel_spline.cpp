@@ -5,6 +5,7 @@
 #include "wrinkle_path.hpp"
 
 #include <crease/perception/debug_image.hpp>
+#include <crease/param_struct.hpp>
 #include <crease/plugin.hpp>
 
 #include <map>
@@ -13,6 +14,35 @@
 #include <pcl/segmentation/supervoxel_clustering.h>
 
 using namespace crease;
+
+namespace {
+// The plugin's parameters, declared once (crease/param_struct.hpp).
+struct Params {
+  double voxel_resolution = 0.005;
+  double seed_resolution = 0.02;
+  double spatial_importance = 1.0;
+  double kappa = 1.0;
+  double mu = M_PI;
+  double min_score = 0.0;
+  long long degree = 2;
+  long long min_nodes = 2;
+  long long min_points_per_node = 3;
+
+  template <class A>
+  void describe(A& a) {
+    a.real("voxel_resolution", voxel_resolution, "m", 0.001, 0.05, "supervoxel voxel size");
+    a.real("seed_resolution", seed_resolution, "m", 0.004, 0.2, "supervoxel seed spacing (node spacing of the graph)");
+    a.real("spatial_importance", spatial_importance, "", 0.0, 10.0,
+           "supervoxel spatial weight (colour and normal weights are 0 on the flat projection)");
+    a.real("kappa", kappa, "", 0.0, 50.0, "Von Mises concentration (paper: 1)");
+    a.real("mu", mu, "rad", 0.0, 2 * M_PI, "Von Mises mean turn angle (paper: pi = straight on)");
+    a.real("min_score", min_score, "", 0.0, 1e6, "growth stops when no candidate scores above this (paper: 0)");
+    a.integer("degree", degree, 1, 5, "spline degree (paper: 2)");
+    a.integer("min_nodes", min_nodes, 2, 100, "paths with fewer nodes give no spline");
+    a.integer("min_points_per_node", min_points_per_node, 1, 1000, "supervoxels with fewer points are dropped");
+  }
+};
+}  // namespace
 
 class SupervoxelSpline final : public Stage {
  public:
@@ -25,19 +55,12 @@ class SupervoxelSpline final : public Stage {
              port<ScalarField>("wrinkledness", "node intensity source (mean over a supervoxel)")},
             {port<Graph>("graph", "supervoxel graph: nodes (3D + projected centroids, intensity, component), edges"),
              port<SplineSet>("splines", "one spline per path (sensor frame)")},
-            {param_real("voxel_resolution", 0.005, "m", 0.001, 0.05, "supervoxel voxel size"),
-             param_real("seed_resolution", 0.02, "m", 0.004, 0.2, "supervoxel seed spacing (node spacing of the graph)"),
-             param_real("spatial_importance", 1.0, "", 0.0, 10.0, "supervoxel spatial weight (colour and normal weights are 0 on the flat projection)"),
-             param_real("kappa", 1.0, "", 0.0, 50.0, "Von Mises concentration (paper: 1)"),
-             param_real("mu", M_PI, "rad", 0.0, 2 * M_PI, "Von Mises mean turn angle (paper: pi = straight on)"),
-             param_real("min_score", 0.0, "", 0.0, 1e6, "growth stops when no candidate scores above this (paper: 0)"),
-             param_int("degree", 2, 1, 5, "spline degree (paper: 2)"),
-             param_int("min_nodes", 2, 2, 100, "paths with fewer nodes give no spline"),
-             param_int("min_points_per_node", 3, 1, 1000, "supervoxels with fewer points are dropped")}};
+            crease::param_specs<Params>()};
   }
   void configure(const ParamValues& p) override {
-    p_ = p;
-    if (p.real("seed_resolution") <= p.real("voxel_resolution")) throw Error("seed_resolution must exceed voxel_resolution");
+    const Params params = crease::read_params<Params>(p);
+    p_ = crease::read_params<Params>(p);
+    if (params.seed_resolution <= params.voxel_resolution) throw Error("seed_resolution must exceed voxel_resolution");
   }
   void process(StageContext& ctx) override {
     const Cloud& c = ctx.input<Cloud>("cloud");
@@ -63,11 +86,11 @@ class SupervoxelSpline final : public Stage {
     Graph g;
     SplineSet splines;
     if (flat->size() >= 3) {
-      pcl::SupervoxelClustering<pcl::PointXYZRGBA> svc(static_cast<float>(p_.real("voxel_resolution")),
-                                                       static_cast<float>(p_.real("seed_resolution")));
+      pcl::SupervoxelClustering<pcl::PointXYZRGBA> svc(static_cast<float>(p_.voxel_resolution),
+                                                       static_cast<float>(p_.seed_resolution));
       svc.setUseSingleCameraTransform(false);  // the projected points do not come from a camera
       svc.setInputCloud(flat);
-      svc.setSpatialImportance(static_cast<float>(p_.real("spatial_importance")));
+      svc.setSpatialImportance(static_cast<float>(p_.spatial_importance));
       svc.setColorImportance(0.f);
       svc.setNormalImportance(0.f);
       std::map<std::uint32_t, pcl::Supervoxel<pcl::PointXYZRGBA>::Ptr> clusters;
@@ -78,7 +101,7 @@ class SupervoxelSpline final : public Stage {
         if (labelled->points[k].label != 0) members[labelled->points[k].label].push_back(index[k]);
       std::map<std::uint32_t, int> node_of;
       for (const auto& [label, idx] : members) {
-        if (idx.size() < static_cast<std::size_t>(p_.integer("min_points_per_node"))) continue;
+        if (idx.size() < static_cast<std::size_t>(p_.min_points_per_node)) continue;
         Graph::Node node;
         double wsum = 0;
         int wn = 0;
@@ -102,20 +125,20 @@ class SupervoxelSpline final : public Stage {
         if (std::find(g.edges.begin(), g.edges.end(), e) == g.edges.end()) g.edges.push_back(e);
       }
       wrinkle::label_components(g);
-      wrinkle::PathRules rules{p_.real("mu"), p_.real("kappa"), p_.real("min_score")};
+      wrinkle::PathRules rules{p_.mu, p_.kappa, p_.min_score};
       int id = 0;
       for (const auto& path : wrinkle::build_paths(g, rules)) {
-        if (path.size() < static_cast<std::size_t>(p_.integer("min_nodes"))) continue;
+        if (path.size() < static_cast<std::size_t>(p_.min_nodes)) continue;
         std::vector<Eigen::Vector3d> pts;
         for (int k : path) pts.push_back(g.nodes[k].position);
-        splines.splines.push_back(wrinkle::fit_spline(pts, static_cast<int>(p_.integer("degree")), id++));
+        splines.splines.push_back(wrinkle::fit_spline(pts, static_cast<int>(p_.degree), id++));
       }
     }
     if (ctx.debug()) draw(ctx, c, g, splines);
     std::size_t count = splines.splines.size();
     ctx.output("graph", std::move(g));
     ctx.output("splines", std::move(splines));
-    if (count == 0) ctx.end_frame("nothing_to_grasp", "no wrinkle path of at least " + std::to_string(p_.integer("min_nodes")) + " nodes");
+    if (count == 0) ctx.end_frame("nothing_to_grasp", "no wrinkle path of at least " + std::to_string(p_.min_nodes) + " nodes");
   }
 
  private:
@@ -145,6 +168,6 @@ class SupervoxelSpline final : public Stage {
     }
     vis::save_png(ctx.debug_path("splines.png"), sp);
   }
-  ParamValues p_;
+  Params p_;
 };
 CREASE_PLUGIN(SupervoxelSpline)

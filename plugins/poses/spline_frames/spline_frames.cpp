@@ -6,11 +6,34 @@
 
 #include <crease/perception/debug_image.hpp>
 #include <crease/perception/ply.hpp>
+#include <crease/param_struct.hpp>
 #include <crease/plugin.hpp>
 
 #include <opencv2/imgproc.hpp>
 
 using namespace crease;
+
+namespace {
+// The plugin's parameters, declared once (crease/param_struct.hpp).
+struct Params {
+  double top_radius = 0.02;
+  std::string tangent = "secant";
+  long long secant_span = 2;
+  long long samples = 400;
+  double frame_length = 0.05;
+
+  template <class A>
+  void describe(A& a) {
+    a.real("top_radius", top_radius, "m", 0.001, 0.2,
+           "radius (in the plane) of the neighbourhood whose highest point is the local cloth top");
+    a.text("tangent", tangent, {"secant", "derivative"},
+           "sliding axis: secant over the neighbouring nodes, or the spline derivative at the target (the paper)");
+    a.integer("secant_span", secant_span, 1, 20, "nodes on each side that the secant spans");
+    a.integer("samples", samples, 10, 100000, "spline samples for the closest-point search");
+    a.real("frame_length", frame_length, "m", 0.005, 0.5, "axis length of frames drawn in debug pictures and the PLY");
+  }
+};
+}  // namespace
 
 class SplineFrames final : public Stage {
  public:
@@ -23,14 +46,9 @@ class SplineFrames final : public Stage {
              port<ScalarField>("height", "height above the floor of every kept point (for the depth below the local top)"),
              port<PointMask>("inside", "the segmented cloth region (for the PLY and the local top)", true)},
             {port<PoseList>("poses", "candidate grasp frames, with spline id, height above floor, depth below the local top")},
-            {param_real("top_radius", 0.02, "m", 0.001, 0.2, "radius (in the plane) of the neighbourhood whose highest point is the local cloth top"),
-             param_text("tangent", std::string("secant"), {"secant", "derivative"},
-                        "sliding axis: secant over the neighbouring nodes, or the spline derivative at the target (the paper)"),
-             param_int("secant_span", 2, 1, 20, "nodes on each side that the secant spans"),
-             param_int("samples", 400, 10, 100000, "spline samples for the closest-point search"),
-             param_real("frame_length", 0.05, "m", 0.005, 0.5, "axis length of frames drawn in debug pictures and the PLY")}};
+            crease::param_specs<Params>()};
   }
-  void configure(const ParamValues& p) override { p_ = p; }
+  void configure(const ParamValues& p) override { p_ = crease::read_params<Params>(p); }
   void process(StageContext& ctx) override {
     const Cloud& c = ctx.input<Cloud>("cloud");
     const Plane& pl = ctx.input<Plane>("plane");
@@ -40,14 +58,14 @@ class SplineFrames final : public Stage {
     std::vector<std::pair<Eigen::Vector3d, float>> top_pts;  // projected point, height
     for (std::size_t i = 0; i < c.size(); ++i)
       if (std::isfinite(height[i])) top_pts.emplace_back(pl.project(c.points[i].cast<double>()), height[i]);
-    const double r2 = std::pow(p_.real("top_radius"), 2);
+    const double r2 = std::pow(p_.top_radius, 2);
     PoseList out;
-    const bool secant = p_.text("tangent") == "secant";
-    const std::size_t span = static_cast<std::size_t>(p_.integer("secant_span"));
+    const bool secant = p_.tangent == "secant";
+    const std::size_t span = static_cast<std::size_t>(p_.secant_span);
     for (const auto& s : splines)
       for (std::size_t k = 0; k < s.nodes.size(); ++k) {
         const auto& node = s.nodes[k];
-        double u = wrinkle::closest_parameter_projected(s, pl, node, static_cast<int>(p_.integer("samples")));
+        double u = wrinkle::closest_parameter_projected(s, pl, node, static_cast<int>(p_.samples));
         Eigen::Vector3d pos = s.evaluate(u);
         // The interpolating spline's derivative wiggles between noisy nodes, most at the ends;
         // the secant over the neighbouring nodes is the tangent at the scale of the path.
@@ -74,11 +92,11 @@ class SplineFrames final : public Stage {
           for (int k = 0; k <= 100; ++k) pts.push_back(s.evaluate(k / 100.0));
           vis::draw_polyline(img, *K, pts, vis::palette(s.id), 3, false, 2);
         }
-        for (const auto& g : out.poses) vis::draw_frame(img, *K, g, p_.real("frame_length"));
+        for (const auto& g : out.poses) vis::draw_frame(img, *K, g, p_.frame_length);
         vis::save_png(ctx.debug_path("frames.png"), img);
       }
       ply::write_cloud_with_frames(ctx.debug_path("frames.ply"), c, inside ? inside->values : std::vector<std::uint8_t>{},
-                                   out.poses, p_.real("frame_length"));
+                                   out.poses, p_.frame_length);
     }
     bool none = out.poses.empty();
     ctx.output("poses", std::move(out));
@@ -86,6 +104,6 @@ class SplineFrames final : public Stage {
   }
 
  private:
-  ParamValues p_;
+  Params p_;
 };
 CREASE_PLUGIN(SplineFrames)

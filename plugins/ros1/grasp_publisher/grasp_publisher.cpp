@@ -3,6 +3,7 @@
 // stamp, for a ROS grasp executor or RViz. Place it after the selector (and its fallback).
 #include <crease/error.hpp>
 #include <crease/frame.hpp>
+#include <crease/param_struct.hpp>
 #include <crease/plugin.hpp>
 #include <crease/ros1/conversions.hpp>
 #include <crease/ros1/node.hpp>
@@ -11,6 +12,32 @@
 
 #include <chrono>
 #include <thread>
+
+namespace {
+// The plugin's parameters, declared once (crease/param_struct.hpp).
+struct Params {
+  std::string grasp_topic = "/crease/grasp";
+  std::string candidates_topic = "/crease/grasp_candidates";
+  bool latch = true;
+  long long wait_for_subscribers = 0;
+  double wait_timeout = 10.0;
+  double linger = 0.3;
+  double master_timeout = 5.0;
+
+  template <class A>
+  void describe(A& a) {
+    a.text("grasp_topic", grasp_topic, {}, "the PoseStamped topic");
+    a.text("candidates_topic", candidates_topic, {}, "the PoseArray topic; empty = not published");
+    a.boolean("latch", latch, "latched topics: a subscriber that connects later still gets the last grasp");
+    a.integer("wait_for_subscribers", wait_for_subscribers, 0, 1000,
+              "before the first grasp, wait until this many nodes subscribe to the grasp topic (0 = publish at once)");
+    a.real("wait_timeout", wait_timeout, "s", 0.0, 3600.0, "how long to wait for them; then an error naming the topic");
+    a.real("linger", linger, "s", 0.0, 60.0,
+           "keep the process alive this long after the last message, so that roscpp's writer threads deliver it");
+    a.real("master_timeout", master_timeout, "s", 0.1, 600.0, "how long to wait for the ROS master at configure");
+  }
+};
+}  // namespace
 
 class RosGraspPublisher final : public crease::Stage {
  public:
@@ -23,25 +50,18 @@ class RosGraspPublisher final : public crease::Stage {
              port<PoseList>("poses", "the candidate grasp frames", /*optional=*/true),
              port<Cloud>("cloud", "the frame's cloud: its frame id and stamp head the messages", /*optional=*/true)},
             {},
-            {param_text("grasp_topic", std::string("/crease/grasp"), {}, "the PoseStamped topic"),
-             param_text("candidates_topic", std::string("/crease/grasp_candidates"), {}, "the PoseArray topic; empty = not published"),
-             param_bool("latch", true, "latched topics: a subscriber that connects later still gets the last grasp"),
-             param_int("wait_for_subscribers", 0, 0, 1000,
-                       "before the first grasp, wait until this many nodes subscribe to the grasp topic (0 = publish at once)"),
-             param_real("wait_timeout", 10.0, "s", 0.0, 3600.0, "how long to wait for them; then an error naming the topic"),
-             param_real("linger", 0.3, "s", 0.0, 60.0,
-                        "keep the process alive this long after the last message, so that roscpp's writer threads deliver it"),
-             param_real("master_timeout", 5.0, "s", 0.1, 600.0, "how long to wait for the ROS master at configure")}};
+            crease::param_specs<Params>()};
   }
 
   void configure(const crease::ParamValues& p) override {
-    ros::NodeHandle& nh = crease::ros1::node(p.real("master_timeout"));
-    const bool latch = p.boolean("latch");
-    grasp_ = nh.advertise<geometry_msgs::PoseStamped>(p.text("grasp_topic"), 4, latch);
-    if (!p.text("candidates_topic").empty()) candidates_ = nh.advertise<geometry_msgs::PoseArray>(p.text("candidates_topic"), 4, latch);
-    wait_for_ = p.integer("wait_for_subscribers");
-    wait_timeout_s_ = p.real("wait_timeout");
-    linger_s_ = p.real("linger");
+    const Params params = crease::read_params<Params>(p);
+    ros::NodeHandle& nh = crease::ros1::node(params.master_timeout);
+    const bool latch = params.latch;
+    grasp_ = nh.advertise<geometry_msgs::PoseStamped>(params.grasp_topic, 4, latch);
+    if (!params.candidates_topic.empty()) candidates_ = nh.advertise<geometry_msgs::PoseArray>(params.candidates_topic, 4, latch);
+    wait_for_ = params.wait_for_subscribers;
+    wait_timeout_s_ = params.wait_timeout;
+    linger_s_ = params.linger;
   }
 
   void process(crease::StageContext& ctx) override {

@@ -2,6 +2,7 @@
 // one topic (pico_flexx_driver's `/pico_flexx/points` by default), in time order, and the
 // camera model from the bag's CameraInfo. Needs no ROS master: the bag is read as a file.
 #include <crease/error.hpp>
+#include <crease/param_struct.hpp>
 #include <crease/plugin.hpp>
 #include <crease/ros1/conversions.hpp>
 
@@ -15,6 +16,27 @@
 
 namespace fs = std::filesystem;
 
+namespace {
+// The plugin's parameters, declared once (crease/param_struct.hpp).
+struct Params {
+  std::string path;
+  std::string topic = "/pico_flexx/points";
+  std::string camera_info_topic = "/pico_flexx/camera_info";
+  long long max_frames = 0;
+  bool loop = false;
+
+  template <class A>
+  void describe(A& a) {
+    a.required_text("path", path, {}, "a .bag file, or a directory of them (read in name order)");
+    a.text("topic", topic, {}, "the PointCloud2 topic");
+    a.text("camera_info_topic", camera_info_topic, {},
+           "the CameraInfo topic giving the camera model; empty or absent from the bag = no model");
+    a.integer("max_frames", max_frames, 0, 1e9, "stop after this many frames (0 = all)");
+    a.boolean("loop", loop, "start again at the first frame after the last (for long-running demos)");
+  }
+};
+}  // namespace
+
 class RosbagSource final : public crease::Source {
  public:
   static crease::PluginInfo info() {
@@ -24,20 +46,16 @@ class RosbagSource final : public crease::Source {
             "Replays sensor_msgs/PointCloud2 frames (pico_flexx_driver layout) and the CameraInfo from ROS 1 bag files",
             {},
             {port<Cloud>("cloud", "the organised cloud, sensor optical frame (the message's frame id and stamp), NaN = invalid")},
-            {param_text("path", std::nullopt, {}, "a .bag file, or a directory of them (read in name order)"),
-             param_text("topic", std::string("/pico_flexx/points"), {}, "the PointCloud2 topic"),
-             param_text("camera_info_topic", std::string("/pico_flexx/camera_info"), {},
-                        "the CameraInfo topic giving the camera model; empty or absent from the bag = no model"),
-             param_int("max_frames", 0, 0, 1e9, "stop after this many frames (0 = all)"),
-             param_bool("loop", false, "start again at the first frame after the last (for long-running demos)")}};
+            crease::param_specs<Params>()};
   }
 
   void configure(const crease::ParamValues& p) override {
-    topic_ = p.text("topic");
-    info_topic_ = p.text("camera_info_topic");
-    max_frames_ = p.integer("max_frames");
-    loop_ = p.boolean("loop");
-    const std::string path = p.text("path");
+    const Params params = crease::read_params<Params>(p);
+    topic_ = params.topic;
+    info_topic_ = params.camera_info_topic;
+    max_frames_ = params.max_frames;
+    loop_ = params.loop;
+    const std::string path = params.path;
     std::error_code ec;
     if (!fs::exists(path, ec)) throw crease::InputError("input '" + path + "' does not exist");
     if (fs::is_directory(path, ec)) {

@@ -3,6 +3,7 @@
 // newest cloud that arrived after the previous frame was taken, so a slow pipeline skips frames
 // rather than falling behind.
 #include <crease/error.hpp>
+#include <crease/param_struct.hpp>
 #include <crease/plugin.hpp>
 #include <crease/ros1/conversions.hpp>
 #include <crease/ros1/node.hpp>
@@ -13,6 +14,28 @@
 #include <condition_variable>
 #include <mutex>
 
+namespace {
+// The plugin's parameters, declared once (crease/param_struct.hpp).
+struct Params {
+  std::string topic = "/pico_flexx/points";
+  std::string camera_info_topic = "/pico_flexx/camera_info";
+  long long frames = 0;
+  double timeout = 10.0;
+  double master_timeout = 5.0;
+
+  template <class A>
+  void describe(A& a) {
+    a.text("topic", topic, {}, "the PointCloud2 topic");
+    a.text("camera_info_topic", camera_info_topic, {}, "the CameraInfo topic; empty = none");
+    a.integer("frames", frames, 0, 1e9, "stop after this many frames (0 = run until the topic goes quiet)");
+    a.real("timeout", timeout, "s", 0.1, 3600.0,
+           "how long to wait for a cloud: with `frames` unmet this is an error naming the topic and its publishers; "
+           "with frames 0 the stream ends");
+    a.real("master_timeout", master_timeout, "s", 0.1, 600.0, "how long to wait for the ROS master at configure");
+  }
+};
+}  // namespace
+
 class RosTopicSource final : public crease::Source {
  public:
   static crease::PluginInfo info() {
@@ -22,27 +45,22 @@ class RosTopicSource final : public crease::Source {
             "Subscribes to a live sensor_msgs/PointCloud2 topic (pico_flexx_driver layout) and its CameraInfo (ROS 1)",
             {},
             {port<Cloud>("cloud", "the organised cloud, sensor optical frame (the message's frame id and stamp), NaN = invalid")},
-            {param_text("topic", std::string("/pico_flexx/points"), {}, "the PointCloud2 topic"),
-             param_text("camera_info_topic", std::string("/pico_flexx/camera_info"), {}, "the CameraInfo topic; empty = none"),
-             param_int("frames", 0, 0, 1e9, "stop after this many frames (0 = run until the topic goes quiet)"),
-             param_real("timeout", 10.0, "s", 0.1, 3600.0,
-                        "how long to wait for a cloud: with `frames` unmet this is an error naming the topic and its publishers; "
-                        "with frames 0 the stream ends"),
-             param_real("master_timeout", 5.0, "s", 0.1, 600.0, "how long to wait for the ROS master at configure")}};
+            crease::param_specs<Params>()};
   }
 
   void configure(const crease::ParamValues& p) override {
-    topic_ = p.text("topic");
-    frames_ = p.integer("frames");
-    timeout_s_ = p.real("timeout");
-    ros::NodeHandle& nh = crease::ros1::node(p.real("master_timeout"));
+    const Params params = crease::read_params<Params>(p);
+    topic_ = params.topic;
+    frames_ = params.frames;
+    timeout_s_ = params.timeout;
+    ros::NodeHandle& nh = crease::ros1::node(params.master_timeout);
     sub_ = nh.subscribe<sensor_msgs::PointCloud2>(topic_, 2, [this](const sensor_msgs::PointCloud2ConstPtr& m) {
       std::lock_guard<std::mutex> lock(mutex_);
       latest_ = m;
       ++received_;
       arrived_.notify_all();
     });
-    const std::string info_topic = p.text("camera_info_topic");
+    const std::string info_topic = params.camera_info_topic;
     if (!info_topic.empty())
       info_sub_ = nh.subscribe<sensor_msgs::CameraInfo>(info_topic, 1, [this](const sensor_msgs::CameraInfoConstPtr& m) {
         std::lock_guard<std::mutex> lock(mutex_);

@@ -18,6 +18,7 @@
 //    lying flat is looked for in the locally averaged height (thin_cloth_height); only when there
 //    is none either is the bin empty.
 #include <crease/perception/debug_image.hpp>
+#include <crease/param_struct.hpp>
 #include <crease/plugin.hpp>
 
 #include <Eigen/Eigenvalues>
@@ -223,6 +224,70 @@ RimFit fit_rim(const std::vector<cv::Point2f>& pts, double band, const RimPrior&
 
 }  // namespace
 
+namespace {
+// The plugin's parameters, declared once (crease/param_struct.hpp).
+struct Params {
+  double edge_jump = 0.02;
+  double plane_threshold = 0.01;
+  double min_bin_height = 0.04;
+  double max_bin_height = 0.30;
+  double rim_tolerance = 0.015;
+  long long rim_gap_px = 2;
+  double min_side = 0.20;
+  double max_side = 1.20;
+  double ring_band = 0.04;
+  double min_ring_fraction = 0.6;
+  long long min_sides_seen = 2;
+  double bin_length = 0.0;
+  double bin_width = 0.0;
+  double bin_depth = 0.0;
+  double floor_tolerance = 0.003;
+  double wall_thickness = 0.025;
+  double wall_margin = 0.05;
+  double rim_clearance = 0.01;
+  double floor_percentile = 0.02;
+  double floor_band = 0.012;
+  double min_cloth_height = 0.03;
+  long long min_cloth_points = 150;
+  double thin_cloth_height = 0.004;
+  long long min_thin_cloth_points = 800;
+
+  template <class A>
+  void describe(A& a) {
+    a.real("edge_jump", edge_jump, "m", 0.005, 0.2,
+           "range jump between neighbour pixels that marks a depth discontinuity (method: ~2 cm)");
+    a.real("plane_threshold", plane_threshold, "m", 0.001, 0.05, "RANSAC inlier distance for the dominant plane");
+    a.real("min_bin_height", min_bin_height, "m", 0.01, 1.0, "lowest rim height above the dominant plane");
+    a.real("max_bin_height", max_bin_height, "m", 0.05, 2.0, "highest rim height above the dominant plane (method: 0.3 m)");
+    a.real("rim_tolerance", rim_tolerance, "m", 0.002, 0.1, "half-width of the rim height band");
+    a.integer("rim_gap_px", rim_gap_px, 0, 10, "rim gaps up to this many pixels are closed before labelling the ring");
+    a.real("min_side", min_side, "m", 0.05, 3.0, "shortest accepted bin side");
+    a.real("max_side", max_side, "m", 0.1, 5.0, "longest accepted bin side");
+    a.real("ring_band", ring_band, "m", 0.005, 0.2, "rim points must lie this close to the rectangle border");
+    a.real("min_ring_fraction", min_ring_fraction, "", 0.1, 1.0,
+           "fraction of rim points that must lie in the band (a ring, not a blob; cloth over the rim lowers it)");
+    a.integer("min_sides_seen", min_sides_seen, 1, 4, "rim sides that must be seen (a quarter of their length or more)");
+    a.real("bin_length", bin_length, "m", 0.0, 5.0, "outer rim length when known (0 = unknown): places a side that is not seen");
+    a.real("bin_width", bin_width, "m", 0.0, 5.0, "outer rim width when known (0 = unknown)");
+    a.real("bin_depth", bin_depth, "m", 0.0, 2.0, "rim top to floor when known (0 = unknown): the floor when cloth covers it");
+    a.real("floor_tolerance", floor_tolerance, "m", 0.001, 0.1,
+           "a floor found this much higher than rim minus bin_depth is cloth covering it (a thin cloth is 3-6 mm)");
+    a.real("wall_thickness", wall_thickness, "m", 0.0, 0.2,
+           "from the rim's outer edge to the inner wall face: the floor is looked for inside it");
+    a.real("wall_margin", wall_margin, "m", 0.0, 0.3, "padding from the rim's outer edge to the kept interior (method: 5 cm)");
+    a.real("rim_clearance", rim_clearance, "m", 0.0, 0.1, "kept points lie at least this far below the rim");
+    a.real("floor_percentile", floor_percentile, "", 0.0, 0.5, "height percentile, inside the walls, taken as the floor level");
+    a.real("floor_band", floor_band, "m", 0.002, 0.05, "points this close to the floor level fit the floor plane");
+    a.real("min_cloth_height", min_cloth_height, "m", 0.0, 0.3,
+           "cloth must rise this far above the floor to be worth grasping (method: 3 cm)");
+    a.integer("min_cloth_points", min_cloth_points, 1, std::nullopt, "fewer cloth points than this: look for a thin cloth");
+    a.real("thin_cloth_height", thin_cloth_height, "m", 0.0, 0.1,
+           "a thin cloth's locally averaged height above the floor (0 = never look)");
+    a.integer("min_thin_cloth_points", min_thin_cloth_points, 1, std::nullopt, "fewer thin-cloth points than this = empty bin");
+  }
+};
+}  // namespace
+
 class BinSegmenter final : public Stage {
  public:
   static PluginInfo info() {
@@ -236,39 +301,17 @@ class BinSegmenter final : public Stage {
              port<ScalarField>("height", "height of every kept point above the floor (m); NaN elsewhere"),
              port<PointMask>("cloth", "kept points at least min_cloth_height above the floor (thin_cloth_height for a thin cloth)"),
              port<Report>("bin", "rim_seen (fraction of the perimeter), sides_seen, sides_from_prior, bin length/width/depth, floor_source (fitted, rim_depth), cloth_points, thin_cloth")},
-            {param_real("edge_jump", 0.02, "m", 0.005, 0.2, "range jump between neighbour pixels that marks a depth discontinuity (method: ~2 cm)"),
-             param_real("plane_threshold", 0.01, "m", 0.001, 0.05, "RANSAC inlier distance for the dominant plane"),
-             param_real("min_bin_height", 0.04, "m", 0.01, 1.0, "lowest rim height above the dominant plane"),
-             param_real("max_bin_height", 0.30, "m", 0.05, 2.0, "highest rim height above the dominant plane (method: 0.3 m)"),
-             param_real("rim_tolerance", 0.015, "m", 0.002, 0.1, "half-width of the rim height band"),
-             param_int("rim_gap_px", 2, 0, 10, "rim gaps up to this many pixels are closed before labelling the ring"),
-             param_real("min_side", 0.20, "m", 0.05, 3.0, "shortest accepted bin side"),
-             param_real("max_side", 1.20, "m", 0.1, 5.0, "longest accepted bin side"),
-             param_real("ring_band", 0.04, "m", 0.005, 0.2, "rim points must lie this close to the rectangle border"),
-             param_real("min_ring_fraction", 0.6, "", 0.1, 1.0, "fraction of rim points that must lie in the band (a ring, not a blob; cloth over the rim lowers it)"),
-             param_int("min_sides_seen", 2, 1, 4, "rim sides that must be seen (a quarter of their length or more)"),
-             param_real("bin_length", 0.0, "m", 0.0, 5.0, "outer rim length when known (0 = unknown): places a side that is not seen"),
-             param_real("bin_width", 0.0, "m", 0.0, 5.0, "outer rim width when known (0 = unknown)"),
-             param_real("bin_depth", 0.0, "m", 0.0, 2.0, "rim top to floor when known (0 = unknown): the floor when cloth covers it"),
-             param_real("floor_tolerance", 0.003, "m", 0.001, 0.1, "a floor found this much higher than rim minus bin_depth is cloth covering it (a thin cloth is 3-6 mm)"),
-             param_real("wall_thickness", 0.025, "m", 0.0, 0.2, "from the rim's outer edge to the inner wall face: the floor is looked for inside it"),
-             param_real("wall_margin", 0.05, "m", 0.0, 0.3, "padding from the rim's outer edge to the kept interior (method: 5 cm)"),
-             param_real("rim_clearance", 0.01, "m", 0.0, 0.1, "kept points lie at least this far below the rim"),
-             param_real("floor_percentile", 0.02, "", 0.0, 0.5, "height percentile, inside the walls, taken as the floor level"),
-             param_real("floor_band", 0.012, "m", 0.002, 0.05, "points this close to the floor level fit the floor plane"),
-             param_real("min_cloth_height", 0.03, "m", 0.0, 0.3, "cloth must rise this far above the floor to be worth grasping (method: 3 cm)"),
-             param_int("min_cloth_points", 150, 1, std::nullopt, "fewer cloth points than this: look for a thin cloth"),
-             param_real("thin_cloth_height", 0.004, "m", 0.0, 0.1, "a thin cloth's locally averaged height above the floor (0 = never look)"),
-             param_int("min_thin_cloth_points", 800, 1, std::nullopt, "fewer thin-cloth points than this = empty bin")}};
+            crease::param_specs<Params>()};
   }
 
   void configure(const ParamValues& p) override {
-    p_ = p;
-    if (p.real("min_side") >= p.real("max_side")) throw Error("min_side must be smaller than max_side");
-    if (p.real("min_bin_height") >= p.real("max_bin_height")) throw Error("min_bin_height must be smaller than max_bin_height");
-    if (p.real("wall_thickness") > p.real("wall_margin")) throw Error("wall_thickness must not exceed wall_margin");
-    prior_.length = std::max(p.real("bin_length"), p.real("bin_width"));
-    prior_.width = std::min(p.real("bin_length"), p.real("bin_width"));
+    const Params params = crease::read_params<Params>(p);
+    p_ = crease::read_params<Params>(p);
+    if (params.min_side >= params.max_side) throw Error("min_side must be smaller than max_side");
+    if (params.min_bin_height >= params.max_bin_height) throw Error("min_bin_height must be smaller than max_bin_height");
+    if (params.wall_thickness > params.wall_margin) throw Error("wall_thickness must not exceed wall_margin");
+    prior_.length = std::max(params.bin_length, params.bin_width);
+    prior_.width = std::min(params.bin_length, params.bin_width);
   }
 
   void process(StageContext& ctx) override {
@@ -305,9 +348,9 @@ class BinSegmenter final : public Stage {
     ctx.output("height", std::move(w.height));
     ctx.output("cloth", std::move(w.cloth));
     ctx.output("bin", w.report);
-    if (cloth_count < static_cast<std::size_t>(w.thin ? 1 : p_.integer("min_cloth_points")))
+    if (cloth_count < static_cast<std::size_t>(w.thin ? 1 : p_.min_cloth_points))
       ctx.end_frame("nothing_to_grasp", "the bin is empty: " + std::to_string(cloth_count) + " points rise more than " +
-                                            std::to_string(static_cast<int>(p_.real("min_cloth_height") * 100)) +
+                                            std::to_string(static_cast<int>(p_.min_cloth_height * 100)) +
                                             " cm above its floor, and no thin cloth lies on it");
   }
 
@@ -353,7 +396,7 @@ class BinSegmenter final : public Stage {
   // 1. Ground. RANSAC on every 3rd pixel of both axes (~4k points of a 224x171 frame; the
   // plane only gives "up" and the heights' zero).
   void fit_ground(Work& w) const {
-    w.ground = ransac_plane(w.c, p_.real("plane_threshold"), std::max(3, w.W / 75));
+    w.ground = ransac_plane(w.c, p_.plane_threshold, std::max(3, w.W / 75));
     w.measure_heights();
   }
 
@@ -365,7 +408,7 @@ class BinSegmenter final : public Stage {
     const auto& h = w.h;
     Report& report = w.report;
     const Plane& ground = w.ground;
-    const double jump = p_.real("edge_jump"), hmin = p_.real("min_bin_height"), hmax = p_.real("max_bin_height");
+    const double jump = p_.edge_jump, hmin = p_.min_bin_height, hmax = p_.max_bin_height;
     const double bin_w = 0.005;
     std::vector<int> hist(static_cast<std::size_t>(hmax / bin_w) + 2, 0);
     std::vector<std::size_t>& edge_index = w.edge_index;
@@ -386,14 +429,14 @@ class BinSegmenter final : public Stage {
       int s = hist[b - 1] + hist[b] + hist[b + 1];
       if (s > best_count) best_count = s, best = static_cast<int>(b);
     }
-    const int gap_px = static_cast<int>(p_.integer("rim_gap_px"));
+    const int gap_px = static_cast<int>(p_.rim_gap_px);
     if (best < 0 || best_count < 50) return std::string("no rim-like depth edges high above the dominant plane");
     // A tall crumpled pile has occluding edges too, and may out-vote the rim. Candidates: local
     // maxima of the vote with at least 30% of the best count; the highest one whose points at that
     // height form a ring (its largest image component fits a rim of plausible size) wins; else the
     // best-voted one, as before.
     {
-      const double band0 = p_.real("ring_band"), tol0 = p_.real("rim_tolerance");
+      const double band0 = p_.ring_band, tol0 = p_.rim_tolerance;
       Eigen::Vector3d u0, v0;
       ground.basis(u0, v0);
       auto ring_at = [&](int b) {
@@ -419,7 +462,7 @@ class BinSegmenter final : public Stage {
             }
         if (pts.size() < 30) return false;
         const RimFit f = fit_rim(pts, band0, prior_);
-        return f.ring_fraction >= p_.real("min_ring_fraction") && f.long_side() <= p_.real("max_side") && f.long_side() >= p_.real("min_side");
+        return f.ring_fraction >= p_.min_ring_fraction && f.long_side() <= p_.max_side && f.long_side() >= p_.min_side;
       };
       report.set("rim_height_not_best_voted", 0);
       const int limit = std::max(50, static_cast<int>(0.3 * best_count));
@@ -475,8 +518,8 @@ class BinSegmenter final : public Stage {
     cv::Mat& rim_mask = w.rim_mask;
     Report& report = w.report;
     const Plane& ground = w.ground;
-    const int gap_px = static_cast<int>(p_.integer("rim_gap_px"));
-    const double tol = p_.real("rim_tolerance");
+    const int gap_px = static_cast<int>(p_.rim_gap_px);
+    const double tol = p_.rim_tolerance;
     for (int lr = 0; lr < Hs; ++lr) {
       std::uint8_t* row = rim_mask.ptr<std::uint8_t>(lr);
       for (int lk = 0; lk < Ws; ++lk) {
@@ -511,8 +554,8 @@ class BinSegmenter final : public Stage {
 
     // 4. Rim rectangle. The ring may be broken into pieces (corners, cloth over it): pieces are
     // merged, largest first, while the union still fits a rim of plausible size.
-    const double band = p_.real("ring_band");
-    auto plausible = [&](const RimFit& f) { return f.ring_fraction >= p_.real("min_ring_fraction") && f.long_side() <= p_.real("max_side"); };
+    const double band = p_.ring_band;
+    auto plausible = [&](const RimFit& f) { return f.ring_fraction >= p_.min_ring_fraction && f.long_side() <= p_.max_side; };
     std::vector<cv::Point2f> rim2d = pieces[order[0]];
     std::vector<std::size_t> rim_index = piece_index[order[0]];
     RimFit& fit = w.fit;
@@ -536,13 +579,13 @@ class BinSegmenter final : public Stage {
     report.set("bin_length_m", fit.long_side());
     report.set("bin_width_m", fit.short_side());
     report.set("ring_fraction", fit.ring_fraction);
-    if (fit.short_side() < p_.real("min_side") || fit.long_side() > p_.real("max_side"))
+    if (fit.short_side() < p_.min_side || fit.long_side() > p_.max_side)
       return "rim rectangle " + std::to_string(fit.long_side()) + " x " + std::to_string(fit.short_side()) +
                     " m is outside the accepted sizes";
-    if (fit.ring_fraction < p_.real("min_ring_fraction"))
+    if (fit.ring_fraction < p_.min_ring_fraction)
       return "points at rim height form a blob, not a ring (" + std::to_string(int(100 * fit.ring_fraction)) +
                     "% on the border)";
-    if (fit.sides_seen < p_.integer("min_sides_seen"))
+    if (fit.sides_seen < p_.min_sides_seen)
       return "only " + std::to_string(fit.sides_seen) + " side(s) of the rim seen (" + std::to_string(int(100 * fit.rim_seen)) +
                     "% of it)";
     // The rim plane: through the rim points on the border (tilt of the rim, not of the ground).
@@ -569,7 +612,7 @@ class BinSegmenter final : public Stage {
     const int W = w.W, sub = w.sub;
     const std::size_t n = w.n;
     const auto& h = w.h;
-    const double h_rim = w.h_rim, tol = p_.real("rim_tolerance"), hmin = p_.real("min_bin_height");
+    const double h_rim = w.h_rim, tol = p_.rim_tolerance, hmin = p_.min_bin_height;
     const RimFit& fit = w.fit;
     const Plane& ground = w.ground;
     const Plane& rim_plane = w.rim_plane;
@@ -577,7 +620,7 @@ class BinSegmenter final : public Stage {
     Report& report = w.report;
     std::vector<std::size_t>& inner = w.inner;
     std::vector<std::size_t>& interior = w.interior;
-    const double clearance = p_.real("rim_clearance"), wall = p_.real("wall_thickness"), margin = p_.real("wall_margin");
+    const double clearance = p_.rim_clearance, wall = p_.wall_thickness, margin = p_.wall_margin;
     for (std::size_t i = 0; i < n; ++i) {
       if (!std::isfinite(h[i]) || h[i] > h_rim - tol - clearance) continue;
       const Eigen::Vector2d r = w.rect_coords(i);
@@ -589,14 +632,14 @@ class BinSegmenter final : public Stage {
     std::vector<float> hi;
     hi.reserve(inner.size());
     for (auto i : inner) hi.push_back(h[i]);
-    const std::size_t q = static_cast<std::size_t>(p_.real("floor_percentile") * (hi.size() - 1));
+    const std::size_t q = static_cast<std::size_t>(p_.floor_percentile * (hi.size() - 1));
     std::nth_element(hi.begin(), hi.begin() + q, hi.end());
     const double floor_level = hi[q];
     if (h_rim - floor_level < hmin) return "the inside is not lower than the rim (" + std::to_string(h_rim - floor_level) + " m)";
     Plane& floor = w.floor;
     floor = ground;
     floor.offset = ground.offset - floor_level;  // parallel fallback
-    const double floor_band = p_.real("floor_band");
+    const double floor_band = p_.floor_band;
     {
       std::vector<Eigen::Vector3d> floor_pts;
       for (auto i : inner)
@@ -619,9 +662,9 @@ class BinSegmenter final : public Stage {
     std::string& floor_source = w.floor_source;
     // Depth of a floor below the rim, at the bin centre.
     const Eigen::Vector3d rim_centre = rim_plane.project(fit.centre.x * u + fit.centre.y * v - ground.offset * ground.normal);
-    const double depth = p_.real("bin_depth");
+    const double depth = p_.bin_depth;
     report.set("floor_found_depth_m", floor.signed_distance(rim_centre));
-    if (depth > 0 && floor.signed_distance(rim_centre) < depth - p_.real("floor_tolerance")) {
+    if (depth > 0 && floor.signed_distance(rim_centre) < depth - p_.floor_tolerance) {
       floor = rim_plane;  // the floor found is too high: it is cloth covering the floor
       floor.offset = rim_plane.offset + depth;
       floor_source = "rim_depth";
@@ -648,7 +691,7 @@ class BinSegmenter final : public Stage {
     cloth.values.assign(n, 0);
     height.unit = "m";
     height.values.assign(n, nan);
-    const double min_cloth = p_.real("min_cloth_height");
+    const double min_cloth = p_.min_cloth_height;
     for (auto i : interior) {
       double hf = floor.signed_distance(c.points[i].cast<double>());
       if (hf < -0.02) continue;  // below the floor: noise or flying pixel
@@ -656,8 +699,8 @@ class BinSegmenter final : public Stage {
       height.values[i] = static_cast<float>(hf);
       if (hf >= min_cloth) cloth.values[i] = 1, ++cloth_count;
     }
-    const double thin_h = p_.real("thin_cloth_height");
-    if (cloth_count < static_cast<std::size_t>(p_.integer("min_cloth_points")) && thin_h > 0) {
+    const double thin_h = p_.thin_cloth_height;
+    if (cloth_count < static_cast<std::size_t>(p_.min_cloth_points) && thin_h > 0) {
       // A thin cloth lying flat rises a few mm: the height averaged over 5 x 5 pixels (noise
       // down ~5x) against the floor. Its largest connected region must be big enough.
       cv::Mat hv(H, W, CV_32F, cv::Scalar(0)), wv(H, W, CV_32F, cv::Scalar(0));
@@ -677,7 +720,7 @@ class BinSegmenter final : public Stage {
       for (int l = 1; l < ntl; ++l)
         if (ts.at<int>(l, cv::CC_STAT_AREA) > area) area = ts.at<int>(l, cv::CC_STAT_AREA), biggest = l;
       report.set("thin_cloth_points", area);
-      if (area >= p_.integer("min_thin_cloth_points")) {
+      if (area >= p_.min_thin_cloth_points) {
         thin = true;
         cloth.values.assign(n, 0);
         cloth_count = 0;
@@ -736,7 +779,7 @@ class BinSegmenter final : public Stage {
     vis::save_png(ctx.debug_path("segmentation.png"), img);
   }
 
-  ParamValues p_;
+  Params p_;
   RimPrior prior_;
 };
 

@@ -3,9 +3,31 @@
 // a recording of a cloth hanging from a machine whose model was never captured, a table, a
 // fixed work cell whose geometry is known from calibration.
 #include <crease/perception/debug_image.hpp>
+#include <crease/param_struct.hpp>
 #include <crease/plugin.hpp>
 
 using namespace crease;
+
+namespace {
+// The plugin's parameters, declared once (crease/param_struct.hpp).
+struct Params {
+  std::vector<double> box_min = {-0.5, -0.5, 0.1};
+  std::vector<double> box_max = {0.5, 0.5, 1.5};
+  std::vector<double> plane = {0.0, 0.0, -1.0, 1.0};
+  double min_height = 0.01;
+  long long min_points = 100;
+
+  template <class A>
+  void describe(A& a) {
+    a.real_list("box_min", box_min, "m", -10.0, 10.0, "box corner x y z (camera frame), lowest values");
+    a.real_list("box_max", box_max, "m", -10.0, 10.0, "box corner x y z (camera frame), highest values");
+    a.real_list("plane", plane, "", -100.0, 100.0,
+                "reference plane nx ny nz d (n.x + d = 0, camera frame), normal toward the camera");
+    a.real("min_height", min_height, "m", 0.0, 1.0, "cloth must rise this far above the plane");
+    a.integer("min_points", min_points, 1, std::nullopt, "fewer kept points than this = nothing to grasp");
+  }
+};
+}  // namespace
 
 class BoxSegmenter final : public Stage {
  public:
@@ -18,15 +40,11 @@ class BoxSegmenter final : public Stage {
              port<Plane>("plane", "the given reference plane, normal toward the camera"),
              port<ScalarField>("height", "height of every kept point above the plane (m); NaN elsewhere"),
              port<PointMask>("cloth", "kept points at least min_height above the plane")},
-            {param_real_list("box_min", {-0.5, -0.5, 0.1}, "m", -10.0, 10.0, "box corner x y z (camera frame), lowest values"),
-             param_real_list("box_max", {0.5, 0.5, 1.5}, "m", -10.0, 10.0, "box corner x y z (camera frame), highest values"),
-             param_real_list("plane", {0.0, 0.0, -1.0, 1.0}, "", -100.0, 100.0,
-                             "reference plane nx ny nz d (n.x + d = 0, camera frame), normal toward the camera"),
-             param_real("min_height", 0.01, "m", 0.0, 1.0, "cloth must rise this far above the plane"),
-             param_int("min_points", 100, 1, std::nullopt, "fewer kept points than this = nothing to grasp")}};
+            crease::param_specs<Params>()};
   }
   void configure(const ParamValues& p) override {
-    const auto lo = p.real_list("box_min"), hi = p.real_list("box_max"), pl = p.real_list("plane");
+    const Params params = crease::read_params<Params>(p);
+    const auto lo = params.box_min, hi = params.box_max, pl = params.plane;
     if (lo.size() != 3 || hi.size() != 3) throw Error("box_min and box_max need 3 numbers each (x y z)");
     if (pl.size() != 4) throw Error("plane needs 4 numbers (nx ny nz d)");
     lo_ = Eigen::Vector3d(lo[0], lo[1], lo[2]);
@@ -37,8 +55,8 @@ class BoxSegmenter final : public Stage {
     plane_.normal = n.normalized();
     plane_.offset = pl[3] / n.norm();
     if (plane_.offset < 0) throw Error("plane: its normal must point toward the camera (d > 0 for a plane in front of it)");
-    min_h_ = p.real("min_height");
-    min_points_ = static_cast<std::size_t>(p.integer("min_points"));
+    min_h_ = params.min_height;
+    min_points_ = static_cast<std::size_t>(params.min_points);
   }
   void process(StageContext& ctx) override {
     const Cloud& c = ctx.input<Cloud>("cloud");

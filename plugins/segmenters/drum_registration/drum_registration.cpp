@@ -11,6 +11,7 @@
 //    `nothing_to_recover`.
 #include <crease/machine/registration.hpp>
 #include <crease/perception/debug_image.hpp>
+#include <crease/param_struct.hpp>
 #include <crease/plugin.hpp>
 
 #include <opencv2/imgproc.hpp>
@@ -48,11 +49,86 @@ void draw_model(cv::Mat& img, const Pinhole& K, const machine::MachineModel& m, 
 }
 }  // namespace
 
+namespace {
+// The plugin's parameters, declared once (crease/param_struct.hpp).
+struct Params {
+  std::string model;
+  std::string start = "auto";
+  std::string global_method = machine::RegistrationParams().global_method;
+  long long roll_steps = machine::RegistrationParams().roll_steps;
+  double feature_voxel = machine::RegistrationParams().feature_voxel_m;
+  double normal_radius = machine::RegistrationParams().normal_radius_m;
+  double feature_radius = machine::RegistrationParams().feature_radius_m;
+  long long global_iterations = machine::RegistrationParams().global_iterations;
+  long long correspondence_randomness = machine::RegistrationParams().correspondence_randomness;
+  double similarity_threshold = machine::RegistrationParams().similarity_threshold;
+  double global_inlier_distance = machine::RegistrationParams().global_inlier_distance_m;
+  double global_inlier_fraction = machine::RegistrationParams().global_inlier_fraction;
+  double icp_voxel = machine::RegistrationParams().icp_voxel_m;
+  long long icp_iterations = machine::RegistrationParams().icp_iterations;
+  double icp_start_distance = machine::RegistrationParams().icp_start_distance_m;
+  double icp_end_distance = machine::RegistrationParams().icp_end_distance_m;
+  double robust_scale = machine::RegistrationParams().robust_scale_m;
+  double inlier_distance = machine::RegistrationParams().inlier_distance_m;
+  double min_fitness = machine::RegistrationParams().min_fitness;
+  double max_rmse = machine::RegistrationParams().max_rmse_m;
+  double resolution = machine::DifferenceParams().resolution_m;
+  long long tolerance_cells = machine::DifferenceParams().tolerance_cells;
+  double threshold = machine::DifferenceParams().threshold_m;
+  double inside_margin = machine::DifferenceParams().inside_margin_m;
+  long long min_component_points = machine::DifferenceParams().min_component_points;
+  double max_distance = machine::DifferenceParams().max_distance_m;
+  long long icp_max_points = machine::RegistrationParams().icp_max_points;
+  long long min_points = 80;
+
+  template <class A>
+  void describe(A& a) {
+    a.required_text("model", model, {},
+                    "machine model P_O: a .pcd/.ply path (geometry in <model>.yaml beside it; `crease model` writes both), or a "
+                    "name under share/crease/models (sim_machine: the simulated machine, built with crease)");
+    a.text(
+        "start", start, {"auto", "cold", "warm", "known_pose"},
+        "auto: known_pose when the cloud has a camera pose and the model an X_WM, else warm after an accepted frame, else cold");
+    a.text("global_method", global_method, {"plane_opening", "fpfh_scp"},
+           "cold start: plane_opening (front plane + door opening, then the roll by coarse ICP) or fpfh_scp (the paper's FPFH + "
+           "SampleConsensusPrerejective)");
+    a.integer("roll_steps", roll_steps, 4, 720, "plane_opening: roll hypotheses about the opening axis");
+    a.real("feature_voxel", feature_voxel, "m", 0.003, 0.1, "global step: voxel size of the feature points");
+    a.real("normal_radius", normal_radius, "m", 0.005, 0.2, "global step: normal neighbourhood radius");
+    a.real("feature_radius", feature_radius, "m", 0.01, 0.5,
+           "FPFH support radius (the paper's 2.5 cm fails on a planar front: method.md)");
+    a.integer("global_iterations", global_iterations, 100, 1000000, "SampleConsensusPrerejective iterations");
+    a.integer("correspondence_randomness", correspondence_randomness, 1, 20, "SCP: choose among this many most similar features");
+    a.real("similarity_threshold", similarity_threshold, "", 0.0, 0.99, "SCP prerejection: polygon edge-length similarity");
+    a.real("global_inlier_distance", global_inlier_distance, "m", 0.001, 0.2, "SCP inlier distance");
+    a.real("global_inlier_fraction", global_inlier_fraction, "", 0.01, 1.0, "SCP: accept a hypothesis with this inlier fraction");
+    a.real("icp_voxel", icp_voxel, "m", 0.002, 0.05, "ICP: voxel size of the scene points");
+    a.integer("icp_iterations", icp_iterations, 1, 200, "ICP iterations");
+    a.real("icp_start_distance", icp_start_distance, "m", 0.002, 0.5, "ICP correspondence gate at the first iteration");
+    a.real("icp_end_distance", icp_end_distance, "m", 0.001, 0.5, "ICP correspondence gate at the last iteration");
+    a.real("robust_scale", robust_scale, "m", 0.0005, 0.1, "ICP: Cauchy weight scale of the point-to-plane residuals");
+    a.real("inlier_distance", inlier_distance, "m", 0.001, 0.1, "fitness: scene points this close to the model are inliers");
+    a.real("min_fitness", min_fitness, "", 0.0, 1.0, "registration accepted from this inlier fraction");
+    a.real("max_rmse", max_rmse, "m", 0.0005, 0.1, "registration accepted up to this inlier RMSE");
+    a.real("resolution", resolution, "m", 0.001, 0.05, "difference map: cell size on the front plane");
+    a.integer("tolerance_cells", tolerance_cells, 0, 10, "difference map: model height = max over this many cells around");
+    a.real("threshold", threshold, "m", 0.001, 0.5,
+           "difference map: a point this far in front of the model differs (the paper's user threshold)");
+    a.real("inside_margin", inside_margin, "m", 0.0, 0.5,
+           "points deeper than this behind the front are inside the drum: not misplaced");
+    a.integer("min_component_points", min_component_points, 1, 100000, "smaller blobs of differing pixels are noise");
+    a.real("max_distance", max_distance, "m", 0.01, 5.0,
+           "difference map: points farther than this from every model point are unmodelled, not compared");
+    a.integer("icp_max_points", icp_max_points, 100, 1000000,
+              "ICP: at most this many scene points (evenly strided after the voxel grid)");
+    a.integer("min_points", min_points, 1, 1000000, "fewer misplaced points than this = nothing to recover");
+  }
+};
+}  // namespace
+
 class DrumRegistration final : public Stage {
  public:
   static PluginInfo info() {
-    const machine::RegistrationParams r;
-    const machine::DifferenceParams d;
     return {"drum_registration",
             PluginKind::segmenter,
             "Registers the machine model (FPFH + SampleConsensusPrerejective, point-to-plane ICP; known-pose and warm starts) "
@@ -66,72 +142,44 @@ class DrumRegistration final : public Stage {
              port<Transform>("X_CM", "the machine model M in the camera frame"),
              port<Transform>("drum", "drum frame in the camera: origin = drum centre, z = drum axis into the drum"),
              port<Report>("registration", "mode (cold, warm, known_pose), fitness, rmse_m, fell_back, times of features, global step, ICP, difference map")},
-            {param_text("model", std::nullopt, {}, "machine model P_O: a .pcd/.ply path (geometry in <model>.yaml beside it; `crease model` writes both), or a name under share/crease/models (sim_machine: the simulated machine, built with crease)"),
-             param_text("start", std::string("auto"), {"auto", "cold", "warm", "known_pose"},
-                        "auto: known_pose when the cloud has a camera pose and the model an X_WM, else warm after an accepted frame, else cold"),
-             param_text("global_method", r.global_method, {"plane_opening", "fpfh_scp"},
-                        "cold start: plane_opening (front plane + door opening, then the roll by coarse ICP) or fpfh_scp (the paper's FPFH + SampleConsensusPrerejective)"),
-             param_int("roll_steps", r.roll_steps, 4, 720, "plane_opening: roll hypotheses about the opening axis"),
-             param_real("feature_voxel", r.feature_voxel_m, "m", 0.003, 0.1, "global step: voxel size of the feature points"),
-             param_real("normal_radius", r.normal_radius_m, "m", 0.005, 0.2, "global step: normal neighbourhood radius"),
-             param_real("feature_radius", r.feature_radius_m, "m", 0.01, 0.5, "FPFH support radius (the paper's 2.5 cm fails on a planar front: method.md)"),
-             param_int("global_iterations", r.global_iterations, 100, 1000000, "SampleConsensusPrerejective iterations"),
-             param_int("correspondence_randomness", r.correspondence_randomness, 1, 20, "SCP: choose among this many most similar features"),
-             param_real("similarity_threshold", r.similarity_threshold, "", 0.0, 0.99, "SCP prerejection: polygon edge-length similarity"),
-             param_real("global_inlier_distance", r.global_inlier_distance_m, "m", 0.001, 0.2, "SCP inlier distance"),
-             param_real("global_inlier_fraction", r.global_inlier_fraction, "", 0.01, 1.0, "SCP: accept a hypothesis with this inlier fraction"),
-             param_real("icp_voxel", r.icp_voxel_m, "m", 0.002, 0.05, "ICP: voxel size of the scene points"),
-             param_int("icp_iterations", r.icp_iterations, 1, 200, "ICP iterations"),
-             param_real("icp_start_distance", r.icp_start_distance_m, "m", 0.002, 0.5, "ICP correspondence gate at the first iteration"),
-             param_real("icp_end_distance", r.icp_end_distance_m, "m", 0.001, 0.5, "ICP correspondence gate at the last iteration"),
-             param_real("robust_scale", r.robust_scale_m, "m", 0.0005, 0.1, "ICP: Cauchy weight scale of the point-to-plane residuals"),
-             param_real("inlier_distance", r.inlier_distance_m, "m", 0.001, 0.1, "fitness: scene points this close to the model are inliers"),
-             param_real("min_fitness", r.min_fitness, "", 0.0, 1.0, "registration accepted from this inlier fraction"),
-             param_real("max_rmse", r.max_rmse_m, "m", 0.0005, 0.1, "registration accepted up to this inlier RMSE"),
-             param_real("resolution", d.resolution_m, "m", 0.001, 0.05, "difference map: cell size on the front plane"),
-             param_int("tolerance_cells", d.tolerance_cells, 0, 10, "difference map: model height = max over this many cells around"),
-             param_real("threshold", d.threshold_m, "m", 0.001, 0.5, "difference map: a point this far in front of the model differs (the paper's user threshold)"),
-             param_real("inside_margin", d.inside_margin_m, "m", 0.0, 0.5, "points deeper than this behind the front are inside the drum: not misplaced"),
-             param_int("min_component_points", d.min_component_points, 1, 100000, "smaller blobs of differing pixels are noise"),
-             param_real("max_distance", d.max_distance_m, "m", 0.01, 5.0, "difference map: points farther than this from every model point are unmodelled, not compared"),
-             param_int("icp_max_points", r.icp_max_points, 100, 1000000, "ICP: at most this many scene points (evenly strided after the voxel grid)"),
-             param_int("min_points", 80, 1, 1000000, "fewer misplaced points than this = nothing to recover")}};
+            crease::param_specs<Params>()};
   }
 
   void configure(const ParamValues& p) override {
+    const Params params = crease::read_params<Params>(p);
     machine::RegistrationParams r;
-    r.global_method = p.text("global_method");
-    r.roll_steps = static_cast<int>(p.integer("roll_steps"));
-    r.feature_voxel_m = p.real("feature_voxel");
-    r.normal_radius_m = p.real("normal_radius");
-    r.feature_radius_m = p.real("feature_radius");
-    r.global_iterations = static_cast<int>(p.integer("global_iterations"));
-    r.correspondence_randomness = static_cast<int>(p.integer("correspondence_randomness"));
-    r.similarity_threshold = p.real("similarity_threshold");
-    r.global_inlier_distance_m = p.real("global_inlier_distance");
-    r.global_inlier_fraction = p.real("global_inlier_fraction");
-    r.icp_voxel_m = p.real("icp_voxel");
-    r.icp_iterations = static_cast<int>(p.integer("icp_iterations"));
-    r.icp_max_points = static_cast<int>(p.integer("icp_max_points"));
-    r.icp_start_distance_m = p.real("icp_start_distance");
-    r.icp_end_distance_m = p.real("icp_end_distance");
-    r.inlier_distance_m = p.real("inlier_distance");
-    r.robust_scale_m = p.real("robust_scale");
-    r.min_fitness = p.real("min_fitness");
-    r.max_rmse_m = p.real("max_rmse");
+    r.global_method = params.global_method;
+    r.roll_steps = static_cast<int>(params.roll_steps);
+    r.feature_voxel_m = params.feature_voxel;
+    r.normal_radius_m = params.normal_radius;
+    r.feature_radius_m = params.feature_radius;
+    r.global_iterations = static_cast<int>(params.global_iterations);
+    r.correspondence_randomness = static_cast<int>(params.correspondence_randomness);
+    r.similarity_threshold = params.similarity_threshold;
+    r.global_inlier_distance_m = params.global_inlier_distance;
+    r.global_inlier_fraction = params.global_inlier_fraction;
+    r.icp_voxel_m = params.icp_voxel;
+    r.icp_iterations = static_cast<int>(params.icp_iterations);
+    r.icp_max_points = static_cast<int>(params.icp_max_points);
+    r.icp_start_distance_m = params.icp_start_distance;
+    r.icp_end_distance_m = params.icp_end_distance;
+    r.inlier_distance_m = params.inlier_distance;
+    r.robust_scale_m = params.robust_scale;
+    r.min_fitness = params.min_fitness;
+    r.max_rmse_m = params.max_rmse;
     if (r.icp_end_distance_m > r.icp_start_distance_m) throw Error("icp_end_distance must not exceed icp_start_distance");
     if (r.feature_radius_m <= r.normal_radius_m) throw Error("feature_radius must exceed normal_radius (FPFH needs a wider support than the normals)");
-    diff_.resolution_m = p.real("resolution");
-    diff_.tolerance_cells = static_cast<int>(p.integer("tolerance_cells"));
-    diff_.threshold_m = p.real("threshold");
-    diff_.inside_margin_m = p.real("inside_margin");
-    diff_.min_component_points = static_cast<int>(p.integer("min_component_points"));
-    diff_.max_distance_m = p.real("max_distance");
-    min_points_ = static_cast<std::size_t>(p.integer("min_points"));
-    start_ = p.text("start");
-    registrar_ = std::make_unique<machine::Registrar>(machine::load_model(machine::find_model(p.text("model"))), r);
+    diff_.resolution_m = params.resolution;
+    diff_.tolerance_cells = static_cast<int>(params.tolerance_cells);
+    diff_.threshold_m = params.threshold;
+    diff_.inside_margin_m = params.inside_margin;
+    diff_.min_component_points = static_cast<int>(params.min_component_points);
+    diff_.max_distance_m = params.max_distance;
+    min_points_ = static_cast<std::size_t>(params.min_points);
+    start_ = params.start;
+    registrar_ = std::make_unique<machine::Registrar>(machine::load_model(machine::find_model(params.model)), r);
     if (start_ == "known_pose" && !registrar_->model().X_WM)
-      throw Error("start: known_pose needs the model's pose in the world (X_WM in " + machine::sidecar_path(p.text("model")) + ")");
+      throw Error("start: known_pose needs the model's pose in the world (X_WM in " + machine::sidecar_path(params.model) + ")");
   }
 
   void process(StageContext& ctx) override {

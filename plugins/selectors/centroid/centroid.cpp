@@ -9,9 +9,9 @@ class Centroid final : public Stage {
   static PluginInfo info() {
     return {"centroid", PluginKind::selector,
             "Baseline: grasp the cloth point nearest to the cloth region's centroid (in the floor plane)",
-            selectors::region_inputs(), selectors::grasp_outputs(), {selectors::neighbourhood_param()}};
+            selectors::region_inputs(), selectors::grasp_outputs(), param_specs<selectors::RegionParams>()};
   }
-  void configure(const ParamValues& p) override { p_ = p; }
+  void configure(const ParamValues& p) override { p_ = read_params<selectors::RegionParams>(p); }
   void process(StageContext& ctx) override {
     const Cloud& c = ctx.input<Cloud>("cloud");
     const Plane& pl = ctx.input<Plane>("plane");
@@ -30,12 +30,12 @@ class Centroid final : public Stage {
         double d = (pl.project(c.points[i].cast<double>()) - mean).squaredNorm();
         if (d < bd) bd = d, best = i;
       }
-    GraspPose g = selectors::region_pose(c, pl, h, cloth, best, p_.real("neighbourhood_radius"));
+    GraspPose g = selectors::region_pose(c, pl, h, cloth, best, p_.neighbourhood_radius);
     selectors::draw_choice(ctx, c, g);
     ctx.output("grasp", g);
   }
 
  private:
-  ParamValues p_;
+  selectors::RegionParams p_;
 };
 CREASE_PLUGIN(Centroid)

@@ -4,6 +4,7 @@
 // neighbourhood points within 1 cm of the target's height, which on a ridge line up along its
 // crest).
 #include <crease/perception/debug_image.hpp>
+#include <crease/param_struct.hpp>
 #include <crease/plugin.hpp>
 
 #include <Eigen/Eigenvalues>
@@ -23,9 +24,15 @@ inline std::vector<PortSpec> ranked_grasp_outputs() {
           port<PoseList>("ranked", "the candidates that pass the selector's tests, best first (the chosen one first)")};
 }
 
-inline ParamSpec neighbourhood_param() {
-  return param_real("neighbourhood_radius", 0.03, "m", 0.005, 0.3, "radius of the neighbourhood whose principal direction sets the sliding axis");
-}
+/// The region selectors' parameter (crease/param_struct.hpp): one declaration, shared.
+struct RegionParams {
+  double neighbourhood_radius = 0.03;
+  template <class A>
+  void describe(A& a) {
+    a.real("neighbourhood_radius", neighbourhood_radius, "m", 0.005, 0.3,
+           "radius of the neighbourhood whose principal direction sets the sliding axis");
+  }
+};
 
 inline GraspPose region_pose(const Cloud& c, const Plane& pl, const std::vector<float>& height,
                              const std::vector<std::uint8_t>& cloth, std::size_t target, double radius) {

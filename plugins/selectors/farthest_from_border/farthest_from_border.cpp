@@ -6,16 +6,26 @@
 
 using namespace crease;
 
+namespace {
+struct Params : selectors::RegionParams {
+  double resolution = 0.005;
+  template <class A>
+  void describe(A& a) {
+    RegionParams::describe(a);
+    a.real("resolution", resolution, "m", 0.001, 0.05, "cell size of the rasterised cloth region");
+  }
+};
+}  // namespace
+
 class FarthestFromBorder final : public Stage {
  public:
   static PluginInfo info() {
     return {"farthest_from_border", PluginKind::selector,
             "Baseline: grasp the interior cloth point farthest from the cloth region's border",
             selectors::region_inputs(), selectors::grasp_outputs(),
-            {selectors::neighbourhood_param(),
-             param_real("resolution", 0.005, "m", 0.001, 0.05, "cell size of the rasterised cloth region")}};
+            param_specs<Params>()};
   }
-  void configure(const ParamValues& p) override { p_ = p; }
+  void configure(const ParamValues& p) override { p_ = read_params<Params>(p); }
   void process(StageContext& ctx) override {
     const Cloud& c = ctx.input<Cloud>("cloud");
     const Plane& pl = ctx.input<Plane>("plane");
@@ -31,7 +41,7 @@ class FarthestFromBorder final : public Stage {
         vmin = std::min(vmin, q.dot(v)), vmax = std::max(vmax, q.dot(v));
       }
     if (umax < umin) return ctx.end_frame("nothing_to_grasp", "no cloth region");
-    const double res = p_.real("resolution");
+    const double res = p_.resolution;
     const int pad = 2;
     cv::Mat m(static_cast<int>((vmax - vmin) / res) + 1 + 2 * pad, static_cast<int>((umax - umin) / res) + 1 + 2 * pad, CV_8U, cv::Scalar(0));
     auto cell = [&](std::size_t i) {
@@ -50,13 +60,13 @@ class FarthestFromBorder final : public Stage {
         float d = dist.at<float>(cell(i));
         if (d > bd) bd = d, best = i;
       }
-    GraspPose g = selectors::region_pose(c, pl, h, cloth, best, p_.real("neighbourhood_radius"));
+    GraspPose g = selectors::region_pose(c, pl, h, cloth, best, p_.neighbourhood_radius);
     g.score = bd * res;
     selectors::draw_choice(ctx, c, g);
     ctx.output("grasp", g);
   }
 
  private:
-  ParamValues p_;
+  Params p_;
 };
 CREASE_PLUGIN(FarthestFromBorder)

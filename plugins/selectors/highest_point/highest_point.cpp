@@ -9,9 +9,9 @@ class HighestPoint final : public Stage {
   static PluginInfo info() {
     return {"highest_point", PluginKind::selector,
             "Baseline: grasp the highest cloth point above the floor (sliding axis from the local principal direction)",
-            selectors::region_inputs(), selectors::grasp_outputs(), {selectors::neighbourhood_param()}};
+            selectors::region_inputs(), selectors::grasp_outputs(), param_specs<selectors::RegionParams>()};
   }
-  void configure(const ParamValues& p) override { p_ = p; }
+  void configure(const ParamValues& p) override { p_ = read_params<selectors::RegionParams>(p); }
   void process(StageContext& ctx) override {
     const Cloud& c = ctx.input<Cloud>("cloud");
     const auto& h = ctx.input<ScalarField>("height").values;
@@ -20,12 +20,12 @@ class HighestPoint final : public Stage {
     for (std::size_t i = 0; i < c.size(); ++i)
       if (cloth[i] && std::isfinite(h[i]) && (best == c.size() || h[i] > h[best])) best = i;
     if (best == c.size()) return ctx.end_frame("nothing_to_grasp", "no cloth region");
-    GraspPose g = selectors::region_pose(c, ctx.input<Plane>("plane"), h, cloth, best, p_.real("neighbourhood_radius"));
+    GraspPose g = selectors::region_pose(c, ctx.input<Plane>("plane"), h, cloth, best, p_.neighbourhood_radius);
     selectors::draw_choice(ctx, c, g);
     ctx.output("grasp", g);
   }
 
  private:
-  ParamValues p_;
+  selectors::RegionParams p_;
 };
 CREASE_PLUGIN(HighestPoint)

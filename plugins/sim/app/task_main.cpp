@@ -326,16 +326,29 @@ class Episode {
     e["recovery_successes"] = recovered;
     e["failures"] = failures;
     const int left_in_bin = bin_ ? static_cast<int>(bin_->cloth_names.size()) : 0;
-    int hanging = 0;
-    if (machine_)
-      for (double f : crease::sim::hanging_fractions(*machine_)) hanging += f > 0.02;
+    // Out of the door: still hanging from it (recovery's job), or slid out onto the floor in front
+    // of the machine (lost: no door view shows it, and the paper's robot would not pick it up).
+    int hanging = 0, on_floor = 0;
+    if (machine_) {
+      const auto f = crease::sim::hanging_fractions(*machine_);
+      for (std::size_t i = 0; i < f.size(); ++i) {
+        if (f[i] <= 0.02) continue;
+        std::vector<double> z;
+        for (const auto& p : machine_->cloth_nodes[i])
+          if ((p - machine_->machine->opening_centre_W).dot(machine_->machine->front_normal_W) > 0.005) z.push_back(p.z());
+        std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2), z.end());
+        const bool floor = !z.empty() && z[z.size() / 2] < 0.10;  // the ground's top is z = 0
+        (floor ? on_floor : hanging) += 1;
+      }
+    }
     e["left_in_bin"] = left_in_bin;
     e["left_in_bin_clothes"] = bin_ ? bin_->cloth_names : std::vector<std::string>{};
     e["dropped"] = dropped_;
     e["hanging_out"] = hanging;
+    e["on_floor"] = on_floor;
     e["loaded"] = loaded_;
     const int n = static_cast<int>(clothes_.size());
-    e["complete"] = left_in_bin == 0 && hanging == 0 && dropped_.empty() && (!task_.machine || loaded_ == n);
+    e["complete"] = left_in_bin == 0 && hanging == 0 && on_floor == 0 && dropped_.empty() && (!task_.machine || loaded_ == n);
     const int grasps = picks + recoveries;
     e["grasps"] = grasps;
     e["grasps_per_cloth"] = n > 0 ? static_cast<double>(grasps) / n : 0.0;
@@ -852,7 +865,7 @@ void write_summary(const Meta& meta, const json& all, const json& excluded, cons
   int complete = 0;
   std::vector<double> bin_grasps, attempts, grasps, per_cloth, recoveries, sim_s;
   std::map<std::string, int> failures;
-  int single = 0, multi = 0, left = 0, hanging = 0, dropped = 0;
+  int single = 0, multi = 0, left = 0, hanging = 0, on_floor = 0, dropped = 0;
   for (const auto& e : all) {
     complete += e["complete"].get<bool>();
     bin_grasps.push_back(e["bin_grasps"]);
@@ -865,6 +878,7 @@ void write_summary(const Meta& meta, const json& all, const json& excluded, cons
     multi += e["multi_picks"].get<int>();
     left += e["left_in_bin"].get<int>();
     hanging += e["hanging_out"].get<int>();
+    on_floor += e.value("on_floor", 0);
     dropped += static_cast<int>(e["dropped"].size());
     for (const auto& [k, v] : e["failures"].items()) failures[k] += v.get<int>();
   }
@@ -887,6 +901,7 @@ void write_summary(const Meta& meta, const json& all, const json& excluded, cons
   sum["failures"] = failures;
   sum["clothes_left_in_bin"] = left;
   sum["clothes_hanging_out"] = hanging;
+  sum["clothes_on_floor"] = on_floor;
   sum["clothes_dropped"] = dropped;
   sum["mean_simulated_s"] = mean(sim_s);
   sum["results"] = all;
@@ -895,14 +910,14 @@ void write_summary(const Meta& meta, const json& all, const json& excluded, cons
   md << "# " << meta.task << ": " << ran << " episode" << (ran == 1 ? "" : "s") << " (seeds " << first << "-"
      << last << (excluded.empty() ? "" : ", " + std::to_string(excluded.size()) + " excluded: no scene")
      << ")\n\n"
-     << "| seed | bin grasps | attempts | single | multi | recoveries | grasps per cloth | left in bin | hanging out | complete | simulated s |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+     << "| seed | bin grasps | attempts | single | multi | recoveries | grasps per cloth | left in bin | hanging out | on the floor | complete | simulated s |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& e : all)
     md << "| " << e["seed"].get<std::uint64_t>() << " | " << e["bin_grasps"].get<int>() << " | " << e["bin_attempts"].get<int>() << " | "
        << e["single_picks"].get<int>() << " | " << e["multi_picks"].get<int>() << " | " << e["recovery_grasps"].get<int>() << " | "
        << fmt(e["grasps_per_cloth"].get<double>()) << " | " << e["left_in_bin"].get<int>() << " | " << e["hanging_out"].get<int>() << " | "
-       << (e["complete"].get<bool>() ? "yes" : "no") << " | " << fmt(e["simulated_s"].get<double>(), 1) << " |\n";
-  md << "\nComplete (bin empty, nothing hanging out, nothing dropped): " << complete << "/" << ran << " (Wilson 95% "
+       << e.value("on_floor", 0) << " | " << (e["complete"].get<bool>() ? "yes" : "no") << " | " << fmt(e["simulated_s"].get<double>(), 1) << " |\n";
+  md << "\nComplete (bin empty, nothing hanging out, nothing on the floor or dropped): " << complete << "/" << ran << " (Wilson 95% "
      << fmt(ci.first) << "-" << fmt(ci.second) << "). Mean bin grasps " << fmt(mean(bin_grasps)) << " (attempts " << fmt(mean(attempts))
      << "), recovery grasps " << fmt(mean(recoveries)) << ", all grasps " << fmt(mean(grasps)) << " (" << fmt(mean(per_cloth))
      << " per cloth). The paper: 5.2 grasps to empty a bin of 4 clothes; 1.8 (small towel) and 3.2 (big towel) to insert a hanging cloth.\n";

@@ -1,6 +1,7 @@
 // Source `file`: one .pcd/.ply file, or every .pcd/.ply of a directory in name order.
 #include "cloud_io.hpp"
 
+#include <crease/param_struct.hpp>
 #include <crease/plugin.hpp>
 #include <algorithm>
 #include <filesystem>
@@ -8,6 +9,31 @@
 #include <nlohmann/json.hpp>
 
 namespace fs = std::filesystem;
+
+namespace {
+// The plugin's parameters, declared once (crease/param_struct.hpp).
+struct Params {
+  std::string path;
+  bool loop = false;
+  std::string frame_id;
+  long long max_points = 8388608;
+  bool camera_pose = true;
+
+  template <class A>
+  void describe(A& a) {
+    a.required_text("path", path, {},
+                    "a .pcd or .ply file, or a directory of them or of `crease sim` scene folders (read in name order)");
+    a.boolean("loop", loop, "start again at the first file after the last (for long-running demos)");
+    a.text("frame_id", frame_id, {}, "overrides the cloud's frame id when not empty");
+    a.integer(
+        "max_points", max_points, 1, 1LL << 32,
+        "refuse a file declaring more points than this (bounds what a header can make crease allocate: about 60 bytes a point)");
+    a.boolean("camera_pose", camera_pose,
+              "attach the camera pose stored with a `crease sim` scene (truth.json) as the cloud's X_WS, "
+              "as a robot's forward kinematics + hand-eye would give it");
+  }
+};
+}  // namespace
 
 class FileSource final : public crease::Source {
  public:
@@ -18,19 +44,15 @@ class FileSource final : public crease::Source {
             {},
             {crease::port<crease::Cloud>("cloud", "the organised cloud, sensor optical frame, NaN = invalid"),
              crease::port<crease::SceneRef>("scene", "the `crease sim` scene folder a cloud.pcd was read from (truth.json beside it), for a judge")},
-            {crease::param_text("path", std::nullopt, {}, "a .pcd or .ply file, or a directory of them or of `crease sim` scene folders (read in name order)"),
-             crease::param_bool("loop", false, "start again at the first file after the last (for long-running demos)"),
-             crease::param_text("frame_id", std::string(""), {}, "overrides the cloud's frame id when not empty"),
-             crease::param_int("max_points", 8388608, 1, 1LL << 32, "refuse a file declaring more points than this (bounds what a header can make crease allocate: about 60 bytes a point)"),
-             crease::param_bool("camera_pose", true, "attach the camera pose stored with a `crease sim` scene (truth.json) as the cloud's X_WS, "
-                                "as a robot's forward kinematics + hand-eye would give it")}};
+            crease::param_specs<Params>()};
   }
   void configure(const crease::ParamValues& p) override {
-    path_ = p.text("path");
-    loop_ = p.boolean("loop");
-    frame_id_ = p.text("frame_id");
-    camera_pose_ = p.boolean("camera_pose");
-    limits_.max_points = static_cast<std::uint64_t>(p.integer("max_points"));
+    const Params params = crease::read_params<Params>(p);
+    path_ = params.path;
+    loop_ = params.loop;
+    frame_id_ = params.frame_id;
+    camera_pose_ = params.camera_pose;
+    limits_.max_points = static_cast<std::uint64_t>(params.max_points);
     limits_.max_body_bytes = std::max<std::uint64_t>(limits_.max_body_bytes, limits_.max_points * 64);
     std::error_code ec;
     if (!fs::exists(path_, ec)) throw crease::InputError("input '" + path_ + "' does not exist");

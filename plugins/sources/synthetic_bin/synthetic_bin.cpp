@@ -1,6 +1,38 @@
 // Source `synthetic_bin`: the built-in default input, a procedural bin of cloth with ridges.
 #include <crease/perception/synthetic_scene.hpp>
+#include <crease/param_struct.hpp>
 #include <crease/plugin.hpp>
+
+namespace {
+// The plugin's parameters, declared once (crease/param_struct.hpp).
+struct Params {
+  long long seed = 7;
+  long long frames = 1;
+  long long ridges = 3;
+  double bin_yaw = 0.3;
+  double camera_height = 0.85;
+  double camera_tilt = 0.05;
+  bool with_bin = true;
+  bool with_cloth = true;
+  long long width = 224;
+  long long height = 171;
+
+  template <class A>
+  void describe(A& a) {
+    a.integer("seed", seed, 0, std::nullopt, "random seed; the same seed gives the same cloud");
+    a.integer("frames", frames, 1, 100000, "number of frames (seed, seed+1, ...)");
+    a.integer("ridges", ridges, 0, 12, "number of random ridges (wrinkles) on the cloth");
+    a.real("bin_yaw", bin_yaw, "rad", -3.1416, 3.1416, "bin yaw about the vertical");
+    a.real("camera_height", camera_height, "m", 0.3, 1.5, "camera height above the ground");
+    a.real("camera_tilt", camera_tilt, "rad", -0.4, 0.4, "camera tilt about its x axis");
+    a.boolean("with_bin", with_bin, "false: the cloth lies on a flat table (no bin)");
+    a.boolean("with_cloth", with_cloth, "false: an empty bin");
+    a.integer("width", width, 16, 4096,
+              "image width (px); the focal length and centre scale with it, so the field of view stays the PicoFlexx's");
+    a.integer("height", height, 16, 4096, "image height (px)");
+  }
+};
+}  // namespace
 
 class SyntheticBinSource final : public crease::Source {
  public:
@@ -11,16 +43,7 @@ class SyntheticBinSource final : public crease::Source {
             "Procedural bin-of-cloth scene (height field with ridges) rendered as a PicoFlexx-like cloud; no physics",
             {},
             {port<Cloud>("cloud", "organised cloud (224x171 by default) in the camera optical frame")},
-            {param_int("seed", 7, 0, std::nullopt, "random seed; the same seed gives the same cloud"),
-             param_int("frames", 1, 1, 100000, "number of frames (seed, seed+1, ...)"),
-             param_int("ridges", 3, 0, 12, "number of random ridges (wrinkles) on the cloth"),
-             param_real("bin_yaw", 0.3, "rad", -3.1416, 3.1416, "bin yaw about the vertical"),
-             param_real("camera_height", 0.85, "m", 0.3, 1.5, "camera height above the ground"),
-             param_real("camera_tilt", 0.05, "rad", -0.4, 0.4, "camera tilt about its x axis"),
-             param_bool("with_bin", true, "false: the cloth lies on a flat table (no bin)"),
-             param_bool("with_cloth", true, "false: an empty bin"),
-             param_int("width", 224, 16, 4096, "image width (px); the focal length and centre scale with it, so the field of view stays the PicoFlexx's"),
-             param_int("height", 171, 16, 4096, "image height (px)")}};
+            crease::param_specs<Params>()};
   }
   void configure(const crease::ParamValues& v) override {
     p_.seed = static_cast<std::uint64_t>(v.integer("seed"));
