@@ -229,21 +229,27 @@ TEST(Cli, SimulatedGraspIsPlannedAndJudged) {
   EXPECT_TRUE(fs::exists(dir / "execute_joints.png"));
 }
 
+// A bin pipeline on the simulated Baxter with the given selector and planner parameters.
+static std::string bin_execute_descriptor(const fs::path& dir, const std::string& name, const std::string& select,
+                                          const std::string& execute_params) {
+  const fs::path file = dir / (name + ".yaml");
+  std::ofstream(file) << "crease: 1\nname: " << name << "\nrobot: {plugin: baxter}\n"
+                      << "sensor: {plugin: picoflexx, params: {scene: bin, cloth: towel, seed: 1, frames: 1}}\n"
+                      << "stages:\n"
+                      << "  - {id: segment, plugin: bin, params: {bin_length: 0.54, bin_width: 0.42, bin_depth: 0.10}}\n"
+                      << "  - {include: " << CREASE_SOURCE_DIR << "/pipelines/common/cues.yaml, params: {entropy: {threshold: 0.65}}}\n"
+                      << "  - {include: " << CREASE_SOURCE_DIR << "/pipelines/common/wrinkle_grasps.yaml}\n"
+                      << "  - {id: select, " << select << "}\n"
+                      << "  - {id: execute, plugin: grasp_waypoints, params: " << execute_params << "}\n";
+  return file.string();
+}
+
 // A lift beyond the arm's reach: kept when the arm rose at least `min_lift` before it stalled
 // (whether the cloth cleared the rim is the judge's call), refused as unreachable otherwise.
 TEST(Cli, ALiftThatStallsHighEnoughIsKeptAndOneThatDoesNotIsRefused) {
   auto dir = temp_dir("lift");
   auto descriptor = [&](const std::string& name, const std::string& execute_params) {
-    const fs::path file = dir / (name + ".yaml");
-    std::ofstream(file) << "crease: 1\nname: " << name << "\nrobot: {plugin: baxter}\n"
-                        << "sensor: {plugin: picoflexx, params: {scene: bin, cloth: towel, seed: 1, frames: 1}}\n"
-                        << "stages:\n"
-                        << "  - {id: segment, plugin: bin, params: {bin_length: 0.54, bin_width: 0.42, bin_depth: 0.10}}\n"
-                        << "  - {include: " << CREASE_SOURCE_DIR << "/pipelines/common/cues.yaml, params: {entropy: {threshold: 0.65}}}\n"
-                        << "  - {include: " << CREASE_SOURCE_DIR << "/pipelines/common/wrinkle_grasps.yaml}\n"
-                        << "  - {id: select, plugin: highest_above_floor}\n"
-                        << "  - {id: execute, plugin: grasp_waypoints, params: " << execute_params << "}\n";
-    return file.string();
+    return bin_execute_descriptor(dir, name, "plugin: highest_above_floor", execute_params);
   };
   auto r = run("run " + descriptor("kept", "{lift_height: 1.45}") + " --output " + (dir / "kept").string());
   ASSERT_EQ(r.code, 0) << r.out;
@@ -265,16 +271,7 @@ TEST(Cli, ALiftThatStallsHighEnoughIsKeptAndOneThatDoesNotIsRefused) {
 TEST(Cli, APlannerFallsBackAlongTheRankingWhenTheSelectedGraspIsOutOfReach) {
   auto dir = temp_dir("ranked");
   auto descriptor = [&](const std::string& name, const std::string& execute_params) {
-    const fs::path file = dir / (name + ".yaml");
-    std::ofstream(file) << "crease: 1\nname: " << name << "\nrobot: {plugin: baxter}\n"
-                        << "sensor: {plugin: picoflexx, params: {scene: bin, cloth: towel, seed: 1, frames: 1}}\n"
-                        << "stages:\n"
-                        << "  - {id: segment, plugin: bin, params: {bin_length: 0.54, bin_width: 0.42, bin_depth: 0.10}}\n"
-                        << "  - {include: " << CREASE_SOURCE_DIR << "/pipelines/common/cues.yaml, params: {entropy: {threshold: 0.65}}}\n"
-                        << "  - {include: " << CREASE_SOURCE_DIR << "/pipelines/common/wrinkle_grasps.yaml}\n"
-                        << "  - {id: select, plugin: unreachable_first, params: {unreachable: 2}}\n"
-                        << "  - {id: execute, plugin: grasp_waypoints, params: " << execute_params << "}\n";
-    return file.string();
+    return bin_execute_descriptor(dir, name, "plugin: unreachable_first, params: {unreachable: 2}", execute_params);
   };
   auto r = run("run " + descriptor("ranked", "{}") + " --output " + (dir / "ranked").string());
   ASSERT_EQ(r.code, 0) << r.out;
