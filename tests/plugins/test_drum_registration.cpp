@@ -30,6 +30,14 @@ const std::string kModel = std::string(CREASE_BUILD_DIR) + "/share/crease/models
 
 machine::MachineModel sim_model() { return machine::load_model(kModel); }
 
+// The registration's parameters: the defaults, or another global step for comparisons
+// (CREASE_REGISTRATION_GLOBAL=plane_opening|plane_template|fpfh_scp).
+machine::RegistrationParams registration_params() {
+  machine::RegistrationParams p;
+  if (const char* g = std::getenv("CREASE_REGISTRATION_GLOBAL")) p.global_method = g;
+  return p;
+}
+
 // Truth X_CM of a simulated scene: the machine frame M in the camera.
 Eigen::Isometry3d truth_X_CM(const sim::Truth& t) { return t.X_WC.inverse() * t.machine->X_WM; }
 
@@ -57,7 +65,8 @@ struct Tally {
     accepted_wrong += r.ok && !(dt < 0.005 && dr < M_PI / 180);
     if (std::getenv("CREASE_TEST_VERBOSE"))
       std::cout << "  " << r.mode << (r.fell_back ? " (fell back)" : "") << ": ok " << r.ok << ", " << dt * 1000 << " mm, " << dr * 180 / M_PI
-                << " deg, fitness " << r.fitness << ", see-through " << r.see_through << " " << r.reason << "\n";
+                << " deg, fitness " << r.fitness << ", see-through " << r.see_through << ", " << r.features_ms << "+" << r.global_ms << "+" << r.icp_ms
+                << " ms " << r.reason << "\n";
     worst_t = std::max(worst_t, dt), worst_r = std::max(worst_r, dr);
     sum_t += dt, sum_r += dr;
     ms += total_ms;
@@ -112,7 +121,7 @@ TEST(MachineModel, SidecarRoundTripAndStrictErrors) {
 TEST(DrumRegistration, EmptyMachinesRegisterAndNothingDiffers) {
   if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
   const auto model = sim_model();
-  machine::Registrar reg(model, machine::RegistrationParams{});
+  machine::Registrar reg(model, registration_params());
   const int n = env_count("CREASE_RECOVERY_EMPTY", 8);
   Tally cold, warm, known;
   int nothing = 0;
@@ -140,14 +149,64 @@ TEST(DrumRegistration, EmptyMachinesRegisterAndNothingDiffers) {
   }
   std::cout << "cold:       " << cold.str() << "\nwarm:       " << warm.str() << "\nknown pose: " << known.str()
             << "\nnothing to recover: " << nothing << "/" << n << "\n";
-  // Cold: never a wrong registration accepted; right in 90% (28/30 = 93% measured on seeds
-  // 2000-2029, the misses refused: views that show too little beyond the opening).
+  // Cold: never a wrong registration accepted; right in 95% (30/30 measured on seeds 2000-2029
+  // with the template fallback; 28/30 without it, the misses refused: views that show too little
+  // beyond the opening).
   EXPECT_EQ(cold.accepted_wrong, 0) << cold.str();
-  EXPECT_GE(cold.within, static_cast<int>(std::ceil(0.9 * n - 1e-9)) - (n < 20 ? 1 : 0)) << cold.str();
+  EXPECT_GE(cold.within, static_cast<int>(std::ceil(0.95 * n - 1e-9)) - (n < 20 ? 1 : 0)) << cold.str();
   EXPECT_EQ(warm.accepted_wrong + known.accepted_wrong, 0);
   EXPECT_GE(warm.within, static_cast<int>(std::ceil(0.95 * n - 1e-9))) << warm.str();
   EXPECT_GE(known.within, static_cast<int>(std::ceil(0.95 * n - 1e-9))) << known.str();
   EXPECT_GE(nothing, static_cast<int>(std::ceil(0.95 * n - 1e-9)));
+}
+
+// A view pitched 40 deg down from half a metre in front of the door shows the panel, the door
+// ring's lower lip and the floor, but no rim with the drum behind it: the door opening's circle
+// cannot be found there. The template match (the front's height classes over every roll and
+// shift) registers it; without that fallback the cold start must refuse, never guess.
+TEST(DrumRegistration, APitchedDownViewWithoutTheOpeningRegistersByTheTemplate) {
+  if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
+  const auto model = sim_model();
+  sim::SceneSpec spec;
+  spec.kind = sim::SceneKind::drum_empty;
+  spec.seed = 2101;
+  sim::Truth t = *sim::cached_scene(spec);
+  const auto& m = *t.machine;
+  const Eigen::Vector3d eye = m.opening_centre_W + 0.50 * m.front_normal_W + Eigen::Vector3d(0.04, 0, 0.05);
+  const Eigen::Vector3d target = m.opening_centre_W + Eigen::Vector3d(0, 0, -0.40);
+  const Eigen::Vector3d z = (target - eye).normalized();
+  const Eigen::Vector3d y = (-Eigen::Vector3d::UnitZ() - z * z.dot(-Eigen::Vector3d::UnitZ())).normalized();  // image down = world down
+  t.X_WC.linear() << y.cross(z), y, z;
+  t.X_WC.translation() = eye;
+  const Cloud c = render(t, spec.seed);
+  const Eigen::Isometry3d truth = truth_X_CM(t);
+  machine::RegistrationParams opening_only;
+  opening_only.template_fallback = false;
+  machine::Registrar without(model, opening_only);
+  const auto r0 = without.cold(c);
+  const auto [dt0, dr0] = machine::pose_error(model, r0.X_CM, truth);
+  std::cout << "opening only: ok " << r0.ok << ", " << dt0 * 1000 << " mm, " << dr0 * 180 / M_PI << " deg: " << r0.reason << "\n";
+  EXPECT_FALSE(r0.ok && (dt0 > 0.005 || dr0 > M_PI / 180)) << "a wrong registration was accepted";
+  EXPECT_FALSE(r0.ok) << "the opening was found after all: this view no longer tests the template match";
+  machine::Registrar with(model, machine::RegistrationParams{});
+  {
+    const auto rt = with.refine(c, truth, "known_pose");
+    const auto [a, b] = machine::pose_error(model, rt.X_CM, truth);
+    std::cout << "ICP from the truth: ok " << rt.ok << ", " << a * 1000 << " mm, " << b * 180 / M_PI << " deg, fitness " << rt.fitness << ", rmse " << rt.rmse_m << "\n";
+  }
+  const auto r1 = with.cold(c);
+  const auto [dt1, dr1] = machine::pose_error(model, r1.X_CM, truth);
+  std::cout << "with the template: ok " << r1.ok << ", " << dt1 * 1000 << " mm, " << dr1 * 180 / M_PI << " deg, fitness " << r1.fitness << ", rmse " << r1.rmse_m << ", " << r1.global_ms
+            << " ms global step " << r1.reason << "\n";
+  EXPECT_TRUE(r1.ok) << r1.reason;
+  EXPECT_LT(dt1, 0.005);
+  EXPECT_LT(dr1, M_PI / 180);
+  machine::RegistrationParams template_only;
+  template_only.global_method = "plane_template";
+  machine::Registrar only(model, template_only);
+  const auto r2 = only.cold(c);
+  const auto [dt2, dr2] = machine::pose_error(model, r2.X_CM, truth);
+  EXPECT_TRUE(r2.ok && dt2 < 0.005 && dr2 < M_PI / 180) << "plane_template: " << dt2 * 1000 << " mm, " << dr2 * 180 / M_PI << " deg " << r2.reason;
 }
 
 // A registration from a far-off start must not be accepted as if it were right: it either
@@ -155,7 +214,7 @@ TEST(DrumRegistration, EmptyMachinesRegisterAndNothingDiffers) {
 TEST(DrumRegistration, WrongStartIsRescuedOrRefused) {
   if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
   const auto model = sim_model();
-  machine::Registrar reg(model, machine::RegistrationParams{});
+  machine::Registrar reg(model, registration_params());
   sim::SceneSpec spec;
   spec.kind = sim::SceneKind::drum_empty;
   spec.seed = 2100;
@@ -177,7 +236,7 @@ TEST(DrumRegistration, WrongStartIsRescuedOrRefused) {
 TEST(DrumRegistration, HangingClothIsTheDifference) {
   if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
   const auto model = sim_model();
-  machine::Registrar reg(model, machine::RegistrationParams{});
+  machine::Registrar reg(model, registration_params());
   const int n = env_count("CREASE_RECOVERY_HANGING", 2);
   int found = 0, clean = 0;
   for (int k = 0; k < n; ++k) {
@@ -218,7 +277,7 @@ TEST(DrumRegistration, DatasetFigures) {
   if (!dir) GTEST_SKIP() << "set CREASE_RECOVERY_DATASET to a folder of `crease sim --scene drum` scenes for these figures";
   if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
   const auto model = sim_model();
-  machine::Registrar reg(model, machine::RegistrationParams{});
+  machine::Registrar reg(model, registration_params());
   std::vector<fs::path> scenes;
   for (const auto& e : fs::directory_iterator(dir))
     if (fs::exists(e.path() / "truth.json")) scenes.push_back(e.path());
@@ -255,8 +314,10 @@ TEST(DrumRegistration, DatasetFigures) {
   const int n = static_cast<int>(scenes.size());
   std::cout << n << " scenes\ncold:       " << cold.str() << "\nwarm:       " << warm.str() << "\nknown pose: " << known.str()
             << "\ndifference map on the cloth outside the drum (90% of its points within 1 cm): " << clean << "/" << n << "\n";
-  // The issue's bar for the starts a robot has (its pose, the previous frame). The cold start on
-  // scenes with cloth is printed, not asserted: it is below that bar (see the closing note of #12).
+  // The issue's bar, 95% within 5 mm and 1 deg, for every start (cold: 71/73 on the loops' 73
+  // scenes with the template fallback, 51/73 without; the two misses accepted 6 and 10 mm off, on
+  // views that show only the lower lip, where the fit is flat along the panel).
+  EXPECT_GE(cold.within, static_cast<int>(std::ceil(0.95 * n - 1e-9))) << cold.str();
   EXPECT_EQ(warm.accepted_wrong + known.accepted_wrong, 0) << "a wrong registration was accepted";
   EXPECT_GE(known.within, static_cast<int>(std::ceil(0.95 * n - 1e-9)));
   EXPECT_GE(warm.within, static_cast<int>(std::ceil(0.95 * n - 1e-9)));

@@ -56,6 +56,7 @@ struct Params {
   std::string start = "auto";
   std::string global_method = machine::RegistrationParams().global_method;
   long long roll_steps = machine::RegistrationParams().roll_steps;
+  bool template_fallback = machine::RegistrationParams().template_fallback;
   double feature_voxel = machine::RegistrationParams().feature_voxel_m;
   double normal_radius = machine::RegistrationParams().normal_radius_m;
   double feature_radius = machine::RegistrationParams().feature_radius_m;
@@ -89,10 +90,12 @@ struct Params {
     a.text(
         "start", start, {"auto", "cold", "warm", "known_pose"},
         "auto: known_pose when the cloud has a camera pose and the model an X_WM, else warm after an accepted frame, else cold");
-    a.text("global_method", global_method, {"plane_opening", "fpfh_scp"},
-           "cold start: plane_opening (front plane + door opening, then the roll by coarse ICP) or fpfh_scp (the paper's FPFH + "
-           "SampleConsensusPrerejective)");
-    a.integer("roll_steps", roll_steps, 4, 720, "plane_opening: roll hypotheses about the opening axis");
+    a.text("global_method", global_method, {"plane_opening", "plane_template", "fpfh_scp"},
+           "cold start: plane_opening (front plane + door opening, then the roll by coarse ICP), plane_template (front plane, "
+           "then roll and in-plane shift by matching height classes) or fpfh_scp (the paper's FPFH + SampleConsensusPrerejective)");
+    a.integer("roll_steps", roll_steps, 4, 720, "plane_opening, plane_template: roll hypotheses about the front normal");
+    a.boolean("template_fallback", template_fallback,
+              "plane_opening: when no opening hypothesis is accepted (drum full of cloth, rim out of view), run plane_template");
     a.real("feature_voxel", feature_voxel, "m", 0.003, 0.1, "global step: voxel size of the feature points");
     a.real("normal_radius", normal_radius, "m", 0.005, 0.2, "global step: normal neighbourhood radius");
     a.real("feature_radius", feature_radius, "m", 0.01, 0.5,
@@ -150,6 +153,7 @@ class DrumRegistration final : public Stage {
     machine::RegistrationParams r;
     r.global_method = params.global_method;
     r.roll_steps = static_cast<int>(params.roll_steps);
+    r.template_fallback = params.template_fallback;
     r.feature_voxel_m = params.feature_voxel;
     r.normal_radius_m = params.normal_radius;
     r.feature_radius_m = params.feature_radius;

@@ -4,6 +4,7 @@
 
 #include <Eigen/Cholesky>
 #include <nanoflann.hpp>
+#include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <pcl/features/fpfh.h>
 #include <pcl/point_types.h>
@@ -14,6 +15,8 @@
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdlib>
 
@@ -115,8 +118,11 @@ struct Registrar::Impl {
   Eigen::Isometry3d icp(const std::vector<Eigen::Vector3f>& src, Eigen::Isometry3d X_MC, double& fitness, double& rmse) const {
     return icp_with(p, src, X_MC, fitness, rmse);
   }
+  // `closeness` (optional): the mean over the scene points of exp(-r^2 / 2 s^2), r the
+  // point-to-plane residual of an inlier, s = robust_scale: unlike fitness (a 1 cm gate) it tells
+  // a fit a few millimetres off from the right one.
   Eigen::Isometry3d icp_with(const RegistrationParams& p, const std::vector<Eigen::Vector3f>& src, Eigen::Isometry3d X_MC, double& fitness,
-                             double& rmse) const {
+                             double& rmse, double* closeness = nullptr) const {
     const int n_it = std::max(1, p.icp_iterations);
     for (int it = 0; it < n_it; ++it) {
       const double s = n_it == 1 ? 1.0 : static_cast<double>(it) / (n_it - 1);
@@ -153,7 +159,7 @@ struct Registrar::Impl {
     // Acceptance measures.
     const float in2 = static_cast<float>(p.inlier_distance_m * p.inlier_distance_m);
     int inliers = 0;
-    double sum2 = 0;
+    double sum2 = 0, close = 0;
     const Eigen::Matrix3f R = X_MC.linear().cast<float>();
     const Eigen::Vector3f t = X_MC.translation().cast<float>();
     for (const auto& ps : src) {
@@ -163,26 +169,28 @@ struct Registrar::Impl {
       if (d2 > in2) continue;
       const double r = (q - icp_points[idx]).dot(icp_normals[idx]);
       sum2 += r * r;
+      close += std::exp(-0.5 * r * r / (p.robust_scale_m * p.robust_scale_m));
       ++inliers;
     }
     fitness = src.empty() ? 0.0 : static_cast<double>(inliers) / static_cast<double>(src.size());
+    if (closeness) *closeness = src.empty() ? 0.0 : close / static_cast<double>(src.size());
     rmse = inliers ? std::sqrt(sum2 / inliers) : 0.0;
     return X_MC;
   }
 
-  // The plane_opening global step. Returns candidate X_MC starts, best first (empty: not found).
-  std::vector<Eigen::Isometry3d> plane_opening(const Cloud& cloud, const std::vector<Eigen::Vector3f>& coarse, std::string& why) const {
+  // Candidate front planes of a scene: up to three RANSAC planes (PCL), each found among the
+  // points the earlier ones left, normals toward the camera. Empty: too few points.
+  std::vector<Plane> front_planes(const Cloud& cloud, std::string& why) const {
     const int W = static_cast<int>(cloud.width), H = static_cast<int>(cloud.height);
     pcl::PointCloud<pcl::PointXYZ>::Ptr pts(new pcl::PointCloud<pcl::PointXYZ>);
-    std::vector<std::size_t> idx;
     for (int r = 0; r < H; r += 2)
       for (int c = 0; c < W; c += 2) {
         const std::size_t i = static_cast<std::size_t>(r) * W + c;
-        if (cloud.valid(i)) pts->push_back({cloud.points[i].x(), cloud.points[i].y(), cloud.points[i].z()}), idx.push_back(i);
+        if (cloud.valid(i)) pts->push_back({cloud.points[i].x(), cloud.points[i].y(), cloud.points[i].z()});
       }
     if (pts->size() < 200) { why = "too few valid points for the front plane"; return {}; }
     std::vector<std::uint8_t> used(pts->size(), 0);
-    const double r_open = model.opening_radius_m;
+    std::vector<Plane> planes;
     for (int attempt = 0; attempt < 3; ++attempt) {
       pcl::PointCloud<pcl::PointXYZ>::Ptr rest(new pcl::PointCloud<pcl::PointXYZ>);
       std::vector<std::size_t> rest_idx;
@@ -207,6 +215,18 @@ struct Registrar::Impl {
       pl.normal /= nn;
       pl.offset = coef.values[3] / nn;
       if (pl.offset < 0) pl.normal = -pl.normal, pl.offset = -pl.offset;  // toward the camera
+      planes.push_back(pl);
+    }
+    if (planes.empty()) why = "no plane of 200 points in the scene";
+    return planes;
+  }
+
+  // The plane_opening global step. Returns candidate X_MC starts, best first (empty: not found).
+  std::vector<Eigen::Isometry3d> plane_opening(const Cloud& cloud, const std::vector<Eigen::Vector3f>& coarse,
+                                               const std::vector<Plane>& planes, std::string& why) const {
+    const int W = static_cast<int>(cloud.width), H = static_cast<int>(cloud.height);
+    const double r_open = model.opening_radius_m;
+    for (const Plane& pl : planes) {
       // Rim candidates: pixels on or a little in front of the plane (the panel, a door ring or
       // gasket standing proud of it) next to a pixel well behind it (the drum): the occluding
       // edge of the opening, which projects onto the opening's circle.
@@ -279,9 +299,177 @@ struct Registrar::Impl {
       for (std::size_t k = 0; k < std::min<std::size_t>(4, hyps.size()); ++k) out.push_back(hyps[k].X_MC);
       return out;
     }
-    why = "no plane in the scene carries a door opening of radius " + std::to_string(r_open).substr(0, 5) + " m";
+    if (why.empty()) why = "no plane in the scene carries a door opening of radius " + std::to_string(r_open).substr(0, 5) + " m";
     return {};
   }
+
+  // The plane_template global step. Each candidate plane fixes 3 of the 6 degrees of freedom
+  // (its normal and offset, taken as the model's front); the other three (the roll about the
+  // normal and the 2-D translation in the plane) are searched exhaustively: scene and model are
+  // rasterised on their planes into class maps (drum: well behind the front; panel; proud: the
+  // door ring, the open door), and for every roll the translation that maximises
+  // agreement - disagreement is found by cross-correlation (cv::dft; the model side is
+  // transformed once). Unlike the opening's circle it needs no depth edge at the rim, so it works
+  // when the drum is full of cloth or the view shows only the lower lip. Returns X_MC starts.
+  std::vector<Eigen::Isometry3d> plane_template(const Cloud& cloud, const std::vector<Eigen::Vector3f>& coarse,
+                                                const std::vector<Plane>& planes, std::string& why) const {
+    const double cell = p.template_cell_m;
+    const int W = static_cast<int>(cloud.width), H = static_cast<int>(cloud.height);
+    Eigen::Vector3d uM, vM;
+    model.front.basis(uM, vM);
+    const Eigen::Vector3d nM = model.front.normal, m0 = -model.front.offset * nM;
+    struct Hyp { double score; Eigen::Isometry3d X_MC; int roll = 0; };
+    std::vector<Hyp> hyps;
+    for (const Plane& pl : planes) {
+      std::vector<Hyp> on_plane;
+      Eigen::Vector3d uS, vS;
+      pl.basis(uS, vS);
+      std::vector<Eigen::Vector3d> xyh;  // in-plane coordinates and height above the plane
+      Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+      for (int r = 0; r < H; r += 2)
+        for (int c = 0; c < W; c += 2) {
+          const std::size_t i = static_cast<std::size_t>(r) * W + c;
+          if (!cloud.valid(i)) continue;
+          const Eigen::Vector3d q = cloud.points[i].cast<double>();
+          const double h = pl.signed_distance(q);
+          if (std::abs(h) > kMaxTemplateHeight) continue;
+          xyh.emplace_back(q.dot(uS), q.dot(vS), h);
+          centre += xyh.back().head<2>();
+        }
+      if (xyh.size() < 200) continue;
+      centre /= static_cast<double>(xyh.size());
+      const double radius = kTemplateRadius;
+      const int T = template_size;
+      const double px0 = template_x0 - T * cell, py0 = template_y0 - T * cell;
+      for (int k = 0; k < p.roll_steps; ++k) {
+        const double a = 2 * M_PI * k / p.roll_steps;
+        const Eigen::Rotation2Dd Ra(a);
+        std::vector<Eigen::Vector3d> rotated;
+        rotated.reserve(xyh.size());
+        for (const auto& e : xyh) {
+          const Eigen::Vector2d s = Ra * (e.head<2>() - centre);
+          if (s.norm() <= radius) rotated.emplace_back(s.x(), s.y(), e.z());
+        }
+        const auto templ = class_maps(rotated, -radius, -radius, T, T, cell);
+        // score(d) = sum over classes of templ_c (x) (2 model_c - model_any)(x + d): agreement
+        // minus disagreement where both are known, by FFT (the model's spectra are built once).
+        cv::Mat sum, spec, prod;
+        for (int c = 0; c < 3; ++c) {
+          cv::Mat t(template_spectra[0].size(), CV_32F, cv::Scalar(0));
+          templ[static_cast<std::size_t>(c)].copyTo(t(cv::Rect(0, 0, T, T)));
+          cv::dft(t, spec);
+          cv::mulSpectrums(template_spectra[static_cast<std::size_t>(c)], spec, prod, 0, true);
+          if (sum.empty()) sum = prod;
+          else sum += prod;
+        }
+        cv::Mat score;
+        cv::dft(sum, score, cv::DFT_INVERSE | cv::DFT_SCALE | cv::DFT_REAL_OUTPUT);
+        cv::Mat valid = score(cv::Rect(0, 0, template_valid.width, template_valid.height)).clone();
+        // The two best shifts of this roll (the second away from the first): the 2 cm grid's
+        // phase can tip a near-tie either way.
+        for (int peak = 0; peak < 2; ++peak) {
+          double best = 0;
+          cv::Point at;
+          cv::minMaxLoc(valid, nullptr, &best, nullptr, &at);
+          // Sub-cell peak: a parabola through the peak and its neighbours, per axis.
+          auto offset = [&](int dx, int dy) {
+            const int x = at.x, y = at.y;
+            if (x - dx < 0 || y - dy < 0 || x + dx >= valid.cols || y + dy >= valid.rows) return 0.0;
+            const double a = valid.at<float>(y - dy, x - dx), b = valid.at<float>(y, x), c = valid.at<float>(y + dy, x + dx);
+            const double den = a - 2 * b + c;
+            return den < 0 ? std::clamp(0.5 * (a - c) / den, -0.5, 0.5) : 0.0;
+          };
+          const double sx = at.x + offset(1, 0), sy = at.y + offset(0, 1);
+          cv::circle(valid, at, 3, cv::Scalar(-1e9), cv::FILLED);
+          // Model coordinates of a scene point s: Ra (s - centre) + t'.
+          const Eigen::Vector2d t_prime(px0 + sx * cell + radius, py0 + sy * cell + radius);
+          const Eigen::Vector2d t = t_prime - Ra * centre;
+          Eigen::Matrix3d B_M, B_S, R2 = Eigen::Matrix3d::Identity();
+          B_M << uM, vM, nM;
+          B_S << uS, vS, pl.normal;
+          R2.topLeftCorner<2, 2>() = Ra.toRotationMatrix();
+          Eigen::Isometry3d X_MC = Eigen::Isometry3d::Identity();
+          X_MC.linear() = B_M * R2 * B_S.transpose();
+          X_MC.translation() = m0 + uM * t.x() + vM * t.y() + pl.offset * nM;
+          on_plane.push_back({best, X_MC, k});
+        }
+      }
+      // The best four rolls of every plane, 20 deg apart, two shifts each (a floor seen wide can
+      // outscore the front on raw agreement; the coarse ICP below tells them apart).
+      std::sort(on_plane.begin(), on_plane.end(), [](const Hyp& a, const Hyp& b) { return a.score > b.score; });
+      const int apart = std::max(1, p.roll_steps / 18);
+      std::vector<Hyp> kept;
+      std::vector<int> rolls;
+      for (const auto& h : on_plane) {
+        bool near = false, same = false;
+        for (int r : rolls) {
+          const int d = std::abs(h.roll - r);
+          near |= d != 0 && std::min(d, p.roll_steps - d) < apart;
+          same |= d == 0;
+        }
+        if (near) continue;
+        if (!same) {
+          if (rolls.size() == 4) continue;
+          rolls.push_back(h.roll);
+        }
+        kept.push_back(h);
+      }
+      hyps.insert(hyps.end(), kept.begin(), kept.end());
+    }
+    if (hyps.empty()) {
+      why = "no plane in the scene for the template match";
+      return {};
+    }
+    // The best matches by a coarse ICP, as the opening's roll hypotheses.
+    RegistrationParams coarse_p = p;
+    coarse_p.icp_iterations = 8;
+    coarse_p.icp_start_distance_m = 0.06;
+    coarse_p.icp_end_distance_m = 0.025;
+    coarse_p.inlier_distance_m = 0.015;
+    std::vector<Hyp> refined;
+    for (std::size_t k = 0; k < hyps.size(); ++k) {
+      double f = 0, e = 0;
+      refined.push_back({0, icp_with(coarse_p, coarse, hyps[k].X_MC, f, e)});
+      refined.back().score = f;
+    }
+    std::sort(refined.begin(), refined.end(), [](const Hyp& a, const Hyp& b) { return a.score > b.score; });
+    std::vector<Eigen::Isometry3d> out;
+    for (std::size_t k = 0; k < std::min<std::size_t>(4, refined.size()); ++k) out.push_back(refined[k].X_MC);
+    return out;
+  }
+
+  // Class maps of points given as (x, y, height) on a plane: cells of `cell` metres from (x0, y0),
+  // the frontmost height per cell classed as drum (well behind), panel or proud; map 3 = any class.
+  static std::array<cv::Mat, 4> class_maps(const std::vector<Eigen::Vector3d>& xyh, double x0, double y0, int cols, int rows, double cell) {
+    cv::Mat top(rows, cols, CV_32F, cv::Scalar(-1e9f));
+    for (const auto& e : xyh) {
+      const int c = static_cast<int>(std::floor((e.x() - x0) / cell)), r = static_cast<int>(std::floor((e.y() - y0) / cell));
+      if (c < 0 || r < 0 || c >= cols || r >= rows) continue;
+      float& h = top.at<float>(r, c);
+      h = std::max(h, static_cast<float>(e.z()));
+    }
+    std::array<cv::Mat, 4> m;
+    for (auto& x : m) x = cv::Mat(rows, cols, CV_32F, cv::Scalar(0));
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c) {
+        const float h = top.at<float>(r, c);
+        if (h < -1e8f) continue;
+        const int k = h < -0.03f ? 0 : (std::abs(h) <= 0.012f ? 1 : (h > 0.02f ? 2 : -1));
+        if (k < 0) continue;
+        m[static_cast<std::size_t>(k)].at<float>(r, c) = 1.f;
+        m[3].at<float>(r, c) = 1.f;
+      }
+    return m;
+  }
+  static constexpr double kMaxTemplateHeight = 0.3;  // farther from the plane: not the front (the floor beyond, a wall)
+  static constexpr double kTemplateRadius = 0.6;     // scene points this far from their centroid on the plane take part
+  // The model's class maps on its front plane, T cells of nothing around, combined per class as
+  // 2 model_c - model_any and transformed (cv::dft, CCS) once; template_valid: the shifts that
+  // keep a T x T template inside the padded maps.
+  std::array<cv::Mat, 3> template_spectra;
+  cv::Size template_valid;
+  int template_size = 0;
+  double template_x0 = 0, template_y0 = 0;
 
   // Free-space check: of the model points that project into the image in front of the camera,
   // the fraction where the camera sees *through* them (the scene point on that pixel lies more
@@ -350,6 +538,40 @@ Registrar::Registrar(const MachineModel& model, const RegistrationParams& params
   I.icp_adaptor.pts = &I.icp_points;
   I.icp_tree = std::make_unique<Tree>(3, I.icp_adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
   I.icp_tree->buildIndex();
+  // Template target: the model's class maps on its front plane.
+  {
+    Eigen::Vector3d u, v;
+    model.front.basis(u, v);
+    std::vector<Eigen::Vector3d> xyh;
+    double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
+    for (const auto& m : model.points) {
+      const Eigen::Vector3d q = m.cast<double>();
+      const double h = model.front.signed_distance(q);
+      if (std::abs(h) > Impl::kMaxTemplateHeight) continue;
+      xyh.emplace_back(q.dot(u), q.dot(v), h);
+      x0 = std::min(x0, xyh.back().x()), x1 = std::max(x1, xyh.back().x());
+      y0 = std::min(y0, xyh.back().y()), y1 = std::max(y1, xyh.back().y());
+    }
+    const double cell = params.template_cell_m;
+    if (xyh.size() < 200 || (x1 - x0) / cell > 2000 || (y1 - y0) / cell > 2000)
+      throw InputError("machine model '" + model.path + "': its front (" + std::to_string(xyh.size()) + " points within " +
+                       std::to_string(Impl::kMaxTemplateHeight) + " m of the front plane) is not a machine front for the template match");
+    I.template_x0 = x0, I.template_y0 = y0;
+    const int cols = static_cast<int>((x1 - x0) / cell) + 1, rows = static_cast<int>((y1 - y0) / cell) + 1;
+    const auto maps = Impl::class_maps(xyh, x0, y0, cols, rows, cell);
+    const int T = static_cast<int>(std::ceil(2 * Impl::kTemplateRadius / cell)) + 1;
+    I.template_size = T;
+    const int pc = cols + 2 * T, pr = rows + 2 * T;  // padded
+    I.template_valid = cv::Size(pc - T + 1, pr - T + 1);
+    // Circular correlation of this size equals the linear one over the valid shifts.
+    const cv::Size n(cv::getOptimalDFTSize(pc), cv::getOptimalDFTSize(pr));
+    for (int c = 0; c < 3; ++c) {
+      cv::Mat g(n, CV_32F, cv::Scalar(0));
+      cv::Mat combined = 2.0 * maps[static_cast<std::size_t>(c)] - maps[3];
+      combined.copyTo(g(cv::Rect(T, T, cols, rows)));
+      cv::dft(g, I.template_spectra[static_cast<std::size_t>(c)]);
+    }
+  }
   // Feature target.
   const auto fp = voxel_downsample(model.points, params.feature_voxel_m);
   I.feature_cloud = to_pcl(fp, estimate_normals(fp, params.normal_radius_m, viewpoint));
@@ -385,7 +607,7 @@ RegistrationResult Registrar::refine(const Cloud& cloud, const Eigen::Isometry3d
   const auto t0 = Clock::now();
   const auto src = icp_points_of(cloud, I.p.icp_voxel_m, I.p.icp_max_points);
   r.scene_points = static_cast<int>(src.size());
-  const Eigen::Isometry3d X_MC = I.icp_with(p, src, X_CM_initial.inverse(), r.fitness, r.rmse_m);
+  const Eigen::Isometry3d X_MC = I.icp_with(p, src, X_CM_initial.inverse(), r.fitness, r.rmse_m, &r.closeness);
   r.X_CM = X_MC.inverse();
   r.see_through = I.see_through(cloud, r.X_CM);
   {
@@ -415,11 +637,15 @@ RegistrationResult Registrar::cold(const Cloud& cloud) {
   r.mode = "cold";
   auto t0 = Clock::now();
   std::vector<Eigen::Isometry3d> starts;  // X_MC
-  if (I.p.global_method == "plane_opening") {
-    const auto coarse = icp_points_of(cloud, 0.02, 500);
+  std::vector<Eigen::Vector3f> coarse;
+  std::vector<Plane> planes;
+  if (I.p.global_method == "plane_opening" || I.p.global_method == "plane_template") {
+    coarse = icp_points_of(cloud, 0.02, 500);
     r.features_ms = ms_since(t0);
     t0 = Clock::now();
-    starts = I.plane_opening(cloud, coarse, r.reason);
+    planes = I.front_planes(cloud, r.reason);
+    if (I.p.global_method == "plane_opening") starts = I.plane_opening(cloud, coarse, planes, r.reason);
+    else starts = I.plane_template(cloud, coarse, planes, r.reason);
     r.global_ms = ms_since(t0);
   } else {
     const auto sp = voxel_downsample(scene_points(cloud).points, I.p.feature_voxel_m);
@@ -455,26 +681,66 @@ RegistrationResult Registrar::cold(const Cloud& cloud) {
       r.reason = "the global step (FPFH + SampleConsensusPrerejective) found no alignment with " +
                  std::to_string(static_cast<int>(I.p.global_inlier_fraction * 100)) + "% inliers";
   }
-  if (starts.empty()) return r;
   RegistrationResult best;
   std::vector<RegistrationResult> accepted;
-  for (const auto& X_MC : starts) {
-    RegistrationResult fine = refine(cloud, X_MC.inverse(), "cold");
-    // Every start is refined and the best fitness wins: on the near-symmetric front a wrong
-    // start (another circle, a wrong roll) can converge and pass the thresholds, but it explains
-    // fewer points than the right one.
-    if (fine.ok) accepted.push_back(fine);
-    if (best.mode.empty() || (fine.ok && !best.ok) || (fine.ok == best.ok && fine.fitness > best.fitness)) best = fine;
+  auto refine_all = [&](const std::vector<Eigen::Isometry3d>& from) {
+    for (const auto& X_MC : from) {
+      RegistrationResult fine = refine(cloud, X_MC.inverse(), "cold");
+      // Every start is refined and the closest fit wins: on the near-symmetric front a wrong
+      // start (another circle, a wrong roll) can converge and pass the thresholds, but it explains
+      // fewer points, less closely, than the right one. (Fitness, a 1 cm gate, can prefer a fit
+      // slid 1 cm along the panel by half a percent.)
+      if (fine.ok) accepted.push_back(fine);
+      if (best.mode.empty() || (fine.ok && !best.ok) || (fine.ok == best.ok && fine.closeness > best.closeness)) best = fine;
+    }
+  };
+  refine_all(starts);
+  if ((best.mode.empty() || !best.ok) && I.p.global_method == "plane_opening" && I.p.template_fallback && !planes.empty()) {
+    // No opening hypothesis accepted: the template match over the same planes.
+    const auto t1 = Clock::now();
+    std::string why;
+    const auto more = I.plane_template(cloud, coarse, planes, why);
+    r.global_ms += ms_since(t1);
+    const std::string opening_reason = best.mode.empty() ? r.reason : best.reason;
+    refine_all(more);
+    if (!best.ok) {
+      best.reason = (best.mode.empty() ? why : best.reason) + " (the door opening: " + opening_reason + "; then the template match)";
+      best.mode = "cold";
+    }
   }
-  // A view that shows only the round opening and flat panel around it fixes no roll: two
-  // solutions rotated apart that explain the scene equally well are refused, not guessed.
+  if (best.mode.empty()) return r;
+  // Polish: on a view of the lower lip and a straight panel the fit is nearly flat along the
+  // panel, and the ICP's closing gate can leave it in a shallow minimum a centimetre off. Starts
+  // slid 1 cm each way along the front are refined too, and the best fit kept, while it improves.
+  if (best.ok) {
+    Eigen::Vector3d u, v;
+    I.model.front.basis(u, v);
+    for (int round = 0; round < 2; ++round) {
+      const RegistrationResult before = best;
+      for (const Eigen::Vector3d& d : {u, Eigen::Vector3d(-u), v, Eigen::Vector3d(-v)}) {
+        Eigen::Isometry3d X = before.X_CM;
+        X.translate(0.01 * d);
+        RegistrationResult slid = refine(cloud, X, "cold");
+        if (slid.ok && slid.closeness > best.closeness + 0.002) {
+          slid.icp_ms += best.icp_ms;
+          accepted.push_back(slid);
+          best = slid;
+        }
+      }
+      if (best.closeness <= before.closeness) break;
+    }
+  }
+  // A view that shows only the round opening and flat panel around it fixes no roll, and one
+  // that shows only the lower lip and a straight panel edge fixes no slide along that edge: two
+  // solutions rotated or slid apart that explain the scene equally well are refused, not guessed.
   for (const auto& other : accepted) {
     const double angle = Eigen::AngleAxisd(other.X_CM.linear().transpose() * best.X_CM.linear()).angle();
-    if (best.ok && angle > I.p.ambiguity_angle_rad && best.fitness - other.fitness < I.p.ambiguity_fitness) {
+    const double apart = (other.X_CM * I.model.opening_centre - best.X_CM * I.model.opening_centre).norm();
+    if (best.ok && (angle > I.p.ambiguity_angle_rad || apart > I.p.ambiguity_distance_m) && best.fitness - other.fitness < I.p.ambiguity_fitness) {
       best.ok = false;
-      best.reason = "ambiguous: two registrations " + std::to_string(static_cast<int>(angle * 180 / M_PI)) +
-                    " deg apart fit equally well (fitness " + std::to_string(best.fitness).substr(0, 5) + " and " +
-                    std::to_string(other.fitness).substr(0, 5) + "); the view shows too little of the machine beyond the opening";
+      best.reason = "ambiguous: two registrations " + std::to_string(static_cast<int>(angle * 180 / M_PI)) + " deg and " +
+                    std::to_string(static_cast<int>(apart * 1000)) + " mm apart fit equally well (fitness " + std::to_string(best.fitness).substr(0, 5) +
+                    " and " + std::to_string(other.fitness).substr(0, 5) + "); the view shows too little of the machine";
       break;
     }
   }

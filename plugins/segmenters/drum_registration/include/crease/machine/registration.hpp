@@ -19,10 +19,18 @@ struct RegistrationParams {
   /// The global step: "plane_opening" (default) finds the front plane (RANSAC) and the door
   /// opening on it (a circle of the model's radius through the rim's depth edges), which fixes 5
   /// of the 6 degrees of freedom, then searches the roll about the opening axis by coarse ICP;
-  /// "fpfh_scp" is the paper's FPFH + SampleConsensusPrerejective.
+  /// "fpfh_scp" is the paper's FPFH + SampleConsensusPrerejective; "plane_template" skips the
+  /// opening and matches the front's height classes (below).
   std::string global_method = "plane_opening";
-  int roll_steps = 36;              // plane_opening: roll hypotheses (every 10 deg)
+  int roll_steps = 36;              // plane_opening / plane_template: roll hypotheses (every 10 deg)
+  /// plane_opening: when no opening hypothesis is accepted (a drum full of cloth leaves no depth
+  /// edge at the rim; a view pitched down shows only the lower lip), match the scene's height
+  /// classes on its front plane (drum, panel, proud: the ring, the door) against the model's, over
+  /// every roll and 2-D translation (cross-correlation), and refine the best matches.
+  bool template_fallback = true;
+  double template_cell_m = 0.02;    // cell of the class maps (the coarse ICP after the match takes up the rest)
   double ambiguity_angle_rad = 0.087;  // two accepted cold solutions this far apart (5 deg) ...
+  double ambiguity_distance_m = 0.03;  // ... or their opening centres this far apart (a slide along an edge) ...
   double ambiguity_fitness = 0.01;     // ... and this close in fitness: refused as ambiguous
   // Global step (fpfh_scp).
   double feature_voxel_m = 0.015;   // scene and model downsampled to this for features
@@ -61,6 +69,7 @@ struct RegistrationResult {
   Eigen::Isometry3d X_CM = Eigen::Isometry3d::Identity();
   double fitness = 0;               // fraction of the scene's ICP points within inlier_distance of the model
   double rmse_m = 0;                // point-to-plane RMS over those inliers
+  double closeness = 0;             // mean exp(-r^2 / 2 robust_scale^2) over the scene's ICP points: ranks cold candidates
   int scene_points = 0;
   double see_through = 0;           // fraction of the visible model the camera sees through (free-space check)
   double in_front = 0;              // fraction of the scene's ICP points in front of the aligned front plane and off the model (cloth out of place)
