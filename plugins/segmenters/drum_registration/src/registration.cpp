@@ -695,6 +695,7 @@ RegistrationResult Registrar::cold(const Cloud& cloud) {
     }
   };
   refine_all(starts);
+  bool from_template = false;
   if ((best.mode.empty() || !best.ok) && I.p.global_method == "plane_opening" && I.p.template_fallback && !planes.empty()) {
     // No opening hypothesis accepted: the template match over the same planes.
     const auto t1 = Clock::now();
@@ -703,6 +704,7 @@ RegistrationResult Registrar::cold(const Cloud& cloud) {
     r.global_ms += ms_since(t1);
     const std::string opening_reason = best.mode.empty() ? r.reason : best.reason;
     refine_all(more);
+    from_template = best.ok;
     if (!best.ok) {
       best.reason = (best.mode.empty() ? why : best.reason) + " (the door opening: " + opening_reason + "; then the template match)";
       best.mode = "cold";
@@ -712,7 +714,8 @@ RegistrationResult Registrar::cold(const Cloud& cloud) {
   // Polish: on a view of the lower lip and a straight panel the fit is nearly flat along the
   // panel, and the ICP's closing gate can leave it in a shallow minimum a centimetre off. Starts
   // slid 1 cm each way along the front are refined too, and the best fit kept, while it improves.
-  if (best.ok) {
+  // (The opening's circle fixes the shift in the plane; only the template's starts need it.)
+  if (best.ok && (from_template || I.p.global_method == "plane_template")) {
     Eigen::Vector3d u, v;
     I.model.front.basis(u, v);
     for (int round = 0; round < 2; ++round) {
