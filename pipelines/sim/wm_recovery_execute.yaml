@@ -21,6 +21,11 @@ stages:
   - include: ../common/wrinkle_grasps.yaml
   - id: select
     plugin: farthest_from_drum_centre
+  # A hanging cloth with no wrinkle path (a smooth sheet) is still pushed: from its misplaced point
+  # nearest the camera, in place of the selector (its result says `fallback`).
+  - id: fallback
+    plugin: nearest_to_camera
+    fallback_for: select
   - id: execute
     plugin: grasp_waypoints
     params: {task: recovery}

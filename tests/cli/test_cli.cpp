@@ -422,7 +422,7 @@ TEST(Cli, GraspabilitySuiteRunsAtASmallSize) {
     }
   }
   EXPECT_EQ(variants_per_task["bin"], 7);
-  EXPECT_EQ(variants_per_task["recovery"], 7);
+  EXPECT_EQ(variants_per_task["recovery"], 8);
   EXPECT_NE(run("bench --suite graspability --clothes socks").code, 0);
 }
 

@@ -538,14 +538,18 @@ TEST(RealRecordings, HangingStripGraspLiesOnItAlongIt) {
 }
 
 // The two task descriptors share every stage after segmentation: same ids, same plugins, in the
-// same order; only the segmenter and the selector differ (and bin picking's fallback selector,
-// which stands in for its selector on a cloth with no wrinkle).
+// same order; only the segmenter and the selector differ (and the fallback selectors, which stand
+// in for the selectors on a cloth with no wrinkle path: centroid in the bin, the misplaced point
+// nearest the camera at the door).
 TEST(Descriptors, RecoveryAndBinPickingShareEveryStageAfterSegmentation) {
   const auto bin = load_pipeline(pipeline("bin_picking.yaml"), registry());
   const auto wm = load_pipeline(pipeline("wm_recovery.yaml"), registry());
-  int fallbacks = 0;
-  for (const auto& st : bin.stages) fallbacks += st.fallback_for == "select";
-  EXPECT_EQ(fallbacks, 1);
+  // Each has one fallback selector, standing in for its selector on a cloth with no wrinkle path.
+  for (const auto* s : {&bin, &wm}) {
+    int fallbacks = 0;
+    for (const auto& st : s->stages) fallbacks += st.fallback_for == "select";
+    EXPECT_EQ(fallbacks, 1) << s->name;
+  }
   auto plugins = [](const PipelineSpec& s) {
     std::vector<std::pair<std::string, std::string>> v;
     for (const auto& st : s.stages)

@@ -30,7 +30,8 @@ tasks:
     first_seed: 8000
     source: {scene: drum}
     variants:
-      - {name: paper, pipeline: ../../sim/wm_recovery.yaml}
+      - {name: paper, pipeline: ../variants/recovery_paper.yaml}      # as published
+      - {name: crease, pipeline: ../../sim/wm_recovery.yaml}         # + the nearest misplaced point when no wrinkle path
       - {name: highest_point, pipeline: ../variants/recovery_highest_point.yaml}
       - {name: centroid, pipeline: ../variants/recovery_centroid.yaml}
       - {name: farthest_from_border, pipeline: ../variants/recovery_farthest_from_border.yaml}

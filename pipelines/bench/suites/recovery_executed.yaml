@@ -18,5 +18,6 @@ tasks:
     first_seed: 8000
     source: {scene: drum}
     variants:
-      - {name: paper, pipeline: ../../sim/wm_recovery_execute.yaml}
+      - {name: paper, pipeline: ../variants/recovery_paper_execute.yaml}   # as published
+      - {name: crease, pipeline: ../../sim/wm_recovery_execute.yaml}      # + the nearest misplaced point when no wrinkle path
       - {name: nearest_to_camera, pipeline: ../../sim/baseline_nearest_to_camera_execute.yaml}
