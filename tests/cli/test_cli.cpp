@@ -399,6 +399,21 @@ TEST(Cli, SuiteShardsMergedEqualOneRun) {
   EXPECT_NE(r.out.find("known: "), std::string::npos) << r.out;
 }
 
+// Every bundled suite loads and checks all its variant descriptors (a shard that holds no scene
+// runs none of them): a typo in a suite or a descriptor it names fails here, not an hour into a run.
+TEST(Cli, EveryBundledSuiteLoadsWithItsVariants) {
+  int suites = 0;
+  for (const auto& e : fs::directory_iterator(fs::path(CREASE_SOURCE_DIR) / "pipelines/bench/suites")) {
+    if (e.path().extension() != ".yaml") continue;
+    ++suites;
+    const auto dir = temp_dir("suite_" + e.path().stem().string());
+    const auto r = run("bench --suite " + e.path().stem().string() + " --trials 1 --shard 999/1000 --quiet --output " + dir.string());
+    EXPECT_EQ(r.code, 0) << e.path() << ": " << r.out;
+    EXPECT_NE(r.out.find("(0 trials)"), std::string::npos) << r.out;
+  }
+  EXPECT_GE(suites, 2);
+}
+
 // The paper's experiment (a) at its smallest: one scene per cloth kind for bin picking, two cloth
 // kinds for recovery (its scenes cost ~10x more), every variant. (The larger runs' figures are in
 // the issue notes; this checks the suite runs end to end and reports sane figures.)
