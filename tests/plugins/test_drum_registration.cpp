@@ -315,7 +315,7 @@ TEST(DrumRegistration, DatasetFigures) {
   std::cout << n << " scenes\ncold:       " << cold.str() << "\nwarm:       " << warm.str() << "\nknown pose: " << known.str()
             << "\ndifference map on the cloth outside the drum (90% of its points within 1 cm): " << clean << "/" << n << "\n";
   // The bar, 95% within 5 mm and 1 deg, for every start (cold: 71/73 on the loops' 73
-  // scenes with the template fallback, 51/73 without; the two misses accepted 6 and 10 mm off, on
+  // scenes with the template fallback, 51/73 without; the two misses accepted 5 and 6 mm off, on
   // views that show only the lower lip, where the fit is flat along the panel).
   EXPECT_GE(cold.within, static_cast<int>(std::ceil(0.95 * n - 1e-9))) << cold.str();
   EXPECT_EQ(warm.accepted_wrong + known.accepted_wrong, 0) << "a wrong registration was accepted";
