@@ -277,6 +277,12 @@ std::unique_ptr<World::Impl> build_static(const SceneSpec& spec, Rng& rng) {
     w->truth.X_WC = look_at(eye, target, Eigen::Vector3d::UnitX());
   } else {
     const auto m = build_machine(*w);
+    // A cloth moving past the machine's ~50 convex pieces spends ~60% of the drum scene's time
+    // building and looking up sparse-SDF cells (perf). 8 mm cells (a sample every 2.7 mm; the
+    // thinnest machine part is 15 mm, and flat faces are interpolated exactly at any size) make
+    // machine scenes 2-8x faster without leaks on the seeds checked; 12 mm leaked through the
+    // drum floor on 1 of 6. Bin scenes (5 boxes) gain nothing and keep 4 mm.
+    w->set_sdf_voxel(0.008);
     w->truth.machine = m;
     w->truth.reference_plane.normal = m.front_normal_W;
     w->truth.reference_plane.offset = -m.front_normal_W.dot(m.opening_centre_W);

@@ -22,8 +22,12 @@ World::Impl::Impl() {
   // More buckets than the default 2383: a cloth moving past dozens of machine pieces keeps
   // ~10^4-10^5 cells alive, and lookups walk the bucket chains.
   info.m_sparsesdf.Initialize(100003, 256 * 1024);
-  info.m_sparsesdf.setDefaultVoxelsz(btScalar(0.004));  // the 0.25 m default leaks through thin parts
-  info.m_sparsesdf.Reset();
+  set_sdf_voxel(0.004);  // the 0.25 m default leaks through thin parts
+}
+
+void World::Impl::set_sdf_voxel(double voxel_m) {
+  world->getWorldInfo().m_sparsesdf.setDefaultVoxelsz(btScalar(voxel_m));
+  world->getWorldInfo().m_sparsesdf.Reset();
 }
 
 World::Impl::~Impl() {

@@ -52,6 +52,9 @@ struct World::Impl {
   ClothBody& add_cloth(const ClothKind& kind, const Eigen::Isometry3d& X_W_patch);
   void remove_cloth(std::size_t i);
   void set_damping(double d);
+  // Voxel of Bullet's sparse signed-distance cache (cell edge; 4x4x4 samples per cell, so a
+  // sample every third of it). Clears the cache.
+  void set_sdf_voxel(double voxel_m);
   void step();
   void separate_cloth_nodes();
   bool touches_static(btCollisionObject* obj, std::string* name);
