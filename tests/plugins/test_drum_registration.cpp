@@ -14,6 +14,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <fstream>
 #include <unistd.h>
 
@@ -65,7 +66,7 @@ struct Tally {
     accepted_wrong += r.ok && !(dt < 0.005 && dr < M_PI / 180);
     if (std::getenv("CREASE_TEST_VERBOSE"))
       std::cout << "  " << r.mode << (r.fell_back ? " (fell back)" : "") << ": ok " << r.ok << ", " << dt * 1000 << " mm, " << dr * 180 / M_PI
-                << " deg, fitness " << r.fitness << ", see-through " << r.see_through << ", " << r.features_ms << "+" << r.global_ms << "+" << r.icp_ms
+                << " deg, fitness " << r.fitness << ", see-through " << r.see_through << ", slide " << r.slide_constraint << ", " << r.features_ms << "+" << r.global_ms << "+" << r.icp_ms
                 << " ms " << r.reason << "\n";
     worst_t = std::max(worst_t, dt), worst_r = std::max(worst_r, dr);
     sum_t += dt, sum_r += dr;
@@ -207,6 +208,54 @@ TEST(DrumRegistration, APitchedDownViewWithoutTheOpeningRegistersByTheTemplate) 
   const auto r2 = only.cold(c);
   const auto [dt2, dr2] = machine::pose_error(model, r2.X_CM, truth);
   EXPECT_TRUE(r2.ok && dt2 < 0.005 && dr2 < M_PI / 180) << "plane_template: " << dt2 * 1000 << " mm, " << dr2 * 180 / M_PI << " deg " << r2.reason;
+}
+
+// A view of flat panel and floor alone fixes no slide along them: ICP from a start 8 mm off along
+// the panel stays wherever it lands, and the registration must be refused, not accepted off. The
+// same view with the door ring in it is accepted. (Known answer: the ring's points are cut from
+// the cloud by the truth.)
+TEST(DrumRegistration, AViewOfFlatPanelAndFloorIsRefusedForItsSlide) {
+  if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
+  const auto model = sim_model();
+  sim::SceneSpec spec;
+  spec.kind = sim::SceneKind::drum_empty;
+  spec.seed = 2101;
+  sim::Truth t = *sim::cached_scene(spec);
+  const auto& m = *t.machine;
+  const Eigen::Vector3d eye = m.opening_centre_W + 0.50 * m.front_normal_W + Eigen::Vector3d(0.04, 0, 0.05);
+  const Eigen::Vector3d target = m.opening_centre_W + Eigen::Vector3d(0, 0, -0.40);
+  const Eigen::Vector3d z = (target - eye).normalized();
+  const Eigen::Vector3d y = (-Eigen::Vector3d::UnitZ() - z * z.dot(-Eigen::Vector3d::UnitZ())).normalized();
+  t.X_WC.linear() << y.cross(z), y, z;
+  t.X_WC.translation() = eye;
+  const Cloud full = render(t, spec.seed);
+  Cloud flat = full;
+  int kept = 0;
+  for (std::size_t i = 0; i < flat.points.size(); ++i) {
+    if (!flat.valid(i)) continue;
+    const Eigen::Vector3d w = t.X_WC * flat.points[i].cast<double>();
+    const Eigen::Vector3d d = w - m.opening_centre_W;
+    const double radial = (d - d.dot(m.front_normal_W) * m.front_normal_W).norm();
+    // Off: the ring and everything within 6 cm of it, and the panel's side edges.
+    if (radial < m.opening_radius_m + 0.075 || std::abs(d.x()) > 0.25) flat.points[i] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+    else ++kept;
+  }
+  ASSERT_GT(kept, 3000) << "too little of the view is left to test";
+  const Eigen::Isometry3d truth = truth_X_CM(t);
+  Eigen::Isometry3d start = truth;
+  start.translate(Eigen::Vector3d(0.008, 0, 0));  // 8 mm along the panel, in the machine frame
+  machine::Registrar reg(model, machine::RegistrationParams{});
+  const auto on_full = reg.refine(full, start, "known_pose");
+  const auto on_flat = reg.refine(flat, start, "known_pose");
+  const auto [dt_full, dr_full] = machine::pose_error(model, on_full.X_CM, truth);
+  const auto [dt_flat, dr_flat] = machine::pose_error(model, on_flat.X_CM, truth);
+  std::cout << "with the ring: ok " << on_full.ok << ", " << dt_full * 1000 << " mm, slide " << on_full.slide_constraint << "\n"
+            << "panel and floor: ok " << on_flat.ok << ", " << dt_flat * 1000 << " mm, slide " << on_flat.slide_constraint << ", fitness " << on_flat.fitness
+            << ": " << on_flat.reason << "\n";
+  EXPECT_TRUE(on_full.ok && dt_full < 0.005 && dr_full < M_PI / 180) << on_full.reason;
+  EXPECT_LT(on_flat.slide_constraint, on_full.slide_constraint);
+  EXPECT_FALSE(on_flat.ok) << "a view that cannot fix the slide was accepted, " << dt_flat * 1000 << " mm off";
+  EXPECT_NE(on_flat.reason.find("does not fix"), std::string::npos) << on_flat.reason;
 }
 
 // A registration from a far-off start must not be accepted as if it were right: it either

@@ -3,6 +3,7 @@
 #include <crease/machine/registration.hpp>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <nanoflann.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -122,7 +123,7 @@ struct Registrar::Impl {
   // point-to-plane residual of an inlier, s = robust_scale: unlike fitness (a 1 cm gate) it tells
   // a fit a few millimetres off from the right one.
   Eigen::Isometry3d icp_with(const RegistrationParams& p, const std::vector<Eigen::Vector3f>& src, Eigen::Isometry3d X_MC, double& fitness,
-                             double& rmse, double* closeness = nullptr) const {
+                             double& rmse, double* closeness = nullptr, double* slide_constraint = nullptr) const {
     const int n_it = std::max(1, p.icp_iterations);
     for (int it = 0; it < n_it; ++it) {
       const double s = n_it == 1 ? 1.0 : static_cast<double>(it) / (n_it - 1);
@@ -160,6 +161,7 @@ struct Registrar::Impl {
     const float in2 = static_cast<float>(p.inlier_distance_m * p.inlier_distance_m);
     int inliers = 0;
     double sum2 = 0, close = 0;
+    Eigen::Matrix3d normals = Eigen::Matrix3d::Zero();  // sum of n n^T: the translational part of the ICP's normal matrix
     const Eigen::Matrix3f R = X_MC.linear().cast<float>();
     const Eigen::Vector3f t = X_MC.translation().cast<float>();
     for (const auto& ps : src) {
@@ -170,8 +172,12 @@ struct Registrar::Impl {
       const double r = (q - icp_points[idx]).dot(icp_normals[idx]);
       sum2 += r * r;
       close += std::exp(-0.5 * r * r / (p.robust_scale_m * p.robust_scale_m));
+      const Eigen::Vector3d n = icp_normals[idx].cast<double>();
+      normals += n * n.transpose();
       ++inliers;
     }
+    if (slide_constraint)
+      *slide_constraint = inliers ? Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(normals / inliers, Eigen::EigenvaluesOnly).eigenvalues()(0) : 0.0;
     fitness = src.empty() ? 0.0 : static_cast<double>(inliers) / static_cast<double>(src.size());
     if (closeness) *closeness = src.empty() ? 0.0 : close / static_cast<double>(src.size());
     rmse = inliers ? std::sqrt(sum2 / inliers) : 0.0;
@@ -505,6 +511,12 @@ struct Registrar::Impl {
                  std::to_string(static_cast<int>(100 * max_in_front)) + "%): too little of the machine is seen to trust the fit";
       return;
     }
+    if (r.slide_constraint < p.min_slide_constraint && f >= p.min_fitness && r.rmse_m <= p.max_rmse_m && see_ok) {
+      r.ok = false;
+      r.reason = "the view does not fix the machine's position (weakest direction " + std::to_string(r.slide_constraint).substr(0, 6) +
+                 " < " + std::to_string(p.min_slide_constraint).substr(0, 6) + "): it shows flat panel and floor, which slide along each other";
+      return;
+    }
     r.ok = f >= p.min_fitness && r.rmse_m <= p.max_rmse_m && see_ok;
     if (!r.ok && f >= p.min_fitness && r.rmse_m <= p.max_rmse_m) {
       r.reason = "the camera sees through " + std::to_string(static_cast<int>(100 * r.see_through)) + "% of the aligned model (max " +
@@ -607,7 +619,7 @@ RegistrationResult Registrar::refine(const Cloud& cloud, const Eigen::Isometry3d
   const auto t0 = Clock::now();
   const auto src = icp_points_of(cloud, I.p.icp_voxel_m, I.p.icp_max_points);
   r.scene_points = static_cast<int>(src.size());
-  const Eigen::Isometry3d X_MC = I.icp_with(p, src, X_CM_initial.inverse(), r.fitness, r.rmse_m, &r.closeness);
+  const Eigen::Isometry3d X_MC = I.icp_with(p, src, X_CM_initial.inverse(), r.fitness, r.rmse_m, &r.closeness, &r.slide_constraint);
   r.X_CM = X_MC.inverse();
   r.see_through = I.see_through(cloud, r.X_CM);
   {

@@ -32,6 +32,12 @@ struct RegistrationParams {
   double ambiguity_angle_rad = 0.087;  // two accepted cold solutions this far apart (5 deg) ...
   double ambiguity_distance_m = 0.03;  // ... or their opening centres this far apart (a slide along an edge) ...
   double ambiguity_fitness = 0.01;     // ... and this close in fitness: refused as ambiguous
+  /// A view of flat panel and floor does not fix the slide along them: the smallest eigenvalue of
+  /// the inliers' mean n n^T (0: a direction no surface faces; 1/3: all directions alike) under
+  /// this is refused, whatever the fitness. On 130 simulated scenes x 3 starts the 7 accepted fits
+  /// more than 5 mm off all had <= 0.0058, the two worst (16 and 19 mm) 0.0041 and 0.0047; 7 of
+  /// ~380 right ones lie under 0.005.
+  double min_slide_constraint = 0.005;
   // Global step (fpfh_scp).
   double feature_voxel_m = 0.015;   // scene and model downsampled to this for features
   double normal_radius_m = 0.035;   // normals for the features (model side; the scene uses its own)
@@ -70,6 +76,7 @@ struct RegistrationResult {
   double fitness = 0;               // fraction of the scene's ICP points within inlier_distance of the model
   double rmse_m = 0;                // point-to-plane RMS over those inliers
   double closeness = 0;             // mean exp(-r^2 / 2 robust_scale^2) over the scene's ICP points: ranks cold candidates
+  double slide_constraint = 0;      // smallest eigenvalue of the inliers' sum n n^T over their count: how well the view fixes the weakest translation
   int scene_points = 0;
   double see_through = 0;           // fraction of the visible model the camera sees through (free-space check)
   double in_front = 0;              // fraction of the scene's ICP points in front of the aligned front plane and off the model (cloth out of place)
