@@ -161,16 +161,16 @@ TEST(DrumRegistration, EmptyMachinesRegisterAndNothingDiffers) {
   EXPECT_GE(nothing, static_cast<int>(std::ceil(0.95 * n - 1e-9)));
 }
 
-// A view pitched 40 deg down from half a metre in front of the door shows the panel, the door
-// ring's lower lip and the floor, but no rim with the drum behind it: the door opening's circle
-// cannot be found there. The template match (the front's height classes over every roll and
-// shift) registers it; without that fallback the cold start must refuse, never guess.
-TEST(DrumRegistration, APitchedDownViewWithoutTheOpeningRegistersByTheTemplate) {
-  if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
-  const auto model = sim_model();
+namespace {
+// An empty machine seen 40 deg down from half a metre in front of the door: the panel, the door
+// ring's lower lip and the floor, no rim with the drum behind it.
+sim::SceneSpec pitched_spec() {
   sim::SceneSpec spec;
   spec.kind = sim::SceneKind::drum_empty;
   spec.seed = 2101;
+  return spec;
+}
+sim::Truth pitched_down_view(const sim::SceneSpec& spec) {
   sim::Truth t = *sim::cached_scene(spec);
   const auto& m = *t.machine;
   const Eigen::Vector3d eye = m.opening_centre_W + 0.50 * m.front_normal_W + Eigen::Vector3d(0.04, 0, 0.05);
@@ -179,6 +179,20 @@ TEST(DrumRegistration, APitchedDownViewWithoutTheOpeningRegistersByTheTemplate) 
   const Eigen::Vector3d y = (-Eigen::Vector3d::UnitZ() - z * z.dot(-Eigen::Vector3d::UnitZ())).normalized();  // image down = world down
   t.X_WC.linear() << y.cross(z), y, z;
   t.X_WC.translation() = eye;
+  return t;
+}
+}  // namespace
+
+// A view pitched 40 deg down from half a metre in front of the door shows the panel, the door
+// ring's lower lip and the floor, but no rim with the drum behind it: the door opening's circle
+// cannot be found there. The template match (the front's height classes over every roll and
+// shift) registers it; without that fallback the cold start must refuse, never guess.
+TEST(DrumRegistration, APitchedDownViewWithoutTheOpeningRegistersByTheTemplate) {
+  if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
+  const auto model = sim_model();
+  const sim::SceneSpec spec = pitched_spec();
+  const sim::Truth t = pitched_down_view(spec);
+  const auto& m = *t.machine;
   const Cloud c = render(t, spec.seed);
   const Eigen::Isometry3d truth = truth_X_CM(t);
   machine::RegistrationParams opening_only;
@@ -217,17 +231,9 @@ TEST(DrumRegistration, APitchedDownViewWithoutTheOpeningRegistersByTheTemplate) 
 TEST(DrumRegistration, AViewOfFlatPanelAndFloorIsRefusedForItsSlide) {
   if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
   const auto model = sim_model();
-  sim::SceneSpec spec;
-  spec.kind = sim::SceneKind::drum_empty;
-  spec.seed = 2101;
-  sim::Truth t = *sim::cached_scene(spec);
+  const sim::SceneSpec spec = pitched_spec();
+  const sim::Truth t = pitched_down_view(spec);
   const auto& m = *t.machine;
-  const Eigen::Vector3d eye = m.opening_centre_W + 0.50 * m.front_normal_W + Eigen::Vector3d(0.04, 0, 0.05);
-  const Eigen::Vector3d target = m.opening_centre_W + Eigen::Vector3d(0, 0, -0.40);
-  const Eigen::Vector3d z = (target - eye).normalized();
-  const Eigen::Vector3d y = (-Eigen::Vector3d::UnitZ() - z * z.dot(-Eigen::Vector3d::UnitZ())).normalized();
-  t.X_WC.linear() << y.cross(z), y, z;
-  t.X_WC.translation() = eye;
   const Cloud full = render(t, spec.seed);
   Cloud flat = full;
   int kept = 0;
