@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sys/wait.h>
 #include <tuple>
 #include <vector>
@@ -412,6 +413,26 @@ TEST(Cli, EveryBundledSuiteLoadsWithItsVariants) {
     EXPECT_NE(r.out.find("(0 trials)"), std::string::npos) << r.out;
   }
   EXPECT_GE(suites, 2);
+}
+
+// The task-step variants that `crease task --pipeline pick=... / recover=...` swaps in for the
+// experiments (b) and (c): each one validates, and every variant of the recovery suite has its
+// executed twin (a variant missing here would silently drop out of the (c) table).
+TEST(Cli, EveryTaskVariantValidates) {
+  std::set<std::string> picks, recovers;
+  for (const auto& e : fs::directory_iterator(fs::path(CREASE_SOURCE_DIR) / "pipelines/tasks/variants")) {
+    if (e.path().extension() != ".yaml") continue;
+    const auto r = run("validate " + e.path().string());
+    EXPECT_EQ(r.code, 0) << e.path() << ": " << r.out;
+    const std::string stem = e.path().stem().string();
+    if (stem.rfind("pick_", 0) == 0) picks.insert(stem.substr(5));
+    if (stem.rfind("recover_", 0) == 0) recovers.insert(stem.substr(8));
+  }
+  for (const char* v : {"paper", "highest_point", "centroid", "farthest_from_border", "no_von_mises", "no_convexity"}) {
+    EXPECT_TRUE(picks.count(v)) << "no pipelines/tasks/variants/pick_" << v << ".yaml";
+    EXPECT_TRUE(recovers.count(v)) << "no pipelines/tasks/variants/recover_" << v << ".yaml";
+  }
+  EXPECT_TRUE(recovers.count("nearest_to_camera"));
 }
 
 // The paper's experiment (a) at its smallest: one scene per cloth kind for bin picking, two cloth

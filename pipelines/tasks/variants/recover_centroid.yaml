@@ -1,0 +1,19 @@
+# Task recover-step variant (from pipelines/bench/variants/recovery_centroid.yaml), planned for the Baxter
+# (no judge: `crease task` executes the push in its world). The region baseline `centroid` on the misplaced points (its "floor" is the machine front), no wrinkle cues.
+crease: 1
+name: task_recover_centroid
+description: washing-machine recovery with the centroid region baseline, planned for the Baxter
+robot:
+  plugin: baxter
+sensor:
+  plugin: picoflexx
+  params: {scene: drum, cloth: small_towel, seed: 1, frames: 1}
+stages:
+  - id: segment
+    plugin: drum_registration
+    params: {model: sim_machine}
+  - id: select
+    plugin: centroid
+  - id: execute
+    plugin: grasp_waypoints
+    params: {task: recovery}
