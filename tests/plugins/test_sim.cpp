@@ -8,6 +8,7 @@
 #include <crease/sim/scripted.hpp>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -257,10 +258,22 @@ TEST(GraspJudge, RecoveryPushesTheHangingEndIntoTheDrum) {
   ASSERT_LT(low, n.size()) << "nothing hangs out";
   Eigen::Vector3d at = n[low];
   at.y() = std::max(at.y(), 0.0) + 0.012;  // pads clear of the panel
+  // A sheet is taken from below, the jaws closing through it front to back; a rope (a gathered
+  // strip, drum/hanging_1) as the paper's frame takes a vertical wrinkle: approach toward the
+  // front, sliding along the rope, the jaws closing across it, at the rope's centre.
+  GraspPose pose = GraspPose::from_axes(at, Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY());
+  if (t.hanging == "rope") {
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    int count = 0;
+    for (const auto& p : n)
+      if ((p - m.opening_centre_W).dot(m.front_normal_W) > 0.003 && std::abs(p.z() - n[low].z()) < 0.02) centre += p, ++count;
+    ASSERT_GT(count, 0);
+    pose = GraspPose::from_axes(centre / count, -m.front_normal_W, Eigen::Vector3d::UnitZ());
+  }
   JudgeParams params;
   params.approach_distance_m = 0.08;
-  const auto o = judge_grasp(t, GraspPose::from_axes(at, Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY()), params);
-  std::printf("recovery: %s; inside %.0f%% -> %.0f%%, outside after %.0f%%, %d nodes held, %.1f s\n", o.reason.c_str(),
+  const auto o = judge_grasp(t, pose, params);
+  std::printf("recovery (%s): %s; inside %.0f%% -> %.0f%%, outside after %.0f%%, %d nodes held, %.1f s\n", t.hanging.c_str(), o.reason.c_str(),
               100 * o.inside_before, 100 * o.inside_after, 100 * o.outside_after, o.anchored_nodes, o.wall_s);
   EXPECT_EQ(o.task, "recovery");
   EXPECT_GT(o.anchored_nodes, 0);
@@ -271,4 +284,54 @@ TEST(GraspJudge, RecoveryPushesTheHangingEndIntoTheDrum) {
   const auto e = judge_grasp(t, GraspPose::from_axes(air, -Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ()), JudgeParams{});
   EXPECT_FALSE(e.success);
   EXPECT_EQ(e.anchored_nodes, 0);
+}
+
+// A generated hanging cloth bunched into a rope (motions.cpp gather_into_rope) keeps its pleats:
+// the generator gives it a set (its bending links rest in the gathered shape), and the judge's
+// restored copy rests in the shape it is restored in. Seed 4 draws a rope: narrow below the lip
+// like drum/hanging_1 (3-5 cm; a sheet hanging out of this machine is 9-30 cm), named in the
+// scene folder, and still in place a second after the restore.
+TEST(SimScene, HangingRopeIsNarrowAndKeepsItsShapeThroughSaveAndRestore) {
+  SceneSpec s;
+  s.kind = SceneKind::drum;
+  s.cloths = {"small_towel"};
+  s.seed = 4;
+  auto w = World::generate(s);
+  const Truth& t = w->truth();
+  ASSERT_EQ(t.hanging, "rope");
+  // The 5-95% spread across the front, per 5 cm band of height below the lip, median.
+  const auto& m = *t.machine;
+  const Eigen::Vector3d across = m.front_normal_W.cross(Eigen::Vector3d::UnitZ()).normalized();
+  auto width_below_lip = [&](const std::vector<Eigen::Vector3d>& nodes) {
+    std::map<int, std::vector<double>> bands;
+    for (const auto& p : nodes)
+      if ((p - m.opening_centre_W).dot(m.front_normal_W) > 0.005 && p.z() < m.opening_centre_W.z() - m.opening_radius_m - 0.02)
+        bands[static_cast<int>(std::floor(p.z() / 0.05))].push_back(p.dot(across));
+    std::vector<double> widths;
+    for (auto& [band, xs] : bands) {
+      if (xs.size() < 6) continue;
+      std::sort(xs.begin(), xs.end());
+      widths.push_back(xs[xs.size() * 95 / 100] - xs[xs.size() * 5 / 100]);
+    }
+    if (widths.empty()) return std::nan("");
+    std::sort(widths.begin(), widths.end());
+    return widths[widths.size() / 2];
+  };
+  const double width = width_below_lip(t.cloth_nodes[0]);
+  const auto dir = std::filesystem::temp_directory_path() / "crease_test_sim_rope";
+  std::filesystem::remove_all(dir);
+  save_truth(dir.string(), t, {});
+  const Truth loaded = load_truth(dir.string());
+  EXPECT_EQ(loaded.hanging, "rope");
+  auto r = World::restore(loaded);
+  r->step(static_cast<int>(1.0 / World::kStep));
+  const auto after = r->cloth_nodes()[0];
+  double moved = 0;
+  for (std::size_t i = 0; i < after.size(); ++i) moved += (after[i] - loaded.cloth_nodes[0][i]).norm();
+  moved /= static_cast<double>(after.size());
+  const double width_after = width_below_lip(after);
+  std::printf("rope: width below the lip %.3f m, %.3f m a second after the restore (mean node motion %.4f m)\n", width, width_after, moved);
+  EXPECT_LT(width, 0.10);
+  EXPECT_LT(width_after, 0.10);
+  EXPECT_LT(moved, 0.05);
 }

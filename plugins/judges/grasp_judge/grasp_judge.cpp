@@ -193,6 +193,7 @@ class GraspJudge final : public crease::Stage {
     r.set_text("motion", params.tip_path_after_close.empty() ? "built-in" : "planner tip path");
     r.set_text("reason", o.reason);
     r.set_text("scene", scene_id);
+    if (!truth->hanging.empty()) r.set_text("hanging", truth->hanging);  // rope or sheet: success by shape
     if (hand_eye_error_[0] > 0 || hand_eye_error_[1] > 0) {
       r.set("hand_eye_error_m", hand_eye_error_[0]);
       r.set("hand_eye_error_deg", hand_eye_error_[1]);

@@ -6,8 +6,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 namespace crease::sim {
+
+// The share of generated hanging scenes whose cloth hangs out as a rope (gather_into_rope).
+constexpr double kRopeShare = 2.0 / 3.0;
 
 // Holding a node: zero inverse mass and moved by hand. Not setMass(): it flags the body for
 // updateConstants(), which resets every link's rest length to its current (stretched) length.
@@ -184,6 +188,38 @@ bool spread_in_bin(World::Impl& w, const ClothKind& kind, const BinGeometry& bin
   return fraction_outside_bin(bin, nodes_of(b)) <= 0.01;
 }
 
+// A hanging cloth bunched into a rope, as a cloth taken from a pile and carried by one point
+// hangs (drum/hanging_1: a strip ~5 cm wide below the lip): every third node across, every 6 cm
+// along, is drawn over 0.5 s to within 1.5 cm of the vertical line through the hold, at its own
+// height; the shape is then made the cloth's set (its bending links rest in it), because Bullet's
+// bending links would otherwise unfold the pleats within a second, where real cloth keeps them by
+// friction between its layers (docs/simulation.md, "A hanging rope").
+void gather_into_rope(World::Impl& w, World::Impl::ClothBody& c, const Eigen::Vector3d& hold, Rng& rng) {
+  btSoftBody* b = c.body;
+  const int rx = static_cast<int>(std::lround(c.kind.length_m / 0.01)) + 1, ry = static_cast<int>(std::lround(c.kind.width_m / 0.01)) + 1;
+  std::vector<std::tuple<int, Eigen::Vector3d, Eigen::Vector3d>> drawn;  // node, from, to
+  std::vector<btScalar> masses;
+  for (int ix = 0; ix < rx; ix += 6)
+    for (int iy = 0; iy < ry; iy += 3) {
+      const int n = iy * rx + ix;
+      if (b->m_nodes[n].m_im == 0) continue;  // the held node
+      const Eigen::Vector3d from = eig(b->m_nodes[n].m_x);
+      const double r = 0.015 * std::sqrt(rng.uniform(0, 1)), a = rng.uniform(-M_PI, M_PI);
+      drawn.emplace_back(n, from, Eigen::Vector3d(hold.x() + r * std::cos(a), hold.y() + r * std::sin(a), from.z()));
+      masses.push_back(b->getMass(n));
+      hold_node(b, n);
+    }
+  const int steps = steps_for(0.5);
+  for (int s = 0; s < steps; ++s) {
+    const double u = static_cast<double>(s + 1) / steps;
+    for (const auto& [n, from, to] : drawn) pin(b, n, from + (to - from) * u);
+    w.step();
+  }
+  w.set_cloth(c, nodes_of(b));
+  for (std::size_t i = 0; i < drawn.size(); ++i) release_node(b, std::get<0>(drawn[i]), masses[i]);
+  for (int s = 0; s < steps_for(0.3); ++s) w.step();
+}
+
 // Load a cloth into the drum the way a robot might leave it: held by a short edge or a corner,
 // carried through the door ring to a random depth, released; the rest hangs over the ring's lip.
 bool load_into_drum(World::Impl& w, const ClothKind& kind, const MachineGeometry& m, Rng& rng, double& depth_bias, std::string* why,
@@ -200,6 +236,8 @@ bool load_into_drum(World::Impl& w, const ClothKind& kind, const MachineGeometry
   btScalar node_mass = 0;
   // Held anywhere but an edge, the sheet folds over the grasp: give it longer to hang down.
   btSoftBody* b = hang_cloth(w, kind, held, Eigen::Vector3d::UnitX(), hold0, held == drawn ? 0.3 : 0.6, &node_mass);
+  // A generated scene's cloth hangs out as a rope (hanging_1) or, one in three, as a sheet.
+  if (fixed_depth < 0 && rng.uniform(0, 1) < kRopeShare) gather_into_rope(w, w.cloths.back(), hold0, rng);
   // The insertion depth adapts to the last failure: deeper after a cloth slid out, shallower
   // after one went in whole.
   // A robot's load (an episode) goes to the depth it was told, give or take where it holds.

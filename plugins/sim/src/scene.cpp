@@ -350,6 +350,7 @@ std::unique_ptr<World> World::generate(const SceneSpec& spec) {
     truth.cloth_names.push_back(c.kind.name);
     truth.cloth_nodes.push_back(nodes_of(c.body));
     truth.cloth_triangles.push_back(c.triangles);
+    if (spec.kind == SceneKind::drum) truth.hanging = c.set_shape.empty() ? "sheet" : "rope";
   }
   truth.generation_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return world;
@@ -370,6 +371,12 @@ std::unique_ptr<World> World::restore(const Truth& truth) {
       node.m_x = node.m_q = bt(truth.cloth_nodes[i][static_cast<std::size_t>(n)]);
       node.m_v.setZero();
     }
+    // Every link rests at its length in the restored shape: the folds a restored cloth has are
+    // held (as friction between layers holds them), a rope's as a pile's. Bullet would do the
+    // same at the first step (add_cloth's setTotalMass flags updateConstants); done here so that
+    // it is plain. A generated cloth, by contrast, rests flat unless it was given a set
+    // (set_cloth: the rope of a hanging scene).
+    c.body->updateConstants();
     c.body->updateBounds();
     c.body->updateNormals();
   }

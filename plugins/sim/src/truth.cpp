@@ -85,6 +85,7 @@ void save_truth(const std::string& directory, const Truth& t, const std::vector<
                     {"front_normal", vec(m.front_normal_W)}, {"opening_radius_m", m.opening_radius_m},
                     {"drum_radius_m", m.drum_radius_m}, {"drum_depth_m", m.drum_depth_m}, {"panel_thickness_m", m.panel_thickness_m}};
   }
+  if (!t.hanging.empty()) j["hanging"] = t.hanging;  // rope or sheet (a generated hanging scene)
   j["cloths"] = json::array();
   for (std::size_t i = 0; i < t.cloth_nodes.size(); ++i) {
     const std::string file = "cloth_" + std::to_string(i) + ".ply";
@@ -144,6 +145,7 @@ Truth load_truth(const std::string& directory) {
       m.panel_thickness_m = jm.at("panel_thickness_m");
       t.machine = m;
     }
+    t.hanging = j.value("hanging", std::string());
     for (const auto& c : j.at("cloths")) {
       t.cloth_names.push_back(c.at("kind").get<std::string>());
       t.cloth_nodes.emplace_back();

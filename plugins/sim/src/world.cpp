@@ -163,6 +163,22 @@ World::Impl::ClothBody& World::Impl::add_cloth(const ClothKind& kind, const Eige
   return cloths.back();
 }
 
+void World::Impl::set_cloth(ClothBody& c, const std::vector<Eigen::Vector3d>& shape) {
+  btSoftBody* b = c.body;
+  if (static_cast<int>(shape.size()) != b->m_nodes.size())
+    throw Error("set_cloth: a " + c.kind.name + " has " + std::to_string(b->m_nodes.size()) + " nodes, the set " + std::to_string(shape.size()));
+  const btSoftBody::Node* base = &b->m_nodes[0];
+  const btSoftBody::Material* stretch = b->m_materials[0];
+  for (int i = 0; i < b->m_links.size(); ++i) {
+    auto& l = b->m_links[i];
+    if (l.m_material == stretch) continue;
+    const auto n0 = static_cast<std::size_t>(l.m_n[0] - base), n1 = static_cast<std::size_t>(l.m_n[1] - base);
+    l.m_rl = btScalar((shape[n0] - shape[n1]).norm());
+    l.m_c1 = l.m_rl * l.m_rl;  // as btSoftBody::resetLinkRestLengths keeps it
+  }
+  c.set_shape = shape;
+}
+
 void World::Impl::remove_cloth(std::size_t i) {
   world->removeSoftBody(cloths[i].body);
   delete cloths[i].body;

@@ -40,6 +40,7 @@ struct World::Impl {
     btSoftBody* body = nullptr;                 // owned: deleted in ~Impl
     std::vector<Eigen::Vector2d> rest;          // node position in the flat patch (m)
     std::vector<Eigen::Vector3i> triangles;
+    std::vector<Eigen::Vector3d> set_shape;     // empty, or the shape its bending links rest in
   };
   std::vector<ClothBody> cloths;
   Truth truth;
@@ -50,6 +51,9 @@ struct World::Impl {
   void add_static_box(const std::string& name, const Eigen::Isometry3d& X_W, const Eigen::Vector3d& half, double albedo);
   btRigidBody* add_kinematic_box(const std::string& name, const Eigen::Vector3d& half);
   ClothBody& add_cloth(const ClothKind& kind, const Eigen::Isometry3d& X_W_patch);
+  /// Gives the cloth a set: its bending links rest at their lengths in `shape` (one point per
+  /// node); its stretch links keep the flat patch's lengths.
+  void set_cloth(ClothBody& cloth, const std::vector<Eigen::Vector3d>& shape);
   void remove_cloth(std::size_t i);
   void set_damping(double d);
   // Voxel of Bullet's sparse signed-distance cache (cell edge; 4x4x4 samples per cell, so a

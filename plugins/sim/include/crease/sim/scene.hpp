@@ -85,6 +85,9 @@ struct Truth {
   std::vector<std::string> cloth_names;
   std::vector<std::vector<Eigen::Vector3d>> cloth_nodes;       // settled, world
   std::vector<std::vector<Eigen::Vector3i>> cloth_triangles;
+  /// A generated hanging scene: how its cloth hangs out of the door, "rope" (gathered, as in
+  /// drum/hanging_1) or "sheet"; empty otherwise.
+  std::string hanging;
   int generation_attempts = 0;
   double generation_wall_s = 0;
 };
