@@ -27,6 +27,14 @@ SceneSpec bin_spec(std::uint64_t seed, const std::string& cloth = "small_towel")
   return s;
 }
 
+SceneSpec drum_spec(std::uint64_t seed, const std::string& cloth = "small_towel") {
+  SceneSpec s;
+  s.kind = SceneKind::drum;
+  s.cloths = {cloth};
+  s.seed = seed;
+  return s;
+}
+
 double height(const Truth& t, const Eigen::Vector3d& p) { return t.reference_plane.signed_distance(p); }
 
 // A grasp straight down at `p`, fingers closing across `sliding`.
@@ -120,10 +128,7 @@ TEST(SimScene, DatasetRoundTripRestoresTheSameCloud) {
 }
 
 TEST(SimScene, DrumClothHangsOverTheLipAndTheEmptyMachineHasNone) {
-  SceneSpec s;
-  s.kind = SceneKind::drum;
-  s.cloths = {"small_towel"};
-  s.seed = 2;
+  SceneSpec s = drum_spec(2);
   auto w = World::generate(s);
   const Truth& t = w->truth();
   ASSERT_TRUE(t.machine);
@@ -241,10 +246,7 @@ TEST(GraspJudge, FingersHittingTheWallAreReportedAndFail) {
 // Recovery: grasp the end of the cloth hanging in front of the machine from below (jaws
 // closing parallel to the panel), carry it to the opening and push it into the drum.
 TEST(GraspJudge, RecoveryPushesTheHangingEndIntoTheDrum) {
-  SceneSpec s;
-  s.kind = SceneKind::drum;
-  s.cloths = {"small_towel"};
-  s.seed = 2;
+  SceneSpec s = drum_spec(2);
   const Truth t = *cached_scene(s);
   const auto& m = *t.machine;
   const auto& n = t.cloth_nodes[0];
@@ -292,10 +294,7 @@ TEST(GraspJudge, RecoveryPushesTheHangingEndIntoTheDrum) {
 // like drum/hanging_1 (3-5 cm; a sheet hanging out of this machine is 9-30 cm), named in the
 // scene folder, and still in place a second after the restore.
 TEST(SimScene, HangingRopeIsNarrowAndKeepsItsShapeThroughSaveAndRestore) {
-  SceneSpec s;
-  s.kind = SceneKind::drum;
-  s.cloths = {"small_towel"};
-  s.seed = 4;
+  SceneSpec s = drum_spec(4);
   auto w = World::generate(s);
   const Truth& t = w->truth();
   ASSERT_EQ(t.hanging, "rope");
