@@ -19,21 +19,15 @@ using namespace crease;
 using namespace crease::sim;
 
 namespace {
-SceneSpec bin_spec(std::uint64_t seed, const std::string& cloth = "small_towel") {
+SceneSpec one_cloth(SceneKind kind, std::uint64_t seed, const std::string& cloth) {
   SceneSpec s;
-  s.kind = SceneKind::bin;
+  s.kind = kind;
   s.cloths = {cloth};
   s.seed = seed;
   return s;
 }
-
-SceneSpec drum_spec(std::uint64_t seed, const std::string& cloth = "small_towel") {
-  SceneSpec s;
-  s.kind = SceneKind::drum;
-  s.cloths = {cloth};
-  s.seed = seed;
-  return s;
-}
+SceneSpec bin_spec(std::uint64_t seed, const std::string& cloth = "small_towel") { return one_cloth(SceneKind::bin, seed, cloth); }
+SceneSpec drum_spec(std::uint64_t seed, const std::string& cloth = "small_towel") { return one_cloth(SceneKind::drum, seed, cloth); }
 
 double height(const Truth& t, const Eigen::Vector3d& p) { return t.reference_plane.signed_distance(p); }
 
