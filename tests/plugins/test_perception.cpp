@@ -164,6 +164,62 @@ TEST(BinPicking, JawsThatWouldHitTheWallAreAvoided) {
   EXPECT_EQ(grasp_x("baselines/paper_as_published.yaml"), 1.0) << "the paper's rule alone takes the highest ridge";
 }
 
+// Known answer: two high ridges off-centre and a lower one through the middle of the cloth. The
+// paper's rule takes the highest; `nearest_to_cloth_centroid` the one through the middle, keeping
+// the wrinkle frame (sliding axis along the crest). With max_distance under the gap to every
+// candidate, the frame ends nothing_to_grasp and the centroid fallback grasps.
+TEST(BinPicking, ClothCentroidSelectorTakesTheRidgeThroughTheMiddle) {
+  auto p = ridge_scene(0.0);
+  p.cloth_half_extent = {0.20, 0.15};
+  // Symmetric, so the cloth region's centroid lies on the middle crest: high ridges either side.
+  p.ridges = {{Eigen::Vector2d(0.15, 0.0), M_PI / 2, 0.16, 0.05, 0.012},
+              {Eigen::Vector2d(0.0, 0.0), M_PI / 2, 0.16, 0.03, 0.012},
+              {Eigen::Vector2d(-0.15, 0.0), M_PI / 2, 0.16, 0.05, 0.012}};
+  p.random_ridges = 0;
+  const auto s = synthetic::render(p);
+  const fs::path dir = fs::temp_directory_path() / ("crease_cloth_centroid_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  auto descriptor = [&](const std::string& name, const std::string& select_params) {
+    const fs::path f = dir / (name + ".yaml");
+    std::ofstream(f) << "crease: 1\nname: " << name << "\nsource:\n  plugin: synthetic_bin\nstages:\n"
+                     << "  - id: segment\n    plugin: bin\n"
+                     << "  - include: " << pipeline("common/cues.yaml") << "\n    params:\n      entropy: {threshold: 0.65}\n"
+                     << "  - include: " << pipeline("common/wrinkle_grasps.yaml") << "\n"
+                     << "  - id: select\n    plugin: nearest_to_cloth_centroid\n    params: {" << select_params << "}\n"
+                     << "  - id: fallback\n    plugin: centroid\n    fallback_for: select\n";
+    return f.string();
+  };
+  auto on_middle = [&](const Outcome& o) {
+    const auto& g = o.frame.get<GraspPose>("select.grasp");
+    const Plane& pl = o.frame.get<Plane>("segment.plane");
+    const double to_high =
+        std::min(distance_to_segment(g.position, s.crest_segments_camera[0].first, s.crest_segments_camera[0].second, pl),
+                 distance_to_segment(g.position, s.crest_segments_camera[2].first, s.crest_segments_camera[2].second, pl));
+    const double to_middle = distance_to_segment(g.position, s.crest_segments_camera[1].first, s.crest_segments_camera[1].second, pl);
+    return to_middle < to_high;
+  };
+  const auto paper = run_on(s.cloud, "baselines/paper_as_published.yaml");
+  ASSERT_EQ(paper.frame.status, "ok") << paper.frame.reason;
+  EXPECT_FALSE(on_middle(paper)) << "the paper's rule takes the highest ridge";
+
+  const auto middle = run_on(s.cloud, descriptor("middle", "max_distance: 0.08"));
+  ASSERT_EQ(middle.frame.status, "ok") << middle.frame.reason;
+  EXPECT_TRUE(middle.frame.fallback_stage.empty()) << "a wrinkle frame lies near the middle; no fallback";
+  EXPECT_TRUE(on_middle(middle));
+  // The wrinkle frame: the jaws slide along the crest (the cloth's y), within 20 deg.
+  const auto& g = middle.frame.get<GraspPose>("select.grasp");
+  const Eigen::Vector3d crest = (s.crest_segments_camera[1].second - s.crest_segments_camera[1].first).normalized();
+  EXPECT_GT(std::abs(g.sliding_axis().dot(crest)), std::cos(20.0 * M_PI / 180.0));
+  // Ranked nearest first.
+  const auto& ranked = middle.frame.get<PoseList>("select.ranked").poses;
+  for (std::size_t k = 1; k < ranked.size(); ++k) EXPECT_GE(ranked[k - 1].score, ranked[k].score);
+
+  const auto none_near = run_on(s.cloud, descriptor("none_near", "max_distance: 0.005"));
+  ASSERT_EQ(none_near.frame.status, "ok") << none_near.frame.reason;
+  EXPECT_EQ(none_near.frame.fallback_stage, "fallback") << "no frame within 5 mm of the centroid: the centroid baseline grasps";
+  fs::remove_all(dir);
+}
+
 // crease's moment images follow PCL's IntegralImageNormalEstimation (COVARIANCE_MATRIX): PCL is
 // the reference. Same defined pixels; normals within 2 deg and curvature within 10% of PCL's
 // (relative) or 2e-4 (absolute), in 99% of them. PCL forms the covariance in float from raw sums,

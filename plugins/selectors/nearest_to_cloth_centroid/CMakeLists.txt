@@ -1,0 +1,2 @@
+crease_add_plugin(NAME nearest_to_cloth_centroid KIND selector SOURCES nearest_to_cloth_centroid.cpp LIBRARIES crease::perception)
+target_include_directories(crease_selector_nearest_to_cloth_centroid PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
