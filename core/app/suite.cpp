@@ -313,6 +313,40 @@ json summarise(const Suite& s, const std::vector<json>& records, int trials_over
     }
   }
   sum["results"] = results;
+  // Paired by scene (cloth, seed) against the task's first variant: which scenes one of the two
+  // grasped and the other did not, with the sign test over those. On the same scenes this ranks
+  // variants that overlapping Wilson intervals cannot.
+  json paired = json::array();
+  for (const auto& t : s.tasks) {
+    if (t.variants.size() < 2) continue;
+    auto outcomes = [&](const std::string& variant) {
+      std::map<std::pair<std::string, int>, int> m;
+      for (const auto& r : records)
+        if (r["task"] == t.name && r["variant"] == variant && !r.contains("excluded"))
+          m[{r["cloth"].get<std::string>(), r["seed"].get<int>()}] = r["success"].get<int>();
+      return m;
+    };
+    const auto ref = outcomes(t.variants.front().name);
+    for (std::size_t vi = 1; vi < t.variants.size(); ++vi) {
+      int scenes = 0, ref_better = 0, variant_better = 0;
+      for (const auto& [scene, ok] : outcomes(t.variants[vi].name)) {
+        const auto it = ref.find(scene);
+        if (it == ref.end()) continue;
+        ++scenes;
+        ref_better += it->second && !ok;
+        variant_better += ok && !it->second;
+      }
+      paired.push_back({{"task", t.name},
+                        {"reference", t.variants.front().name},
+                        {"variant", t.variants[vi].name},
+                        {"scenes", scenes},
+                        {"reference_better", ref_better},
+                        {"variant_better", variant_better},
+                        {"same", scenes - ref_better - variant_better},
+                        {"sign_test_p", sign_test_p(ref_better, variant_better)}});
+    }
+  }
+  sum["paired"] = paired;
   json ov = json::array();
   for (const auto& v : variant_order) {
     json e = {{"variant", v}};
@@ -343,6 +377,19 @@ std::string markdown(const Suite& s, const json& sum) {
        << e["trials"].get<int>() << " | " << fixed(e["rate"].get<double>(), 2) << " | " << fixed(e["wilson95"][0].get<double>(), 2) << "-"
        << fixed(e["wilson95"][1].get<double>(), 2) << " | " << (e.contains("paper") ? fixed(e["paper"].get<double>(), 2) : "-") << " | "
        << cloth << " | " << (fails.empty() ? "-" : fails) << " | " << e["excluded_no_scene"].get<int>() << " |\n";
+  }
+  std::string task_of_table;
+  for (const auto& e : sum["paired"]) {
+    if (e["task"] != task_of_table) {
+      task_of_table = e["task"].get<std::string>();
+      md << "\nPaired by scene, " << task_of_table << ", against `" << e["reference"].get<std::string>()
+         << "` (two-sided sign test over the scenes where the two differ):\n\n"
+         << "| task | variant | scenes | " << e["reference"].get<std::string>() << " better | variant better | same | sign test p |\n"
+         << "|---|---|---|---|---|---|---|\n";
+    }
+    md << "| " << task_of_table << " | " << e["variant"].get<std::string>() << " | " << e["scenes"].get<int>() << " | "
+       << e["reference_better"].get<int>() << " | " << e["variant_better"].get<int>() << " | " << e["same"].get<int>() << " | "
+       << fixed(e["sign_test_p"].get<double>(), 3) << " |\n";
   }
   if (s.tasks.size() > 1) {
     md << "\n| all tasks | success | Wilson 95% |\n|---|---|---|\n";

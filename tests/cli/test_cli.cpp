@@ -456,6 +456,30 @@ TEST(Cli, GraspabilitySuiteRunsAtASmallSize) {
       EXPECT_LE(lo, e["rate"].get<double>());
       EXPECT_GE(hi, e["rate"].get<double>());
     }
+    // The paired table, recounted here from the records: against the first variant (paper).
+    std::map<std::pair<std::string, int>, int> paper;
+    const auto recs = records(dir / task);
+    for (const auto& rec : recs)
+      if (rec["variant"] == "paper" && !rec.contains("excluded")) paper[{rec["cloth"].get<std::string>(), rec["seed"].get<int>()}] = rec["success"].get<int>();
+    ASSERT_EQ(s["paired"].size(), static_cast<std::size_t>(task == "bin" ? 6 : 7));
+    for (const auto& e : s["paired"]) {
+      EXPECT_EQ(e["reference"], "paper");
+      int n = 0, paper_better = 0, variant_better = 0;
+      for (const auto& rec : recs) {
+        if (rec["variant"] != e["variant"] || rec.contains("excluded")) continue;
+        const auto it = paper.find({rec["cloth"].get<std::string>(), rec["seed"].get<int>()});
+        if (it == paper.end()) continue;
+        ++n;
+        paper_better += it->second == 1 && rec["success"] == 0;
+        variant_better += it->second == 0 && rec["success"] == 1;
+      }
+      EXPECT_EQ(e["scenes"], n) << e.dump();
+      EXPECT_EQ(e["reference_better"], paper_better) << e.dump();
+      EXPECT_EQ(e["variant_better"], variant_better) << e.dump();
+      EXPECT_GE(e["sign_test_p"].get<double>(), 0.0);
+      EXPECT_LE(e["sign_test_p"].get<double>(), 1.0);
+    }
+    EXPECT_NE(r.out.find("Paired by scene, " + task + ", against `paper`"), std::string::npos) << r.out;
   }
   EXPECT_EQ(variants_per_task["bin"], 7);
   EXPECT_EQ(variants_per_task["recovery"], 8);

@@ -28,3 +28,16 @@ TEST(WilsonInterval, NoTrialsSayNothingAndBadCountsAreRefused) {
   EXPECT_THROW(wilson_interval(3, 2), crease::Error);
   EXPECT_THROW(wilson_interval(-1, 2), crease::Error);
 }
+
+// Exact binomial tails worked by hand: 2 * sum_{i<=k} C(n,i) / 2^n.
+TEST(SignTest, MatchesWorkedValues) {
+  EXPECT_NEAR(crease::sign_test_p(0, 5), 2.0 / 32, 1e-12);
+  EXPECT_NEAR(crease::sign_test_p(5, 0), 2.0 / 32, 1e-12);
+  EXPECT_NEAR(crease::sign_test_p(1, 3), 2.0 * (1 + 4) / 16, 1e-12);              // 0.625
+  EXPECT_NEAR(crease::sign_test_p(2, 20), 2.0 * (1 + 22 + 231) / 4194304, 1e-12);  // 1.2e-4
+  EXPECT_DOUBLE_EQ(crease::sign_test_p(9, 9), 1.0);
+  EXPECT_DOUBLE_EQ(crease::sign_test_p(0, 0), 1.0);
+  EXPECT_GT(crease::sign_test_p(2000, 2000), 0.9);
+  EXPECT_LT(crease::sign_test_p(1000, 1300), 1e-3);
+  EXPECT_THROW(crease::sign_test_p(-1, 2), crease::Error);
+}
