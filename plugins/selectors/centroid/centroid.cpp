@@ -13,21 +13,18 @@ class Centroid final : public Stage {
   }
   void configure(const ParamValues& p) override { p_ = read_params<selectors::RegionParams>(p); }
   void process(StageContext& ctx) override {
-    const Cloud& c = ctx.input<Cloud>("cloud");
-    const Plane& pl = ctx.input<Plane>("plane");
-    const auto& h = ctx.input<ScalarField>("height").values;
-    const auto& cloth = ctx.input<PointMask>("cloth").values;
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    std::size_t n = 0;
-    for (std::size_t i = 0; i < c.size(); ++i)
-      if (cloth[i] && std::isfinite(h[i])) mean += pl.project(c.points[i].cast<double>()), ++n;
-    if (n == 0) return ctx.end_frame("nothing_to_grasp", "no cloth region");
-    mean /= static_cast<double>(n);
+    const auto r = selectors::region_view(ctx, "centroid");
+    const auto mean = selectors::region_centroid(r);
+    if (!mean) return ctx.end_frame("nothing_to_grasp", "no cloth region");
+    const Cloud& c = r.cloud;
+    const Plane& pl = r.plane;
+    const auto& h = r.height;
+    const auto& cloth = r.cloth;
     std::size_t best = c.size();
     double bd = 1e30;
     for (std::size_t i = 0; i < c.size(); ++i)
-      if (cloth[i] && std::isfinite(h[i])) {
-        double d = (pl.project(c.points[i].cast<double>()) - mean).squaredNorm();
+      if (r.in_region(i)) {
+        double d = (pl.project(c.points[i].cast<double>()) - *mean).squaredNorm();
         if (d < bd) bd = d, best = i;
       }
     GraspPose g = selectors::region_pose(c, pl, h, cloth, best, p_.neighbourhood_radius);

@@ -7,7 +7,12 @@
 #include <crease/param_struct.hpp>
 #include <crease/plugin.hpp>
 
+#include <crease/error.hpp>
+
 #include <Eigen/Eigenvalues>
+
+#include <optional>
+#include <string>
 
 namespace crease::selectors {
 
@@ -33,6 +38,32 @@ struct RegionParams {
            "radius of the neighbourhood whose principal direction sets the sliding axis");
   }
 };
+
+/// The region selectors' inputs, read once and checked to have one value per point.
+struct RegionView {
+  const Cloud& cloud;
+  const Plane& plane;
+  const std::vector<float>& height;
+  const std::vector<std::uint8_t>& cloth;
+  bool in_region(std::size_t i) const { return cloth[i] && std::isfinite(height[i]); }
+};
+inline RegionView region_view(StageContext& ctx, const std::string& stage) {
+  RegionView r{ctx.input<Cloud>("cloud"), ctx.input<Plane>("plane"), ctx.input<ScalarField>("height").values,
+               ctx.input<PointMask>("cloth").values};
+  if (r.height.size() != r.cloud.size() || r.cloth.size() != r.cloud.size())
+    throw Error(stage + ": height (" + std::to_string(r.height.size()) + ") and cloth (" + std::to_string(r.cloth.size()) +
+                ") must have one value per point of the cloud (" + std::to_string(r.cloud.size()) + ")");
+  return r;
+}
+/// The centroid of the region's points projected on the plane; nullopt for an empty region.
+inline std::optional<Eigen::Vector3d> region_centroid(const RegionView& r) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < r.cloud.size(); ++i)
+    if (r.in_region(i)) mean += r.plane.project(r.cloud.points[i].cast<double>()), ++n;
+  if (n == 0) return std::nullopt;
+  return mean / static_cast<double>(n);
+}
 
 inline GraspPose region_pose(const Cloud& c, const Plane& pl, const std::vector<float>& height,
                              const std::vector<std::uint8_t>& cloth, std::size_t target, double radius) {

@@ -27,10 +27,11 @@ class FarthestFromBorder final : public Stage {
   }
   void configure(const ParamValues& p) override { p_ = read_params<Params>(p); }
   void process(StageContext& ctx) override {
-    const Cloud& c = ctx.input<Cloud>("cloud");
-    const Plane& pl = ctx.input<Plane>("plane");
-    const auto& h = ctx.input<ScalarField>("height").values;
-    const auto& cloth = ctx.input<PointMask>("cloth").values;
+    const auto r = selectors::region_view(ctx, "farthest_from_border");
+    const Cloud& c = r.cloud;
+    const Plane& pl = r.plane;
+    const auto& h = r.height;
+    const auto& cloth = r.cloth;
     Eigen::Vector3d u, v;
     pl.basis(u, v);
     double umin = 1e9, vmin = 1e9, umax = -1e9, vmax = -1e9;

@@ -13,9 +13,10 @@ class HighestPoint final : public Stage {
   }
   void configure(const ParamValues& p) override { p_ = read_params<selectors::RegionParams>(p); }
   void process(StageContext& ctx) override {
-    const Cloud& c = ctx.input<Cloud>("cloud");
-    const auto& h = ctx.input<ScalarField>("height").values;
-    const auto& cloth = ctx.input<PointMask>("cloth").values;
+    const auto r = selectors::region_view(ctx, "highest_point");
+    const Cloud& c = r.cloud;
+    const auto& h = r.height;
+    const auto& cloth = r.cloth;
     std::size_t best = c.size();
     for (std::size_t i = 0; i < c.size(); ++i)
       if (cloth[i] && std::isfinite(h[i]) && (best == c.size() || h[i] > h[best])) best = i;

@@ -44,24 +44,13 @@ class NearestToClothCentroid final : public Stage {
   }
   void configure(const ParamValues& p) override { p_ = read_params<Params>(p); }
   void process(StageContext& ctx) override {
-    const Cloud& c = ctx.input<Cloud>("cloud");
-    const Plane& pl = ctx.input<Plane>("plane");
-    const auto& h = ctx.input<ScalarField>("height").values;
-    const auto& cloth = ctx.input<PointMask>("cloth").values;
-    if (h.size() != c.size() || cloth.size() != c.size())
-      throw std::runtime_error("nearest_to_cloth_centroid: height (" + std::to_string(h.size()) + ") and cloth (" +
-                               std::to_string(cloth.size()) + ") must have one value per point of the cloud (" +
-                               std::to_string(c.size()) + ")");
-    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-    std::size_t n = 0;
-    for (std::size_t i = 0; i < c.size(); ++i)
-      if (cloth[i] && std::isfinite(h[i]) && c.valid(i)) centroid += pl.project(c.points[i].cast<double>()), ++n;
-    if (n == 0) return ctx.end_frame("nothing_to_grasp", "no cloth region");
-    centroid /= static_cast<double>(n);
+    const auto r = selectors::region_view(ctx, "nearest_to_cloth_centroid");
+    const auto centroid = selectors::region_centroid(r);
+    if (!centroid) return ctx.end_frame("nothing_to_grasp", "no cloth region");
     PoseList ranked;
     for (const auto& g : ctx.input<PoseList>("poses").poses) {
       if (g.height_above_floor_m < p_.min_height) continue;
-      const double d = (pl.project(g.position) - centroid).norm();
+      const double d = (r.plane.project(g.position) - *centroid).norm();
       if (d > p_.max_distance) continue;
       ranked.poses.push_back(g);
       ranked.poses.back().score = -d;  // nearer is better; the ranking is by this score, descending
@@ -70,7 +59,7 @@ class NearestToClothCentroid final : public Stage {
       return ctx.end_frame("nothing_to_grasp", "no candidate lies within max_distance of the cloth centroid");
     std::stable_sort(ranked.poses.begin(), ranked.poses.end(), [](const GraspPose& a, const GraspPose& b) { return a.score > b.score; });
     const GraspPose g = ranked.poses.front();
-    selectors::draw_choice(ctx, c, g);
+    selectors::draw_choice(ctx, r.cloud, g);
     ctx.output("grasp", g);
     ctx.output("ranked", std::move(ranked));
   }
