@@ -103,9 +103,11 @@ void Driver::send_joint_velocities(const robot::Vector& qdot) {
     throw Error(m.str());
   }
   // The driver, not the controller, guarantees the limits: each speed within its joint's limit,
-  // and no joint driven past a position limit within the next period.
+  // and no joint driven past a position limit while this command can stay in force (until the next
+  // one, or the arm's command timeout if that comes late: `command_hold_s`). The position is the
+  // last joint state carried forward by its velocity over the state's age.
   robot::Vector v = qdot;
-  const double dt = period_s();
+  const double dt = std::max(period_s(), options_.command_hold_s);
   for (int i = 0; i < model_.dof(); ++i) {
     const auto& j = model_.joints[std::size_t(i)];
     if (!std::isfinite(v[i])) throw Error("baxter_ros: non-finite velocity for " + j.name);
@@ -114,12 +116,13 @@ void Driver::send_joint_velocities(const robot::Vector& qdot) {
       ++velocity_clamps_;
     }
     // Stop at a position limit at the end of this period; motion back inside is always allowed.
-    const double next = s.q[i] + v[i] * dt;
+    const double q = s.q[i] + (s.qdot.size() == s.q.size() ? s.qdot[i] * age : 0.0);
+    const double next = q + v[i] * dt;
     if (next > j.upper && v[i] > 0) {
-      v[i] = std::max(0.0, (j.upper - s.q[i]) / dt);
+      v[i] = std::max(0.0, (j.upper - q) / dt);
       ++limit_stops_;
     } else if (next < j.lower && v[i] < 0) {
-      v[i] = std::min(0.0, (j.lower - s.q[i]) / dt);
+      v[i] = std::min(0.0, (j.lower - q) / dt);
       ++limit_stops_;
     }
   }

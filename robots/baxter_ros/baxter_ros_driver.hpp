@@ -26,6 +26,10 @@ struct DriverOptions {
   double start_tolerance_rad = 0.05;
   unsigned gripper_id = 65538;    // the electric parallel gripper's hardware id
   double gripper_time_s = 0.6;    // the arm holds still this long after grip/release (the jaws move)
+  // The arm keeps moving at the last velocity command this long when no new one comes (the Baxter
+  // SDK's joint command timeout). The position limits must hold over it, not only over one period:
+  // under load a command can come late.
+  double command_hold_s = 0.2;
 };
 
 /// The topics of one arm: opened once by the robot and shared by the drivers it hands out, so
