@@ -19,7 +19,7 @@ tree:
     do:
       sequence:
         - pick                      # perceive the bin, plan and execute a grasp and lift
-        - load: {depth: 0.36}       # carry it to the door, 36 cm into the drum (as deep as it goes), release
+        - load: {depth: 0.36, feed: 0.24}  # carry it 36 cm into the drum (as deep as it goes), rise 24 cm inside, release
         - repeat:
             until: nothing_hangs    # the recovery pipeline finds nothing out of place
             max: 3

@@ -570,7 +570,7 @@ TEST(Cli, TaskDescriptorMistakesAreReportedWithTheirPlace) {
   const std::string bad = std::string(CREASE_TEST_FIXTURES) + "/tasks/bad_task.yaml";
   auto r = run("task " + bad);
   EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("4 problems"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("5 problems"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("bad_task.yaml:7:28"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("expected 0.2-2.0 m"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("bad_task.yaml:12:12"), std::string::npos) << r.out;
@@ -578,6 +578,8 @@ TEST(Cli, TaskDescriptorMistakesAreReportedWithTheirPlace) {
   EXPECT_NE(r.out.find("bad_task.yaml:16:11"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("unknown action; known: pick, load, recover"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("expected 0 to 0.36 m"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bad_task.yaml:17:36"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("expected 0 to 0.3 m (the rise inside the drum)"), std::string::npos) << r.out;
   EXPECT_EQ(run("task " + bad + " --episodes 0").code, 2);
   EXPECT_EQ(run("task " + pipeline("tasks/load_machine.yaml") + " --clothes sock").code, 2);
   EXPECT_EQ(run("task /no/such/task.yaml").code, 3);

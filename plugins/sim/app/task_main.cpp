@@ -62,6 +62,7 @@ struct Node {
   enum Kind { act, sequence, repeat, branch } kind = act;
   std::string action;  // pick, load, recover
   double depth_m = 0.2;  // load: how far past the front the hand carries the cloth
+  double feed_m = 0.0;   // load: how far the hand then rises inside the drum before it lets go
   std::vector<Node> children;  // sequence; repeat: [do]; branch: [then, else?]
   std::string condition;  // repeat: until; branch: if
   int max = 1;
@@ -129,11 +130,13 @@ Node parse_node(crease::yaml::Checker& c, const YAML::Node& n, const Task& t) {
   } else if (n["load"]) {
     c.keys(n, {"load"}, {"load"}, "a load");
     out.action = "load";
-    if (n["load"].IsMap() && c.keys(n["load"], {"depth"}, {}, "load")) {
+    if (n["load"].IsMap() && c.keys(n["load"], {"depth", "feed"}, {}, "load")) {
       out.depth_m = c.real(n["load"], "depth", false).value_or(0.2);
       if (out.depth_m < 0 || out.depth_m > 0.36) c.add(n["load"]["depth"], "depth", "expected 0 to 0.36 m (the drum's depth)");
+      out.feed_m = c.real(n["load"], "feed", false).value_or(0.0);
+      if (out.feed_m < 0 || out.feed_m > 0.3) c.add(n["load"]["feed"], "feed", "expected 0 to 0.3 m (the rise inside the drum)");
     } else if (!n["load"].IsNull() && !n["load"].IsMap()) {
-      c.add(n["load"], "load", "expected a map (depth)");
+      c.add(n["load"], "load", "expected a map (depth, feed)");
     }
   } else {
     c.keys(n, {"sequence", "repeat", "if", "load"}, {}, "a tree node");
@@ -389,7 +392,7 @@ class Episode {
       case Node::act:
         if (n.action == "pick") return pick();
         if (n.action == "recover") return recover();
-        return load(n.depth_m);
+        return load(n.depth_m, n.feed_m);
     }
     return false;
   }
@@ -519,7 +522,7 @@ class Episode {
     return !u.lifted.empty();
   }
 
-  bool load(double depth) {
+  bool load(double depth, double feed) {
     Step s;
     s.index = ++step_count_;
     s.action = "load";
@@ -541,7 +544,7 @@ class Episode {
       const std::string& cloth = bb_.holding[k];
       const int held = k < bb_.held_nodes.size() ? bb_.held_nodes[k] : -1;
       const auto u = crease::sim::load_into_machine(*machine_, cloth, depth, seed_ * 7919 + static_cast<std::uint64_t>(s.index),
-                                                    "load" + std::to_string(s.index), held);
+                                                    "load" + std::to_string(s.index), held, feed);
       machine_ = u.scene;
       s.simulated_s += u.simulated_s + 4.0;  // + the carry from the bin to the door (about 1 m at 0.25 m/s)
       char text[160];

@@ -76,12 +76,12 @@ BinUpdate bin_after_grasp(const Truth& before, const JudgeOutcome& o, const std:
 }
 
 LoadUpdate load_into_machine(const Truth& machine, const std::string& cloth, double depth_m, std::uint64_t seed, const std::string& state,
-                             int held_node) {
+                             int held_node, double feed_m) {
   if (!machine.machine) throw Error("load_into_machine: scene " + machine.spec.id() + " has no machine");
   auto world = World::restore(machine);
   auto& w = world->impl();
   LoadUpdate u;
-  u.simulated_s = carry_cloth_into_drum(w, cloth_kind(cloth, machine.spec.stiffness), depth_m, seed, held_node);
+  u.simulated_s = carry_cloth_into_drum(w, cloth_kind(cloth, machine.spec.stiffness), depth_m, seed, held_node, feed_m);
   Truth t = machine;
   t.spec.state = state;
   t.cloth_nodes = world->cloth_nodes();

@@ -222,8 +222,11 @@ void gather_into_rope(World::Impl& w, World::Impl::ClothBody& c, const Eigen::Ve
 
 // Load a cloth into the drum the way a robot might leave it: held by a short edge or a corner,
 // carried through the door ring to a random depth, released; the rest hangs over the ring's lip.
+// `feed_m` > 0 (a robot's load only): at depth the hand rises that far inside the drum before it
+// lets go, drawing the part that trails over the lip in after it (the cloth inside then reaches
+// from the lip down to the drum's floor and up to the hand, not only across to it).
 bool load_into_drum(World::Impl& w, const ClothKind& kind, const MachineGeometry& m, Rng& rng, double& depth_bias, std::string* why,
-                    double fixed_depth, int held_override) {
+                    double fixed_depth, int held_override, double feed_m, double* simulated_s) {
   const int rx = static_cast<int>(std::lround(kind.length_m / 0.01)) + 1, ry = static_cast<int>(std::lround(kind.width_m / 0.01)) + 1;
   // Held by the middle of a short edge (the rest hangs out as a wide sheet) or by a corner (it
   // gathers into a rounded strip, as in the real recording drum/hanging_1).
@@ -260,11 +263,23 @@ bool load_into_drum(World::Impl& w, const ClothKind& kind, const MachineGeometry
   b->m_cfg.kDF = btScalar(0.05);
   move(hold0, p1, 0.4);
   move(p1, p2, 1.2);
-  move(p2, p3, 0.4);
+  double seconds = 0.4 + 1.2;
+  if (feed_m > 0) {
+    // Up the back of the drum, at most to 6 cm under its top, at 0.25 m/s; let go there.
+    Eigen::Vector3d p4 = p2;
+    p4.z() = std::min(p2.z() + feed_m, O.z() + m.drum_radius_m - 0.06);
+    const double rise_s = std::max(0.2, (p4.z() - p2.z()) / 0.25);
+    move(p2, p4, rise_s);
+    seconds += rise_s;
+  } else {
+    move(p2, p3, 0.4);
+    seconds += 0.4;
+  }
   b->m_cfg.kDF = btScalar(0.8);
   release_node(b, held, node_mass);
   w.set_damping(0.02);
   for (int s = 0; s < steps_for(2.0); ++s) w.step();
+  if (simulated_s) *simulated_s = seconds + 2.0;
   const auto nodes = nodes_of(b);
   const double inside = fraction_inside_drum(m, nodes), out = fraction_hanging_out(m, nodes);
   if (why) *why = std::to_string(static_cast<int>(100 * inside)) + "% inside the drum, " + std::to_string(static_cast<int>(100 * out)) +
@@ -274,12 +289,12 @@ bool load_into_drum(World::Impl& w, const ClothKind& kind, const MachineGeometry
   return inside >= 0.15 && out >= 0.10;
 }
 
-double carry_cloth_into_drum(World::Impl& w, const ClothKind& kind, double depth_m, std::uint64_t seed, int held_node) {
+double carry_cloth_into_drum(World::Impl& w, const ClothKind& kind, double depth_m, std::uint64_t seed, int held_node, double feed_m) {
   if (!w.truth.machine) throw Error("carry_cloth_into_drum: the scene has no machine");
   Rng rng(seed * 0xA24BAED4963EE407ull + 0x10AD);
-  double bias = 0;
-  load_into_drum(w, kind, *w.truth.machine, rng, bias, nullptr, depth_m, held_node);
-  return (held_node >= 0 ? 0.6 : 0.3) + 0.4 + 1.2 + 0.4 + 2.0;  // hang, to the ring, in, down, settle (load_into_drum)
+  double bias = 0, seconds = 0;
+  load_into_drum(w, kind, *w.truth.machine, rng, bias, nullptr, depth_m, held_node, feed_m, &seconds);
+  return (held_node >= 0 ? 0.6 : 0.3) + seconds;  // hang, then the carry and the settle (load_into_drum)
 }
 
 }  // namespace crease::sim

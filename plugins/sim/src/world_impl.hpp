@@ -85,12 +85,16 @@ bool drape_over_rim(World::Impl& w, const ClothKind& kind, const BinGeometry& bi
 bool spread_in_bin(World::Impl& w, const ClothKind& kind, const BinGeometry& bin, Rng& rng);
 /// `fixed_depth` >= 0: a robot's load to that depth (episodes); else the generator's adaptive one.
 /// `held` >= 0: hang it from that node (a robot's grasp) instead of a corner or a short edge.
+/// `feed_m` > 0: rise that far inside the drum before letting go (a robot's load; the generator's
+/// loads go down toward the drum's floor). `simulated_s`: the carry's and the settle's seconds.
 bool load_into_drum(World::Impl& w, const ClothKind& kind, const MachineGeometry& m, Rng& rng, double& depth_bias, std::string* why,
-                    double fixed_depth = -1.0, int held = -1);
+                    double fixed_depth = -1.0, int held = -1, double feed_m = 0.0, double* simulated_s = nullptr);
 
 /// The generator's loading motion, for episodes (episode.cpp): a new cloth of `kind` held by a
 /// corner or a short edge is carried through the door ring to `depth_m` past the front and
-/// released, then left to settle. Returns the simulated seconds it took.
-double carry_cloth_into_drum(World::Impl& w, const ClothKind& kind, double depth_m, std::uint64_t seed, int held_node = -1);
+/// released (after rising `feed_m` inside the drum), then left to settle. Returns the simulated
+/// seconds it took.
+double carry_cloth_into_drum(World::Impl& w, const ClothKind& kind, double depth_m, std::uint64_t seed, int held_node = -1,
+                             double feed_m = 0.0);
 
 }  // namespace crease::sim

@@ -32,9 +32,11 @@ struct LoadUpdate {
 /// Carries a cloth of kind `cloth` into the drum of `machine` (a machine scene, with or without
 /// cloths already in it) to `depth_m` past the front, releases it and lets it settle. The cloth
 /// hangs from `held_node` (where the bin grasp pinched it), or from a corner or the middle of a
-/// short edge when it is -1.
+/// short edge when it is -1. `feed_m` > 0: at depth the hand rises that far inside the drum
+/// before it lets go, drawing in the part that trails over the lip; 0: it lowers the cloth
+/// toward the drum's floor and lets go there (the drum scenes' load).
 LoadUpdate load_into_machine(const Truth& machine, const std::string& cloth, double depth_m, std::uint64_t seed,
-                             const std::string& state, int held_node = -1);
+                             const std::string& state, int held_node = -1, double feed_m = 0.0);
 
 /// The machine after a judged recovery push (JudgeOutcome::cloth_nodes_after, already settled).
 Truth machine_after_push(const Truth& before, const JudgeOutcome& outcome, const std::string& state);
