@@ -225,7 +225,7 @@ json run_trial(const Suite& s, const Task& t, const Variant& v, const SceneTrial
   }
   r["status"] = f.status;
   json ms = json::object();
-  for (const auto& tm : f.timings) ms[tm.stage_id] = tm.ms;
+  for (const auto& tm : f.timings) ms[tm.stage_id] = ms.value(tm.stage_id, 0.0) + tm.ms;  // a stage run on two views: both runs
   r["stage_ms"] = ms;
   const std::string key = s.judge + ".outcome";
   if (f.has(key) && f.type_of(key) == PortType::report) {

@@ -30,6 +30,11 @@ void StageContext::end_frame(const std::string& status, const std::string& reaso
   frame_.ended_by = binding_.stage_id;
 }
 
+void StageContext::look_again(const Eigen::Isometry3d& X_SN, const std::string& reason) {
+  end_frame("look_again", reason);
+  frame_.look_request = X_SN;
+}
+
 std::string StageContext::debug_path(const std::string& file) const {
   return debug_dir_ + "/" + binding_.stage_id + "_" + file;
 }

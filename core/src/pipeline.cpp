@@ -751,24 +751,58 @@ bool Pipeline::next(Frame& frame) {
     throw InputError("source '" + spec_.source.id + "' (" + spec_.source.plugin + "): " + e.what());
   }
   if (!got) return false;
-  cloud.check();
+  fill_frame(frame, std::move(cloud), Eigen::Isometry3d::Identity());
   frame.name = source_->frame_name();
-  frame.put(spec_.source.id + ".cloud", std::move(cloud));
-  if (spec_.source.binding.outputs.count("scene"))
-    if (auto scene = source_->scene()) frame.put(spec_.source.id + ".scene", std::move(*scene));
-  if (robot_) {  // where the camera was when the frame was taken (observation pose + hand-eye)
-    Transform X;
-    X.X = robot_->camera_in_base();
-    X.parent = robot_->arm().robot + "_base";
-    X.child = hardware_.camera ? hardware_.camera->frame_id : std::string("camera");
-    frame.put("robot.camera_pose", std::move(X));
-  }
   double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   frame.timings.push_back({spec_.source.id, ms});
   return true;
 }
 
+void Pipeline::fill_frame(Frame& frame, Cloud&& cloud, const Eigen::Isometry3d& X_moved) {
+  cloud.check();
+  frame.put(spec_.source.id + ".cloud", std::move(cloud));
+  if (spec_.source.binding.outputs.count("scene"))
+    if (auto scene = source_->scene()) frame.put(spec_.source.id + ".scene", std::move(*scene));
+  if (robot_) {  // where the camera was when the frame was taken (observation pose + hand-eye)
+    Transform X;
+    X.X = robot_->camera_in_base() * X_moved;
+    X.parent = robot_->arm().robot + "_base";
+    X.child = hardware_.camera ? hardware_.camera->frame_id : std::string("camera");
+    frame.put("robot.camera_pose", std::move(X));
+  }
+}
+
 void Pipeline::process(Frame& frame, const std::string& debug_dir) {
+  process_view(frame, debug_dir);
+  // A stage asked to look again: the source moves its camera (if it can) and every stage runs on
+  // the new view. The camera's motions add up; the frame keeps its name and its earlier timings.
+  Eigen::Isometry3d X_moved = Eigen::Isometry3d::Identity();
+  while (frame.status == "look_again" && frame.look_request && frame.looks < kMaxLooks) {
+    const Eigen::Isometry3d X_SN = *frame.look_request;
+    Cloud cloud;
+    auto t0 = std::chrono::steady_clock::now();
+    bool moved;
+    try {
+      moved = source_->look_again(X_SN, cloud);
+    } catch (const Error&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw InputError("source '" + spec_.source.id + "' (" + spec_.source.plugin + ") could not look again: " + e.what());
+    }
+    if (!moved) return;  // a file or a fixed camera: the frame keeps the stage's look_again
+    X_moved = X_moved * X_SN;
+    Frame next;
+    next.name = frame.name;
+    next.looks = frame.looks + 1;
+    next.timings = frame.timings;
+    fill_frame(next, std::move(cloud), X_moved);
+    next.timings.push_back({spec_.source.id, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count()});
+    frame = std::move(next);
+    process_view(frame, debug_dir);
+  }
+}
+
+void Pipeline::process_view(Frame& frame, const std::string& debug_dir) {
   bool in_fallback = false;
   for (size_t i = 0; i < stages_.size(); ++i) {
     const auto& st = spec_.stages[i];

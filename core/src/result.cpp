@@ -31,6 +31,7 @@ nlohmann::json frame_result_json(const Frame& frame, const PipelineSpec& spec) {
   j["frame"] = frame.name;
   j["status"] = frame.status;
   j["reason"] = frame.reason;
+  if (frame.looks > 0) j["looks"] = frame.looks;  // views taken again after a stage's look_again
   if (!frame.ended_by.empty()) j["ended_by"] = frame.ended_by;
   if (!frame.fallback_stage.empty())
     j["fallback"] = {{"stage", frame.fallback_stage}, {"after", frame.fallback_after}, {"reason", frame.fallback_reason}};
@@ -82,8 +83,8 @@ nlohmann::json frame_result_json(const Frame& frame, const PipelineSpec& spec) {
   j["transforms"] = transforms;
   nlohmann::json t = nlohmann::json::object();
   double total = 0;
-  for (const auto& s : frame.timings) {
-    t[s.stage_id] = s.ms;
+  for (const auto& s : frame.timings) {  // a stage run on several views: the sum of its runs
+    t[s.stage_id] = t.value(s.stage_id, 0.0) + s.ms;
     total += s.ms;
   }
   t["total"] = total;

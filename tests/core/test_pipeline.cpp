@@ -129,6 +129,45 @@ TEST(Pipeline, StageEndsFrameWithReason) {
   EXPECT_TRUE(f.has("s.count"));  // outputs before the end are kept
 }
 
+// A stage that asks to look again gets the view from where it asked the camera to move, and
+// every stage runs on it; a camera that cannot move leaves the frame with the stage's status.
+TEST(Pipeline, LookAgainRunsTheStagesOnTheMovedView) {
+  Pipeline p(load_pipeline(fixture("looks_again.yaml"), test_registry()));
+  Frame f;
+  ASSERT_TRUE(p.next(f));
+  p.process(f, "");
+  EXPECT_EQ(f.status, "ok") << f.reason;
+  EXPECT_EQ(f.looks, 2);  // 1 m: look; 1.5 m: look; 2 m: seen
+  EXPECT_FLOAT_EQ(f.get<Cloud>(p.spec().source.id + ".cloud").points[0].z(), 2.0f);
+  EXPECT_TRUE(f.has("after.count"));
+  EXPECT_EQ(f.name, "probe_1");
+  int stage_runs = 0;
+  for (const auto& t : f.timings) stage_runs += t.stage_id == "s";
+  EXPECT_EQ(stage_runs, 3) << "the stages ran on each view, and the timings keep all three";
+
+  // Nearer than 2.2 m after the most looks a frame gets: it stays look_again.
+  auto spec = load_pipeline(fixture("looks_again.yaml"), test_registry());
+  spec.stages[0].params.set("look_nearer_than", 2.2);
+  Pipeline limited(spec);
+  ASSERT_TRUE(limited.next(f));
+  limited.process(f, "");
+  EXPECT_EQ(f.status, "look_again");
+  EXPECT_EQ(f.looks, Pipeline::kMaxLooks);
+  EXPECT_FALSE(f.has("after.count"));
+
+  // A source that cannot move its camera: the stage's status and reason, no second view.
+  spec = load_pipeline(fixture("looks_again.yaml"), test_registry());
+  spec.source.params.set("movable", false);
+  Pipeline fixed(spec);
+  ASSERT_TRUE(fixed.next(f));
+  fixed.process(f, "");
+  EXPECT_EQ(f.status, "look_again");
+  EXPECT_EQ(f.looks, 0);
+  EXPECT_NE(f.reason.find("too near: 1.0"), std::string::npos) << f.reason;
+  ASSERT_TRUE(f.look_request);
+  EXPECT_DOUBLE_EQ(f.look_request->translation().z(), -0.5);
+}
+
 TEST(Pipeline, StageExceptionNamesStage) {
   Pipeline p(load_pipeline(fixture("fails.yaml"), test_registry()));
   Frame f;

@@ -447,3 +447,88 @@ TEST(RecoveryPipeline, SelectorsAndResultOnASimulatedScene) {
   }
   fs::remove_all(dir);
 }
+
+namespace {
+// The camera level with the upper half of the door, half a metre in front: the front below the
+// opening, where a cloth over the lip hangs, is out of view (40 deg below the optical axis; the
+// PicoFlexx sees 22 deg down).
+sim::Truth looking_too_high(sim::Truth t) {
+  const auto& m = *t.machine;
+  const Eigen::Vector3d eye = m.opening_centre_W + 0.50 * m.front_normal_W + Eigen::Vector3d(0.02, 0, 0.12);
+  const Eigen::Vector3d z = -m.front_normal_W;
+  const Eigen::Vector3d y = -Eigen::Vector3d::UnitZ();
+  t.X_WC.linear() << y.cross(z), y, z;
+  t.X_WC.translation() = eye;
+  return t;
+}
+fs::path save_scene(const sim::Truth& t, const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("crease_look_" + name + "_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  sim::save_truth(dir.string(), t, {});
+  io::write_pcd((dir / "cloud.pcd").string(), render(t, t.spec.seed), true);
+  return dir;
+}
+}  // namespace
+
+// "Nothing differs" is only true of what the camera saw. A view that does not show the front
+// below the door opening ends `look_again`, pitched down; the simulated PicoFlexx then renders
+// the scene from there. Known answers: an empty machine ends nothing_to_recover from the lower
+// view; a hanging cloth out of the first view is found in the second and the target lies on it.
+// A file cannot be looked at again: it keeps `look_again`, never `nothing_to_recover`.
+TEST(RecoveryPipeline, AViewThatMissesTheFrontBelowTheDoorLooksAgainLower) {
+  if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
+  Registry registry({CREASE_PLUGIN_DIR});
+  const std::string descriptor = std::string(CREASE_SOURCE_DIR) + "/pipelines/wm_recovery.yaml";
+  auto run = [&](const fs::path& dir, bool movable) {
+    LoadOptions lo;
+    if (movable) lo.source_params["replay"] = dir.string();
+    else lo.input_override = dir.string();
+    auto spec = load_pipeline(descriptor, registry, lo);
+    Pipeline p(spec);
+    Frame f;
+    EXPECT_TRUE(p.next(f));
+    p.process(f, "");
+    return f;
+  };
+  sim::SceneSpec empty_spec;
+  empty_spec.kind = sim::SceneKind::drum_empty;
+  empty_spec.seed = 2103;
+  const fs::path empty_dir = save_scene(looking_too_high(*sim::cached_scene(empty_spec)), "empty");
+  {
+    const Frame fixed = run(empty_dir, false);
+    EXPECT_EQ(fixed.status, "look_again") << fixed.reason;
+    EXPECT_NE(fixed.reason.find("below the door opening is in view"), std::string::npos) << fixed.reason;
+    ASSERT_TRUE(fixed.look_request);
+    const Eigen::Vector3d new_z = fixed.look_request->linear().col(2);
+    EXPECT_GT(new_z.y(), std::sin(10 * M_PI / 180)) << "the camera should pitch down (image y), by 10-30 deg";
+    const Frame moved = run(empty_dir, true);
+    EXPECT_EQ(moved.status, "nothing_to_recover") << moved.reason;
+    EXPECT_EQ(moved.looks, 1);
+    const auto& rep = moved.get<Report>("segment.registration");
+    std::string mode;
+    for (const auto& [k, v] : rep.texts) if (k == "mode") mode = v;
+    EXPECT_EQ(mode, "known_pose");
+    ASSERT_TRUE(rep.number("watch_coverage"));
+    EXPECT_GE(*rep.number("watch_coverage"), 0.9) << "the lower view shows the front below the door";
+  }
+  sim::SceneSpec spec;
+  spec.kind = sim::SceneKind::drum;
+  spec.cloths = {"small_towel"};
+  spec.seed = 4027;
+  const sim::Truth hanging = looking_too_high(*sim::cached_scene(spec));
+  const fs::path dir = save_scene(hanging, "hanging");
+  const Frame fixed = run(dir, false);
+  EXPECT_EQ(fixed.status, "look_again") << "the cloth is in the first view after all: " << fixed.reason;
+  const Frame moved = run(dir, true);
+  ASSERT_EQ(moved.status, "ok") << moved.reason;
+  EXPECT_EQ(moved.looks, 1);
+  // The target, in the camera frame of the view it was found in, lies on the cloth outside the drum.
+  const Eigen::Isometry3d X_WN = hanging.X_WC * *fixed.look_request;
+  double best = 1e9;
+  const Eigen::Vector3d g = X_WN * moved.get<GraspPose>("select.grasp").position;
+  for (const auto& q : hanging.cloth_nodes[0])
+    if ((q - hanging.machine->opening_centre_W).dot(hanging.machine->front_normal_W) > 0.0) best = std::min(best, (q - g).norm());
+  EXPECT_LT(best, 0.015) << "target off the hanging cloth";
+  fs::remove_all(empty_dir);
+  fs::remove_all(dir);
+}

@@ -25,7 +25,7 @@
 #else
 #define CREASE_ABI_TAG                                                                          \
   "crease-" CREASE_VERSION_STRING "|" CREASE_ABI_COMPILER "|cxx" CREASE_ABI_STR(__cplusplus)   \
-  "|entry2|glibcxx11abi" CREASE_ABI_STR(_GLIBCXX_USE_CXX11_ABI) "|eigen-align" CREASE_ABI_STR(\
+  "|entry3|glibcxx11abi" CREASE_ABI_STR(_GLIBCXX_USE_CXX11_ABI) "|eigen-align" CREASE_ABI_STR(\
       EIGEN_MAX_STATIC_ALIGN_BYTES)
 #endif
 

@@ -38,6 +38,10 @@ class Frame {
   std::string ended_by;              // stage id
   /// Set when a fallback stage took over: which one, what ended the frame before, and why.
   std::string fallback_stage, fallback_after, fallback_reason;
+  /// Set with the status `look_again`: where a stage asks the camera to move (the new camera
+  /// frame in the current one) to see what it needs; `looks`: how many times it has moved.
+  std::optional<Eigen::Isometry3d> look_request;
+  int looks = 0;
 
  private:
   struct Slot {
@@ -84,6 +88,9 @@ class StageContext {
   }
   /// Ends the frame: later stages do not run; status and reason go into the result.
   void end_frame(const std::string& status, const std::string& reason);
+  /// Ends the frame with the status `look_again`, asking the source to move the camera to
+  /// `X_SN` (the new camera frame in the current one) and the pipeline to run on that view.
+  void look_again(const Eigen::Isometry3d& X_SN, const std::string& reason);
   bool ended() const { return frame_.ended; }
 
   bool debug() const { return !debug_dir_.empty(); }

@@ -60,11 +60,16 @@ class Pipeline {
   std::string source_frame_name() const { return source_->frame_name(); }
   /// Runs every stage on the frame, recording times; stops early if a stage ends the frame.
   /// `debug_dir` empty = no debug artefacts. A stage's exception becomes a StageError naming it.
+  /// A frame a stage ends with `look_again` is taken again from where the stage asked the
+  /// camera to move (Source::look_again), up to kMaxLooks times, when the source can move.
   void process(Frame& frame, const std::string& debug_dir);
+  static constexpr int kMaxLooks = 2;
   /// The robot and camera every stage was connected to (hardware_.robot points into robot_).
   const Hardware& hardware() const { return hardware_; }
 
  private:
+  void process_view(Frame& frame, const std::string& debug_dir);
+  void fill_frame(Frame& frame, Cloud&& cloud, const Eigen::Isometry3d& X_moved);
   PipelineSpec spec_;
   std::shared_ptr<Robot> robot_;
   Hardware hardware_;

@@ -61,6 +61,14 @@ class BOOST_SYMBOL_VISIBLE Source {
   /// The simulated scene of the frame just read, when it is one; written to `<id>.scene` when
   /// the source declares a `scene` output (a judge takes it from there).
   virtual std::optional<SceneRef> scene() const { return std::nullopt; }
+  /// Moves the camera to `X_SN` (the new camera frame in the one of the frame just read) and
+  /// fills `cloud` with a frame taken from there: a stage asked to look again
+  /// (StageContext::look_again). False when this source cannot move its camera (files,
+  /// recordings, a fixed sensor); the frame then keeps the stage's `look_again` status.
+  virtual bool look_again(const Eigen::Isometry3d& X_SN, Cloud& cloud) {
+    (void)X_SN, (void)cloud;
+    return false;
+  }
 };
 
 /// The table a plugin library exports. Plain data and function pointers: the only thing the

@@ -8,7 +8,10 @@
 // 2. Point-to-plane ICP, coarse to fine. Not accepted (fitness, inlier RMSE) = the frame ends
 //    `registration_failed` with the reason, and never yields a grasp.
 // 3. Difference map on the aligned model's front plane; no differing points = the frame ends
-//    `nothing_to_recover`.
+//    `nothing_to_recover`, if the view shows the front below the door opening, where a cloth
+//    left over the lip hangs. If it does not (the camera looks too high), the frame ends
+//    `look_again`, asking the camera to pitch down until it does: "nothing differs" is only
+//    true of what was seen.
 #include <crease/machine/registration.hpp>
 #include <crease/perception/debug_image.hpp>
 #include <crease/param_struct.hpp>
@@ -81,6 +84,8 @@ struct Params {
   double max_distance = machine::DifferenceParams().max_distance_m;
   long long icp_max_points = machine::RegistrationParams().icp_max_points;
   long long min_points = 80;
+  double watch_below = 0.15;
+  double min_watch_coverage = 0.9;
 
   template <class A>
   void describe(A& a) {
@@ -125,6 +130,11 @@ struct Params {
     a.integer("icp_max_points", icp_max_points, 100, 1000000,
               "ICP: at most this many scene points (evenly strided after the voxel grid)");
     a.integer("min_points", min_points, 1, 1000000, "fewer misplaced points than this = nothing to recover");
+    a.real("watch_below", watch_below, "m", 0.0, 0.6,
+           "nothing to recover only if the view shows the front this far below the door opening (where a cloth over the lip "
+           "hangs), else look again, pitched down; 0 = never look again");
+    a.real("min_watch_coverage", min_watch_coverage, "", 0.0, 1.0,
+           "fraction of that band (2 cm cells, the opening's width) that must hold scene points");
   }
 };
 }  // namespace
@@ -180,6 +190,8 @@ class DrumRegistration final : public Stage {
     diff_.min_component_points = static_cast<int>(params.min_component_points);
     diff_.max_distance_m = params.max_distance;
     min_points_ = static_cast<std::size_t>(params.min_points);
+    watch_below_ = params.watch_below;
+    min_watch_coverage_ = params.min_watch_coverage;
     start_ = params.start;
     registrar_ = std::make_unique<machine::Registrar>(machine::load_model(machine::find_model(params.model)), r);
     if (start_ == "known_pose" && !registrar_->model().X_WM)
@@ -264,6 +276,12 @@ class DrumRegistration final : public Stage {
       }
       vis::save_png(ctx.debug_path("misplaced.png"), img);
     }
+    std::optional<Look> look;
+    if (d.misplaced_count < min_points_ && watch_below_ > 0 && K) {
+      double coverage = -1;
+      look = look_lower(c, *K, model, reg.X_CM, d.front_C, coverage);
+      if (coverage >= 0) rep.set("watch_coverage", coverage);
+    }
     ctx.output("inside", mask);
     ctx.output("cloth", std::move(mask));
     ctx.output("plane", d.front_C);
@@ -272,12 +290,69 @@ class DrumRegistration final : public Stage {
     ctx.output("X_CM", make_transform(reg.X_CM, "machine"));
     ctx.output("drum", drum);
     ctx.output("registration", std::move(rep));
-    if (d.misplaced_count < min_points_)
-      ctx.end_frame("nothing_to_recover", "no cloth out of place: " + std::to_string(d.misplaced_count) + " points lie more than " +
-                                              std::to_string(static_cast<int>(diff_.threshold_m * 1000)) + " mm in front of the machine model");
+    if (d.misplaced_count >= min_points_) return;
+    const std::string nothing = "no cloth out of place: " + std::to_string(d.misplaced_count) + " points lie more than " +
+                                std::to_string(static_cast<int>(diff_.threshold_m * 1000)) + " mm in front of the machine model";
+    if (look) {
+      last_ = look->X_SN.inverse() * reg.X_CM;  // a warm start for the next view
+      return ctx.look_again(look->X_SN, nothing + ", but only " + std::to_string(static_cast<int>(100 * look->coverage)) +
+                                              "% of the front " + std::to_string(static_cast<int>(100 * watch_below_)) +
+                                              " cm below the door opening is in view: looking again, " +
+                                            std::to_string(static_cast<int>(std::lround(look->pitch_deg))) + " deg lower");
+    }
+    ctx.end_frame("nothing_to_recover", nothing);
   }
 
  private:
+  struct Look {
+    Eigen::Isometry3d X_SN;  // the camera pitched down about its optical centre
+    double coverage = 0, pitch_deg = 0;
+  };
+  // The band of the front under the door opening where a cloth left over the lip hangs: as wide
+  // as the opening, from 3 cm under the door ring down to watch_below. If too few of its cells
+  // hold a scene point (on the panel, or anything in front of it), the view does not show it;
+  // returns the pitch that brings the band's lower edge 3 deg inside the image. Down is the
+  // world's (the camera pose, or the model's pose in the world); with neither, never.
+  std::optional<Look> look_lower(const Cloud& c, const Pinhole& K, const machine::MachineModel& model, const Eigen::Isometry3d& X_CM,
+                                 const Plane& front_C, double& coverage) const {
+    std::optional<Eigen::Vector3d> up_C;
+    if (c.X_WS) up_C = c.X_WS->linear().transpose() * Eigen::Vector3d::UnitZ();
+    else if (model.X_WM) up_C = X_CM.linear() * model.X_WM->linear().transpose() * Eigen::Vector3d::UnitZ();
+    if (!up_C) return std::nullopt;
+    const Eigen::Vector3d n = front_C.normal.normalized();
+    Eigen::Vector3d down = -(*up_C - up_C->dot(n) * n);
+    if (down.norm() < 0.5) return std::nullopt;  // the front lies nearly flat: no "below"
+    down.normalize();
+    const Eigen::Vector3d side = n.cross(down);
+    const Eigen::Vector3d o = X_CM * model.opening_centre;
+    const double r = model.opening_radius_m, top = r + 0.03, bottom = r + watch_below_, cell = 0.02;
+    if (bottom <= top) return std::nullopt;
+    const int ns = static_cast<int>(std::ceil(2 * r / cell)), nt = static_cast<int>(std::ceil((bottom - top) / cell));
+    std::vector<char> seen(static_cast<std::size_t>(ns * nt), 0);
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      if (!c.valid(i)) continue;
+      const Eigen::Vector3d e = c.points[i].cast<double>() - o;
+      const double h = e.dot(n), u = e.dot(side) + r, t = e.dot(down) - top;
+      if (h < -0.03 || h > 0.6 || u < 0 || t < 0) continue;
+      const int iu = static_cast<int>(u / cell), it = static_cast<int>(t / cell);
+      if (iu < ns && it < nt) seen[static_cast<std::size_t>(it * ns + iu)] = 1;
+    }
+    coverage = static_cast<double>(std::count(seen.begin(), seen.end(), 1)) / static_cast<double>(seen.size());
+    if (coverage >= min_watch_coverage_) return std::nullopt;
+    // The band's lower edge, below the opening centre, against the image's lower edge (y down).
+    const Eigen::Vector3d b = o + down * bottom;
+    if (b.z() <= 0.05) return std::nullopt;
+    const double edge = std::atan2(K.height - 1 - K.cy, K.fy) - 3.0 * M_PI / 180.0;
+    const double pitch = std::atan2(b.y(), b.z()) - edge;
+    if (pitch < 2.0 * M_PI / 180.0) return std::nullopt;  // in the image already: hidden, not out of view
+    Look look;
+    look.coverage = coverage;
+    look.pitch_deg = std::min(pitch, 30.0 * M_PI / 180.0) * 180.0 / M_PI;
+    look.X_SN = Eigen::Isometry3d::Identity();
+    look.X_SN.linear() = Eigen::AngleAxisd(-look.pitch_deg * M_PI / 180.0, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    return look;
+  }
+  double watch_below_ = 0.15, min_watch_coverage_ = 0.9;
   std::unique_ptr<machine::Registrar> registrar_;
   machine::DifferenceParams diff_;
   std::size_t min_points_ = 80;

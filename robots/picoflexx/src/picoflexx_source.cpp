@@ -58,6 +58,10 @@ class PicoFlexxSource final : public crease::Source {
     lens_.fx = k[0], lens_.fy = k[1], lens_.cx = k[2], lens_.cy = k[3];
     lens_.k1 = d[0], lens_.k2 = d[1], lens_.p1 = d[2], lens_.p2 = d[3], lens_.k3 = d[4];
     mode_ = picoflexx::use_case(p.text("mode"));
+    picoflexx::NoiseModel noise;
+    noise.sigma_at_half_metre_m = p.real("noise_at_half_metre");
+    noise.flying_pixel_probability = p.real("flying_pixels");
+    sensor_ = std::make_unique<picoflexx::Sensor>(lens_, noise, mode_);  // also a saved scene's second look
     if (!replay_.empty()) {
       collect_replay_files();
       return;
@@ -72,10 +76,6 @@ class PicoFlexxSource final : public crease::Source {
     }
     seed_ = static_cast<std::uint64_t>(p.integer("seed"));
     frames_ = p.integer("frames");
-    picoflexx::NoiseModel noise;
-    noise.sigma_at_half_metre_m = p.real("noise_at_half_metre");
-    noise.flying_pixel_probability = p.real("flying_pixels");
-    sensor_ = std::make_unique<picoflexx::Sensor>(lens_, noise, mode_);
   }
 
   bool next(crease::Cloud& cloud) override {
@@ -93,8 +93,10 @@ class PicoFlexxSource final : public crease::Source {
         if (camera_pose_) cloud.X_WS = perturbed(truth->X_WC, truth->spec.seed);
         sim::remember_scene(truth);
         scene_ = SceneRef{truth->spec.id(), file.parent_path().string()};
+        truth_ = truth;
       } else {
         scene_.reset();  // a recording: no scene to judge in
+        truth_.reset();
       }
       return true;
     }
@@ -106,6 +108,25 @@ class PicoFlexxSource final : public crease::Source {
     if (camera_pose_) cloud.X_WS = perturbed(truth->X_WC, spec.seed);
     name_ = std::string(sim::scene_kind_name(spec.kind)) + "_" + std::to_string(spec.seed);
     scene_ = SceneRef{truth->spec.id(), ""};
+    truth_ = truth;
+    return true;
+  }
+
+  // A simulated scene is rendered again from the moved camera, as the arm would move it: a new
+  // scene state ("<state>look<n>") with the same cloths, so that the judge finds the camera the
+  // grasp was perceived from. A recording cannot be looked at again.
+  bool look_again(const Eigen::Isometry3d& X_SN, crease::Cloud& cloud) override {
+    using namespace crease;
+    if (!truth_) return false;
+    auto moved = std::make_shared<sim::Truth>(*truth_);
+    moved->X_WC = truth_->X_WC * X_SN;
+    moved->spec.state = truth_->spec.state + "look" + std::to_string(++looks_);
+    sim::remember_scene(moved);
+    cloud = picoflexx::render_truth(*sensor_, *moved, moved->spec.seed);
+    if (camera_pose_) cloud.X_WS = perturbed(moved->X_WC, moved->spec.seed);
+    cloud.origin = moved->spec.id();
+    scene_ = SceneRef{moved->spec.id(), ""};
+    truth_ = moved;
     return true;
   }
   std::optional<crease::SceneRef> scene() const override { return scene_; }
@@ -168,6 +189,8 @@ class PicoFlexxSource final : public crease::Source {
   crease::picoflexx::Intrinsics lens_;
   crease::picoflexx::UseCase mode_;
   std::optional<crease::SceneRef> scene_;
+  std::shared_ptr<const crease::sim::Truth> truth_;  // the scene of the frame just read (none: a recording)
+  int looks_ = 0;
 };
 
 CREASE_PLUGIN(PicoFlexxSource)
