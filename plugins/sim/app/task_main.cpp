@@ -412,7 +412,11 @@ class Episode {
     p.dir = out_ + "/" + name;
     const std::string scene_dir = p.dir + "/scene";
     fs::create_directories(scene_dir);
-    p.cloud = crease::picoflexx::render_truth(sensor_, scene, seed_ * 1000 + static_cast<std::uint64_t>(step.index));
+    // Each action draws from its own stream (the n-th view of the bin, the n-th of the door), not
+    // from the step number: two variants of the door step then see the same bin views, grasp the
+    // same way there, and differ only where the door step does (paired comparisons).
+    const int nth = ++views_[which];
+    p.cloud = crease::picoflexx::render_truth(sensor_, scene, seed_ * 1000 + (which == "pick" ? 0u : 500u) + static_cast<std::uint64_t>(nth));
     crease::io::write_pcd(scene_dir + "/cloud.pcd", p.cloud, true);
     crease::sim::save_truth(scene_dir, scene, {});
     crease::LoadOptions o;
@@ -543,7 +547,7 @@ class Episode {
     for (std::size_t k = 0; k < bb_.holding.size(); ++k) {
       const std::string& cloth = bb_.holding[k];
       const int held = k < bb_.held_nodes.size() ? bb_.held_nodes[k] : -1;
-      const auto u = crease::sim::load_into_machine(*machine_, cloth, depth, seed_ * 7919 + static_cast<std::uint64_t>(s.index),
+      const auto u = crease::sim::load_into_machine(*machine_, cloth, depth, seed_ * 7919 + static_cast<std::uint64_t>(++loads_),
                                                     "load" + std::to_string(s.index), held, feed);
       machine_ = u.scene;
       s.simulated_s += u.simulated_s + 4.0;  // + the carry from the bin to the door (about 1 m at 0.25 m/s)
@@ -656,7 +660,8 @@ class Episode {
   crease::picoflexx::Sensor sensor_;
   std::optional<crease::sim::Truth> bin_, machine_;
   std::vector<std::string> clothes_, dropped_;
-  int loaded_ = 0, step_count_ = 0;
+  int loaded_ = 0, step_count_ = 0, loads_ = 0;
+  std::map<std::string, int> views_;  // views rendered so far, per action (noise streams)
   Blackboard bb_;
   std::vector<Step> steps_;
   std::vector<View> frames_;
