@@ -224,6 +224,7 @@ json run_trial(const Suite& s, const Task& t, const Variant& v, const SceneTrial
     return r;
   }
   r["status"] = f.status;
+  if (f.looks > 0) r["looks"] = f.looks;  // views taken again (look_again)
   json ms = json::object();
   for (const auto& tm : f.timings) ms[tm.stage_id] = ms.value(tm.stage_id, 0.0) + tm.ms;  // a stage run on two views: both runs
   r["stage_ms"] = ms;
