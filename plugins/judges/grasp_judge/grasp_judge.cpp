@@ -126,8 +126,7 @@ class GraspJudge final : public crease::Stage {
     if (!scene->id.empty()) truth = sim::find_scene(scene->id);
     if (!truth && !scene->directory.empty()) {
       // A saved `crease sim` scene: its truth is in the folder.
-      truth = std::make_shared<const sim::Truth>(sim::load_truth(scene->directory));
-      sim::remember_scene(truth);
+      truth = sim::remember_scene(sim::load_truth(scene->directory));
     }
     if (!truth) truth = sim::cached_scene(sim::SceneSpec::parse(scene->id));  // regenerate: deterministic
     const std::string scene_id = truth->spec.id();

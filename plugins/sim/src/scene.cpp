@@ -405,9 +405,11 @@ std::shared_ptr<const Truth> find_scene(const std::string& id) {
   return nullptr;
 }
 
-void remember_scene(std::shared_ptr<const Truth> truth) {
+std::shared_ptr<const Truth> remember_scene(Truth truth) {
+  auto t = std::make_shared<const Truth>(std::move(truth));
   std::lock_guard<std::mutex> lock(cache_mutex);
-  insert(std::move(truth));
+  insert(t);
+  return t;
 }
 
 std::shared_ptr<const Truth> cached_scene(const SceneSpec& spec) {
@@ -416,9 +418,7 @@ std::shared_ptr<const Truth> cached_scene(const SceneSpec& spec) {
     throw Error("scene " + spec.id() + " was changed by an episode (grasps, loads) and cannot be regenerated from its id; "
                 "read it from the folder the episode saved it to");
   auto world = World::generate(spec);
-  auto t = std::make_shared<const Truth>(world->truth());
-  remember_scene(t);
-  return t;
+  return remember_scene(world->truth());
 }
 
 }  // namespace crease::sim

@@ -88,10 +88,9 @@ class PicoFlexxSource final : public crease::Source {
       cloud = io::read_cloud(file.string());
       if (fs::exists(file.parent_path() / "truth.json")) {
         // A saved simulated scene: make its truth findable by the judge.
-        auto truth = std::make_shared<const sim::Truth>(sim::load_truth(file.parent_path().string()));
+        const auto truth = sim::remember_scene(sim::load_truth(file.parent_path().string()));
         cloud.origin = truth->spec.id();
         if (camera_pose_) cloud.X_WS = perturbed(truth->X_WC, truth->spec.seed);
-        sim::remember_scene(truth);
         scene_ = SceneRef{truth->spec.id(), file.parent_path().string()};
         truth_ = truth;
       } else {
@@ -118,10 +117,10 @@ class PicoFlexxSource final : public crease::Source {
   bool look_again(const Eigen::Isometry3d& X_SN, crease::Cloud& cloud) override {
     using namespace crease;
     if (!truth_) return false;
-    auto moved = std::make_shared<sim::Truth>(*truth_);
-    moved->X_WC = truth_->X_WC * X_SN;
-    moved->spec.state = truth_->spec.state + "look" + std::to_string(++looks_);
-    sim::remember_scene(moved);
+    sim::Truth view = *truth_;
+    view.X_WC = truth_->X_WC * X_SN;
+    view.spec.state = truth_->spec.state + "look" + std::to_string(++looks_);
+    const auto moved = sim::remember_scene(std::move(view));
     cloud = picoflexx::render_truth(*sensor_, *moved, moved->spec.seed);
     if (camera_pose_) cloud.X_WS = perturbed(moved->X_WC, moved->spec.seed);
     cloud.origin = moved->spec.id();

@@ -121,8 +121,12 @@ class World {
 /// Settled scenes by id, shared in the process (the source that renders a scene and the
 /// judge that grasps in it both link this library): generated once, then reused.
 std::shared_ptr<const Truth> cached_scene(const SceneSpec& spec);
-/// Registers a truth read from disk so a judge can find clouds that came from a dataset.
-void remember_scene(std::shared_ptr<const Truth> truth);
+/// Registers a truth read from disk (or a view of a scene from another camera) so that a judge
+/// finds the clouds that came from it; returns the shared copy. It takes the truth by value and
+/// makes the shared pointer here, in this library: a pointer made in a plugin would leave its
+/// deleter in that plugin's code, and the process-wide cache outlives the plugins (a crash at
+/// exit once a registry has unloaded them).
+std::shared_ptr<const Truth> remember_scene(Truth truth);
 std::shared_ptr<const Truth> find_scene(const std::string& id);
 
 /// Dataset IO: truth.json + cloth_<i>.ply (+ static.ply); float-exact node positions.
