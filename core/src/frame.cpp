@@ -35,6 +35,11 @@ void StageContext::look_again(const Eigen::Isometry3d& X_SN, const std::string& 
   frame_.look_request = X_SN;
 }
 
+void StageContext::end_frame_or_look_again(const std::string& status, const std::string& reason, const Eigen::Isometry3d& X_SN) {
+  end_frame(status, reason);
+  frame_.look_request = X_SN;
+}
+
 std::string StageContext::debug_path(const std::string& file) const {
   return debug_dir_ + "/" + binding_.stage_id + "_" + file;
 }

@@ -777,7 +777,7 @@ void Pipeline::process(Frame& frame, const std::string& debug_dir) {
   // A stage asked to look again: the source moves its camera (if it can) and every stage runs on
   // the new view. The camera's motions add up; the frame keeps its name and its earlier timings.
   Eigen::Isometry3d X_moved = Eigen::Isometry3d::Identity();
-  while (frame.status == "look_again" && frame.look_request && frame.looks < kMaxLooks) {
+  while (frame.look_request && frame.looks < kMaxLooks) {
     const Eigen::Isometry3d X_SN = *frame.look_request;
     Cloud cloud;
     auto t0 = std::chrono::steady_clock::now();
@@ -789,7 +789,7 @@ void Pipeline::process(Frame& frame, const std::string& debug_dir) {
     } catch (const std::exception& e) {
       throw InputError("source '" + spec_.source.id + "' (" + spec_.source.plugin + ") could not look again: " + e.what());
     }
-    if (!moved) return;  // a file or a fixed camera: the frame keeps the stage's look_again
+    if (!moved) return;  // a file or a fixed camera: the frame keeps the stage's status (look_again, or its verdict)
     X_moved = X_moved * X_SN;
     Frame next;
     next.name = frame.name;

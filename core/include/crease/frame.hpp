@@ -38,8 +38,9 @@ class Frame {
   std::string ended_by;              // stage id
   /// Set when a fallback stage took over: which one, what ended the frame before, and why.
   std::string fallback_stage, fallback_after, fallback_reason;
-  /// Set with the status `look_again`: where a stage asks the camera to move (the new camera
-  /// frame in the current one) to see what it needs; `looks`: how many times it has moved.
+  /// Where a stage asks the camera to move (the new camera frame in the current one) to see what
+  /// it needs: with the status `look_again`, or with a verdict that stands if the camera cannot
+  /// move (StageContext::end_frame_or_look_again); `looks`: how many times it has moved.
   std::optional<Eigen::Isometry3d> look_request;
   int looks = 0;
 
@@ -91,6 +92,10 @@ class StageContext {
   /// Ends the frame with the status `look_again`, asking the source to move the camera to
   /// `X_SN` (the new camera frame in the current one) and the pipeline to run on that view.
   void look_again(const Eigen::Isometry3d& X_SN, const std::string& reason);
+  /// Ends the frame with `status` (a verdict on this view, e.g. `registration_failed`) and asks
+  /// the source to move the camera to `X_SN` all the same: if it can, the pipeline runs on the
+  /// new view; if it cannot (a file, a fixed camera, the look limit), the verdict stands.
+  void end_frame_or_look_again(const std::string& status, const std::string& reason, const Eigen::Isometry3d& X_SN);
   bool ended() const { return frame_.ended; }
 
   bool debug() const { return !debug_dir_.empty(); }

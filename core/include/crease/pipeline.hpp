@@ -60,8 +60,9 @@ class Pipeline {
   std::string source_frame_name() const { return source_->frame_name(); }
   /// Runs every stage on the frame, recording times; stops early if a stage ends the frame.
   /// `debug_dir` empty = no debug artefacts. A stage's exception becomes a StageError naming it.
-  /// A frame a stage ends with `look_again` is taken again from where the stage asked the
-  /// camera to move (Source::look_again), up to kMaxLooks times, when the source can move.
+  /// A frame a stage ends with a look request (`look_again`, or a verdict with
+  /// end_frame_or_look_again) is taken again from where the stage asked the camera to move
+  /// (Source::look_again), up to kMaxLooks times, when the source can move.
   void process(Frame& frame, const std::string& debug_dir);
   static constexpr int kMaxLooks = 2;
   /// The robot and camera every stage was connected to (hardware_.robot points into robot_).

@@ -64,7 +64,8 @@ class BOOST_SYMBOL_VISIBLE Source {
   /// Moves the camera to `X_SN` (the new camera frame in the one of the frame just read) and
   /// fills `cloud` with a frame taken from there: a stage asked to look again
   /// (StageContext::look_again). False when this source cannot move its camera (files,
-  /// recordings, a fixed sensor); the frame then keeps the stage's `look_again` status.
+  /// recordings, a fixed sensor); the frame then keeps the stage's status (`look_again`, or
+  /// the verdict it gave with end_frame_or_look_again).
   virtual bool look_again(const Eigen::Isometry3d& X_SN, Cloud& cloud) {
     (void)X_SN, (void)cloud;
     return false;

@@ -6,7 +6,10 @@
 //    else `cold`: FPFH + SampleConsensusPrerejective. Warm and known-pose starts run ICP only and
 //    fall back to the global step when the fitness drops.
 // 2. Point-to-plane ICP, coarse to fine. Not accepted (fitness, inlier RMSE) = the frame ends
-//    `registration_failed` with the reason, and never yields a grasp.
+//    `registration_failed` with the reason, and never yields a grasp. When the source can move
+//    its camera, a refused view is taken again, turned toward the door opening of the best
+//    refused fit (a view pitched onto panel and floor does not fix the machine's position; one
+//    centred on the opening does).
 // 3. Difference map on the aligned model's front plane; no differing points = the frame ends
 //    `nothing_to_recover`, if the view shows the front below the door opening, where a cloth
 //    left over the lip hangs. If it does not (the camera looks too high), the frame ends
@@ -86,6 +89,8 @@ struct Params {
   long long min_points = 80;
   double watch_below = 0.15;
   double min_watch_coverage = 0.9;
+  double refused_look_turn = 30.0;
+  double max_up_error = machine::RegistrationParams().max_up_error_rad * 180.0 / M_PI;
 
   template <class A>
   void describe(A& a) {
@@ -135,6 +140,12 @@ struct Params {
            "hangs), else look again, pitched down; 0 = never look again");
     a.real("min_watch_coverage", min_watch_coverage, "", 0.0, 1.0,
            "fraction of that band (2 cm cells, the opening's width) that must hold scene points");
+    a.real("max_up_error", max_up_error, "deg", 0.0, 90.0,
+           "cold start with the camera pose known: a fit whose machine up is this far off the world's is refused (a view of "
+           "floor, panel and the ring's lower lip also fits the model upside down); 0 = no check");
+    a.real("refused_look_turn", refused_look_turn, "deg", 0.0, 60.0,
+           "a refused registration looks again, the camera turned (at most this far) toward the door opening of the best "
+           "refused fit; 0 = never. From a file or a fixed camera the frame ends registration_failed");
   }
 };
 }  // namespace
@@ -181,6 +192,7 @@ class DrumRegistration final : public Stage {
     r.robust_scale_m = params.robust_scale;
     r.min_fitness = params.min_fitness;
     r.max_rmse_m = params.max_rmse;
+    r.max_up_error_rad = params.max_up_error * M_PI / 180.0;
     if (r.icp_end_distance_m > r.icp_start_distance_m) throw Error("icp_end_distance must not exceed icp_start_distance");
     if (r.feature_radius_m <= r.normal_radius_m) throw Error("feature_radius must exceed normal_radius (FPFH needs a wider support than the normals)");
     diff_.resolution_m = params.resolution;
@@ -192,6 +204,7 @@ class DrumRegistration final : public Stage {
     min_points_ = static_cast<std::size_t>(params.min_points);
     watch_below_ = params.watch_below;
     min_watch_coverage_ = params.min_watch_coverage;
+    refused_look_turn_rad_ = params.refused_look_turn * M_PI / 180.0;
     start_ = params.start;
     registrar_ = std::make_unique<machine::Registrar>(machine::load_model(machine::find_model(params.model)), r);
     if (start_ == "known_pose" && !registrar_->model().X_WM)
@@ -248,8 +261,16 @@ class DrumRegistration final : public Stage {
     }
     if (!reg.ok) {
       last_.reset();
+      const std::string failed = "the machine model was not registered: " + reg.reason;
+      if (const auto look = machine::look_toward_opening(model, reg, refused_look_turn_rad_)) {
+        rep.set("look_turn_deg", look->turn_rad * 180.0 / M_PI);
+        ctx.output("registration", std::move(rep));
+        return ctx.end_frame_or_look_again("registration_failed", failed + "; looking again, turned " +
+                                               std::to_string(static_cast<int>(std::lround(look->turn_rad * 180.0 / M_PI))) +
+                                               " deg toward the door opening of the best refused fit", look->X_SN);
+      }
       ctx.output("registration", std::move(rep));
-      return ctx.end_frame("registration_failed", "the machine model was not registered: " + reg.reason);
+      return ctx.end_frame("registration_failed", failed);
     }
     last_ = reg.X_CM;
     const auto t1 = std::chrono::steady_clock::now();
@@ -352,7 +373,7 @@ class DrumRegistration final : public Stage {
     look.X_SN.linear() = Eigen::AngleAxisd(-look.pitch_deg * M_PI / 180.0, Eigen::Vector3d::UnitX()).toRotationMatrix();
     return look;
   }
-  double watch_below_ = 0.15, min_watch_coverage_ = 0.9;
+  double watch_below_ = 0.15, min_watch_coverage_ = 0.9, refused_look_turn_rad_ = 30.0 * M_PI / 180.0;
   std::unique_ptr<machine::Registrar> registrar_;
   machine::DifferenceParams diff_;
   std::size_t min_points_ = 80;

@@ -227,6 +227,16 @@ struct Registrar::Impl {
     return planes;
   }
 
+  // The world's up in the camera during one cold() call, when the cloud carries the camera's
+  // orientation and the model its pose in the world (see RegistrationParams::max_up_error_rad).
+  std::optional<Eigen::Vector3d> frame_up_C;
+  // A hypothesis X_MC stands upright (within max_up_error_rad), or nothing is known of up.
+  bool upright(const Eigen::Isometry3d& X_MC) const {
+    if (!frame_up_C) return true;
+    const Eigen::Vector3d machine_up_C = X_MC.linear().transpose() * model.X_WM->linear().transpose() * Eigen::Vector3d::UnitZ();
+    return std::acos(std::clamp(machine_up_C.dot(*frame_up_C), -1.0, 1.0)) <= p.max_up_error_rad;
+  }
+
   // The plane_opening global step. Returns candidate X_MC starts, best first (empty: not found).
   std::vector<Eigen::Isometry3d> plane_opening(const Cloud& cloud, const std::vector<Eigen::Vector3f>& coarse,
                                                const std::vector<Plane>& planes, std::string& why) const {
@@ -287,6 +297,7 @@ struct Registrar::Impl {
           Eigen::Isometry3d X_CM = Eigen::Isometry3d::Identity();
           X_CM.linear() = Eigen::AngleAxisd(a, pl.normal).toRotationMatrix() * R0;
           X_CM.translation() = centre_C - X_CM.linear() * model.opening_centre;
+          if (!upright(X_CM.inverse())) continue;  // gravity fixes the roll, when it is known
           double f = 0, e = 0;
           const Eigen::Isometry3d X_MC = icp_with(coarse_p, coarse, X_CM.inverse(), f, e);
           hyps.push_back({f, X_MC});
@@ -397,7 +408,7 @@ struct Registrar::Impl {
           Eigen::Isometry3d X_MC = Eigen::Isometry3d::Identity();
           X_MC.linear() = B_M * R2 * B_S.transpose();
           X_MC.translation() = m0 + uM * t.x() + vM * t.y() + pl.offset * nM;
-          on_plane.push_back({best, X_MC, k});
+          if (upright(X_MC)) on_plane.push_back({best, X_MC, k});
         }
       }
       // The best four rolls of every plane, 20 deg apart, two shifts each (a floor seen wide can
@@ -616,6 +627,7 @@ RegistrationResult Registrar::refine(const Cloud& cloud, const Eigen::Isometry3d
   if (mode == "cold") p.icp_iterations = p.icp_iterations * 3 / 2;
   RegistrationResult r;
   r.mode = mode;
+  r.refined = true;
   const auto t0 = Clock::now();
   const auto src = icp_points_of(cloud, I.p.icp_voxel_m, I.p.icp_max_points);
   r.scene_points = static_cast<int>(src.size());
@@ -645,6 +657,17 @@ RegistrationResult Registrar::refine(const Cloud& cloud, const Eigen::Isometry3d
 
 RegistrationResult Registrar::cold(const Cloud& cloud) {
   auto& I = *impl_;
+  // Which way is up, when the camera's orientation in the world is known (a robot's FK, even
+  // when its hand-eye or the machine's place is not trusted): a view of the floor, the panel and
+  // the door ring's lower lip matches the model turned upside down (its top, the panel, the upper
+  // lip) about as well as the right way up, and a view of the round opening alone fixes no roll.
+  // Hypotheses and fits whose machine up is more than max_up_error_rad off the world's are dropped.
+  I.frame_up_C.reset();
+  if (cloud.X_WS && I.model.X_WM && I.p.max_up_error_rad > 0) I.frame_up_C = cloud.X_WS->linear().transpose() * Eigen::Vector3d::UnitZ();
+  struct ResetUp {
+    Impl& impl;
+    ~ResetUp() { impl.frame_up_C.reset(); }
+  } reset_up{I};
   RegistrationResult r;
   r.mode = "cold";
   auto t0 = Clock::now();
@@ -698,12 +721,23 @@ RegistrationResult Registrar::cold(const Cloud& cloud) {
   auto refine_all = [&](const std::vector<Eigen::Isometry3d>& from) {
     for (const auto& X_MC : from) {
       RegistrationResult fine = refine(cloud, X_MC.inverse(), "cold");
+      if (I.frame_up_C) {
+        const Eigen::Vector3d machine_up_C = fine.X_CM.linear() * I.model.X_WM->linear().transpose() * Eigen::Vector3d::UnitZ();
+        const double off = std::acos(std::clamp(machine_up_C.dot(*I.frame_up_C), -1.0, 1.0));
+        if (off > I.p.max_up_error_rad) {
+          fine.reason = "the machine would stand " + std::to_string(static_cast<int>(std::lround(off * 180 / M_PI))) + " deg off upright";
+          fine.ok = false;
+          fine.upright = false;
+        }
+      }
       // Every start is refined and the closest fit wins: on the near-symmetric front a wrong
       // start (another circle, a wrong roll) can converge and pass the thresholds, but it explains
       // fewer points, less closely, than the right one. (Fitness, a 1 cm gate, can prefer a fit
       // slid 1 cm along the panel by half a percent.)
       if (fine.ok) accepted.push_back(fine);
-      if (best.mode.empty() || (fine.ok && !best.ok) || (fine.ok == best.ok && fine.closeness > best.closeness)) best = fine;
+      // Accepted first, then (among refused fits) upright ones: the best refused fit says where to look again.
+      const auto rank = [](const RegistrationResult& x) { return 2 * static_cast<int>(x.ok) + static_cast<int>(x.upright); };
+      if (best.mode.empty() || rank(fine) > rank(best) || (rank(fine) == rank(best) && fine.closeness > best.closeness)) best = fine;
     }
   };
   refine_all(starts);
@@ -863,6 +897,22 @@ std::pair<double, double> pose_error(const MachineModel& model, const Eigen::Iso
   const double dt = (a * model.opening_centre - b * model.opening_centre).norm();
   const double dr = Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
   return {dt, dr};
+}
+
+std::optional<OpeningLook> look_toward_opening(const MachineModel& model, const RegistrationResult& r, double max_turn_rad) {
+  if (r.ok || !r.refined || !r.upright || max_turn_rad <= 0) return std::nullopt;
+  if (r.front_fitness < 0.6) return std::nullopt;  // a fit that explains little of the view says nothing of where the machine is
+  const Eigen::Vector3d o = r.X_CM * model.opening_centre;
+  if (o.z() < 0.15 || o.norm() > 3.0) return std::nullopt;
+  const Eigen::Vector3d z = Eigen::Vector3d::UnitZ(), d = o.normalized();
+  const double angle = std::acos(std::clamp(z.dot(d), -1.0, 1.0));
+  // Already looking at it: the same view again would be refused again.
+  if (angle < 5.0 * M_PI / 180.0) return std::nullopt;
+  OpeningLook look;
+  look.turn_rad = std::min(angle, max_turn_rad);
+  look.X_SN = Eigen::Isometry3d::Identity();
+  look.X_SN.linear() = Eigen::AngleAxisd(look.turn_rad, z.cross(d).normalized()).toRotationMatrix();
+  return look;
 }
 
 }  // namespace crease::machine

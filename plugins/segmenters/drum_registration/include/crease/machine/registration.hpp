@@ -11,6 +11,7 @@
 #include <crease/machine/model.hpp>
 
 #include <memory>
+#include <optional>
 #include <string>
 
 namespace crease::machine {
@@ -38,6 +39,11 @@ struct RegistrationParams {
   /// more than 5 mm off all had <= 0.0058, the two worst (16 and 19 mm) 0.0041 and 0.0047; 7 of
   /// ~380 right ones lie under 0.005.
   double min_slide_constraint = 0.005;
+  /// Cold start, when the cloud carries the camera pose and the model its pose in the world (so
+  /// which way is up is known even if the start is not trusted): a fit whose machine up is this
+  /// far off the world's up is refused (a view of floor, panel and the ring's lower lip also fits
+  /// the model upside down). 0 = no check.
+  double max_up_error_rad = 0.35;
   // Global step (fpfh_scp).
   double feature_voxel_m = 0.015;   // scene and model downsampled to this for features
   double normal_radius_m = 0.035;   // normals for the features (model side; the scene uses its own)
@@ -83,6 +89,8 @@ struct RegistrationResult {
   double front_fitness = 0;         // fitness over the points not in front: what acceptance tests
   double features_ms = 0, global_ms = 0, icp_ms = 0;
   bool fell_back = false;           // a warm / known-pose start failed and the global step ran
+  bool refined = false;             // X_CM is a refined fit (refused or not); false: no hypothesis was found at all
+  bool upright = true;              // false: refused as standing off upright (max_up_error_rad)
 };
 
 /// The scene as the registration sees it: valid points with normals (camera frame).
@@ -144,6 +152,20 @@ struct Difference {
 ///    collapse onto a line in the projection, and a floor seen farther out than the model's
 ///    captures would otherwise count as cloth.
 /// Candidates deeper than inside_margin behind the front are inside the drum, where cloth belongs.
+/// Where to look when a registration is refused. A view pitched down onto the panel and the
+/// floor, the door ring at its edge, does not fix the machine's position (two flat surfaces
+/// leave a slide along them), but the best refused fit is rarely more than a few centimetres
+/// off: its door opening tells where to look. The camera turns about its optical centre to put
+/// that opening on its optical axis, by at most `max_turn_rad`; the opening's circle and the ring
+/// around it then fix what the flat view did not. None when the fit explains too little of the
+/// view (front fitness under 0.6) or stands off upright, when the opening lies behind the camera or already within
+/// 5 deg of the optical axis, or when the registration was accepted.
+struct OpeningLook {
+  Eigen::Isometry3d X_SN = Eigen::Isometry3d::Identity();  // the turned camera in the current one
+  double turn_rad = 0;
+};
+std::optional<OpeningLook> look_toward_opening(const MachineModel& model, const RegistrationResult& r, double max_turn_rad);
+
 /// Pose error between two X_CM estimates: translation of the model's opening centre (m) and
 /// rotation angle (rad).
 std::pair<double, double> pose_error(const MachineModel& model, const Eigen::Isometry3d& a, const Eigen::Isometry3d& b);
