@@ -166,6 +166,23 @@ TEST(Pipeline, LookAgainRunsTheStagesOnTheMovedView) {
   EXPECT_NE(f.reason.find("too near: 1.0"), std::string::npos) << f.reason;
   ASSERT_TRUE(f.look_request);
   EXPECT_DOUBLE_EQ(f.look_request->translation().z(), -0.5);
+
+  // A verdict with a look request (end_frame_or_look_again): looked at again when the camera
+  // moves, the verdict kept when it cannot or after the most looks.
+  for (const bool movable : {true, false})
+    for (const double nearer : {1.8, 2.2}) {
+      spec = load_pipeline(fixture("looks_again.yaml"), test_registry());
+      spec.stages[0].params.set("look_verdict", std::string("registration_failed"));
+      spec.stages[0].params.set("look_nearer_than", nearer);
+      spec.source.params.set("movable", movable);
+      Pipeline verdict(spec);
+      ASSERT_TRUE(verdict.next(f));
+      verdict.process(f, "");
+      const bool seen = movable && nearer < 2.0;
+      EXPECT_EQ(f.status, seen ? "ok" : "registration_failed") << movable << " " << nearer << ": " << f.reason;
+      EXPECT_EQ(f.looks, movable ? (seen ? 2 : Pipeline::kMaxLooks) : 0);
+      EXPECT_EQ(f.has("after.count"), seen);
+    }
 }
 
 TEST(Pipeline, StageExceptionNamesStage) {

@@ -43,7 +43,7 @@ struct RegistrationParams {
   /// which way is up is known even if the start is not trusted): a fit whose machine up is this
   /// far off the world's up is refused (a view of floor, panel and the ring's lower lip also fits
   /// the model upside down). 0 = no check.
-  double max_up_error_rad = 0.35;
+  double max_up_error_rad = 20.0 * 3.14159265358979323846 / 180.0;  // 20 deg
   // Global step (fpfh_scp).
   double feature_voxel_m = 0.015;   // scene and model downsampled to this for features
   double normal_radius_m = 0.035;   // normals for the features (model side; the scene uses its own)
