@@ -205,6 +205,13 @@ struct Registrar::Impl {
       if (rest->size() < 200) break;
       pcl::SACSegmentation<pcl::PointXYZ> seg;
       seg.setModelType(pcl::SACMODEL_PLANE);
+      if (const auto up = vertical_front_up()) {
+        // Up is known and the machine's front stands vertical: only vertical planes can be it (not
+        // the floor, nor a big cloth hanging slanted over the panel).
+        seg.setModelType(pcl::SACMODEL_PARALLEL_PLANE);
+        seg.setAxis(up->cast<float>());
+        seg.setEpsAngle(p.max_up_error_rad);
+      }
       seg.setMethodType(pcl::SAC_RANSAC);
       seg.setDistanceThreshold(0.008);
       seg.setMaxIterations(300);
@@ -225,6 +232,15 @@ struct Registrar::Impl {
     }
     if (planes.empty()) why = "no plane of 200 points in the scene";
     return planes;
+  }
+
+  // The world's up in the camera, when it is known and the model's front stands vertical in the
+  // world (within 5 deg); else none.
+  std::optional<Eigen::Vector3d> vertical_front_up() const {
+    if (!frame_up_C) return std::nullopt;
+    const Eigen::Vector3d n_W = model.X_WM->linear() * model.front.normal;
+    if (std::abs(n_W.normalized().z()) > std::sin(5.0 * M_PI / 180.0)) return std::nullopt;
+    return frame_up_C;
   }
 
   // The world's up in the camera during one cold() call, when the cloud carries the camera's
