@@ -673,3 +673,50 @@ TEST(RecoveryPipeline, ARefusedRegistrationLooksTowardTheDoorOpening) {
   EXPECT_LT(dr, M_PI / 180);
   fs::remove_all(dir);
 }
+
+// An executed push after a look (pipelines/sim/wm_recovery_execute.yaml): the grasp is expressed
+// in the camera of the view it was found in, so the arm first moves the camera there from the
+// door observation pose, then plans the push from that camera. Known answers: at the end of the
+// `look` segment the forward kinematics put the camera where the frame was taken (within 5 mm and
+// 1 deg), and the jaw tips close at the grasp the perception chose (within 2 cm, camera frame).
+// Before, the planner converted the grasp with the observation camera: 10-30 deg off.
+TEST(RecoveryPipeline, AnExecutedPushAfterALookMovesTheCameraFirst) {
+  if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
+  Registry registry({CREASE_PLUGIN_DIR});
+  sim::SceneSpec spec;
+  spec.kind = sim::SceneKind::drum;
+  spec.cloths = {"small_towel"};
+  spec.seed = 4027;
+  const fs::path dir = save_scene(looking_too_high(*sim::cached_scene(spec)), "execute");
+  LoadOptions lo;
+  lo.source_params["replay"] = dir.string();
+  auto ps = load_pipeline(std::string(CREASE_SOURCE_DIR) + "/pipelines/sim/wm_recovery_execute.yaml", registry, lo);
+  Pipeline p(ps);
+  Frame f;
+  ASSERT_TRUE(p.next(f));
+  p.process(f, "");
+  ASSERT_EQ(f.looks, 1) << f.status << ": " << f.reason;
+  ASSERT_TRUE(f.has("execute.execution")) << f.status << ": " << f.reason;
+  const auto& rep = f.get<Report>("execute.execution");
+  ASSERT_TRUE(rep.number("look_time_s")) << "no look segment in the executed trajectory";
+  const auto& traj = f.get<JointTrajectory>("execute.trajectory");
+  const Robot& robot = *p.hardware().robot;
+  const robot::Vector q0 = robot.door_observation_joints();
+  ASSERT_FALSE(traj.positions.empty());
+  for (int i = 0; i < q0.size(); ++i) EXPECT_NEAR(traj.positions.front()[static_cast<std::size_t>(i)], q0[i], 1e-9);
+  std::size_t k = 0;
+  while (k + 1 < traj.times_s.size() && traj.times_s[k] < *rep.number("look_time_s") - 1e-9) ++k;
+  robot::Vector q_look(q0.size());
+  for (int i = 0; i < q0.size(); ++i) q_look[i] = traj.positions[k][static_cast<std::size_t>(i)];
+  const Eigen::Isometry3d X_moved = robot.camera_in_base().inverse() * f.get<Transform>("robot.camera_pose").X;
+  EXPECT_GT(Eigen::AngleAxisd(X_moved.linear()).angle(), 10 * M_PI / 180) << "the look did not turn the camera: nothing tested";
+  const Eigen::Isometry3d want = robot.arm().forward(q0) * robot.hand_eye() * X_moved;
+  const Eigen::Isometry3d got = robot.arm().forward(q_look) * robot.hand_eye();
+  EXPECT_LT((want.translation() - got.translation()).norm(), 0.005);
+  EXPECT_LT(Eigen::AngleAxisd(want.linear().transpose() * got.linear()).angle(), M_PI / 180);
+  const auto& tips = f.get<PoseList>("execute.tip_path");
+  ASSERT_FALSE(tips.poses.empty()) << "the jaws never closed: " << traj.reason;
+  EXPECT_LT((tips.poses.front().position - f.get<GraspPose>("execute.grasp").position).norm(), 0.02)
+      << "the jaws closed away from the grasp, in the camera frame of the view";
+  fs::remove_all(dir);
+}

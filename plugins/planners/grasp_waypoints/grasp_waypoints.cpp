@@ -102,7 +102,10 @@ class GraspWaypoints final : public crease::Stage {
              port<PoseList>("ranked", "the selector's candidates, best first: when the selected grasp is out of reach the next "
                             "ones are tried in turn (each rehearsed on the arm model before the robot moves)", true),
              port<Transform>("drum", "recovery: the perceived drum frame (origin = drum centre, z = axis into the drum); "
-                             "when connected the push goes to the opening on that axis, then along it to the centre", true)},
+                             "when connected the push goes to the opening on that axis, then along it to the centre", true),
+             port<Transform>("camera_pose", "where the camera was when the frame was taken (the runtime writes it): when a stage "
+                             "looked again, the arm first moves the camera there from the observation pose, and the grasp is "
+                             "taken from that camera", true)},
             {port<GraspPose>("grasp", "the grasp executed: the selected one, or the first next-ranked candidate the arm reaches"),
              port<JointTrajectory>("trajectory", "joint positions of the arm over time (100 Hz)"),
              port<PoseList>("tip_path", "the grasp point after the jaws close, every 10 ms, camera optical frame (for the judge; the jaw tips are depth_below_target beyond it along the approach axis)"),
@@ -150,6 +153,18 @@ class GraspWaypoints final : public crease::Stage {
         tries.push_back(g);
       }
     const Transform* drum = ctx.optional_input<Transform>("drum");
+    // The camera the grasp is expressed in: the observation pose's, moved by the looks the
+    // pipeline took (the runtime's camera pose against the robot's observation camera; only the
+    // motion is used, so the bin and door observation poses both work).
+    View view;
+    view.X_BC = model_.forward(q_observe_) * X_EC_;
+    if (const Transform* cam = ctx.optional_input<Transform>("camera_pose")) {
+      const Eigen::Isometry3d X_moved = robot_->camera_in_base().inverse() * cam->X;
+      if (X_moved.translation().norm() > 1e-4 || Eigen::AngleAxisd(X_moved.linear()).angle() > 1e-4) {
+        view.X_BC = view.X_BC * X_moved;
+        view.moved = true;
+      }
+    }
     const std::unique_ptr<robot::ArmDriver> driver = robot_->driver(q_observe_);
     // Rehearse on a simulated arm of the same model and rate (the controller is deterministic),
     // so the robot moves once, for the grasp it can reach; on a real arm a failed attempt would
@@ -162,13 +177,13 @@ class GraspWaypoints final : public crease::Stage {
       bool found = false;
       for (std::size_t i = 0; i < tries.size() && !found; ++i) {
         robot::SimulatedArm rehearsal(model_, q_observe_, 1.0 / driver->period_s());
-        const Attempt a = attempt(tries[i], drum, rehearsal);
+        const Attempt a = attempt(tries[i], drum, view, rehearsal);
         ++tried;
         if (a.traj.reachable) pick = i, found = true;
         else if (i == 0) first_failure = a.traj.reason;
       }
     }
-    Attempt a = attempt(tries[pick], drum, *driver);
+    Attempt a = attempt(tries[pick], drum, view, *driver);
     a.report.set("candidate_rank", static_cast<double>(pick));
     a.report.set("candidates_tried", tried);
     if (pick > 0) a.report.set_text("selected_grasp_failure", first_failure);
@@ -194,11 +209,16 @@ class GraspWaypoints final : public crease::Stage {
     crease::PoseList tip_path;
     crease::Report report;
   };
+  struct View {
+    Eigen::Isometry3d X_BC = Eigen::Isometry3d::Identity();  // the camera of the frame, robot base frame
+    bool moved = false;                                       // a look moved it off the observation pose
+  };
 
-  // One grasp's way-points tracked on `arm` from the observation pose.
-  Attempt attempt(const crease::GraspPose& g, const crease::Transform* drum, crease::robot::ArmDriver& arm) const {
+  // One grasp's way-points tracked on `arm` from the observation pose (first to the camera pose
+  // the frame was taken from, when a look moved it).
+  Attempt attempt(const crease::GraspPose& g, const crease::Transform* drum, const View& view, crease::robot::ArmDriver& arm) const {
     using namespace crease;
-    const Eigen::Isometry3d X_BC = model_.forward(q_observe_) * X_EC_;
+    const Eigen::Isometry3d X_BC = view.X_BC;
     const Eigen::Vector3d p = X_BC * g.position;
     const Eigen::Matrix3d R = X_BC.linear() * g.rotation;  // columns closing, sliding, approach
     // Gripper endpoint frame: z = approach, y = closing (the fingers' axis), x = y cross z.
@@ -225,6 +245,7 @@ class GraspWaypoints final : public crease::Stage {
                                             : Eigen::Vector3d(p_ee + Eigen::Vector3d(0, 0, lift_));
     std::vector<std::pair<std::string, Eigen::Isometry3d>> waypoints = {
         {"pregrasp", pose(p_ee - a * pregrasp_)}, {"grasp", pose(p_ee)}, {recovery_ ? "push" : "lift", pose(after)}};
+    if (view.moved) waypoints.insert(waypoints.begin(), {"look", X_BC * X_EC_.inverse()});
     if (recovery_ && drum) {
       // The paper: move toward the drum centre. Tips to the axis in front of the opening, then
       // along the axis to the perceived centre (base frame).
@@ -296,6 +317,8 @@ class GraspWaypoints final : public crease::Stage {
         report.set("lift_short_of_target_m", r.position_error_m);
         continue;
       }
+      // The look: the arm must have held the camera where the frame was taken from (a few mm).
+      if (!r.reached && name == "look" && r.position_error_m <= 0.003 && r.orientation_error_rad <= 0.01) continue;
       if (!r.reached && !grasp_short) {
         traj.reachable = false;
         traj.reason = name + ": " + r.reason;
