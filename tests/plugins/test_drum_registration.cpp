@@ -470,9 +470,10 @@ TEST(DrumRegistration, DatasetFigures) {
   // The bar, 95% within 5 mm and 1 deg, for every start (cold: 71/73 on the loops' 73
   // scenes with the template fallback, 51/73 without; the two misses accepted 5 and 6 mm off, on
   // views that show only the lower lip, where the fit is flat along the panel).
-  // A cold start on one view: 53/60 on two unseen sets of 30 (session 14); with the camera free
-  // to turn toward the best refused fit's opening, 57/60; and with the camera's orientation on
-  // the cloud, as every robot frame has it, 59/60. The bar is the pipelines' configuration.
+  // A cold start on one view: 81/90 on three unseen sets of 30 (session 14, docs/05); with the
+  // camera free to turn toward the best refused fit's opening, 85/90; and with the camera's
+  // orientation on the cloud, as every robot frame has it, 89/90. The bar is the pipelines'
+  // configuration.
   EXPECT_GE(looking_up.within, static_cast<int>(std::ceil(0.95 * n - 1e-9))) << looking_up.str();
   EXPECT_EQ(cold.accepted_wrong + looking.accepted_wrong + looking_up.accepted_wrong, 0) << "a wrong cold registration was accepted";
   EXPECT_EQ(warm.accepted_wrong + known.accepted_wrong, 0) << "a wrong registration was accepted";
