@@ -571,6 +571,19 @@ fs::path save_scene(const sim::Truth& t, const std::string& name) {
   io::write_pcd((dir / "cloud.pcd").string(), render(t, t.spec.seed), true);
   return dir;
 }
+// One frame of pipelines/wm_recovery.yaml on a saved scene: read by the file source (a camera
+// that cannot move) or replayed by the simulated PicoFlexx (which renders a look again).
+Frame run_recovery(Registry& registry, const fs::path& dir, bool movable) {
+  LoadOptions lo;
+  if (movable) lo.source_params["replay"] = dir.string();
+  else lo.input_override = dir.string();
+  auto spec = load_pipeline(std::string(CREASE_SOURCE_DIR) + "/pipelines/wm_recovery.yaml", registry, lo);
+  Pipeline p(spec);
+  Frame f;
+  EXPECT_TRUE(p.next(f));
+  p.process(f, "");
+  return f;
+}
 }  // namespace
 
 // "Nothing differs" is only true of what the camera saw. A view that does not show the front
@@ -581,18 +594,7 @@ fs::path save_scene(const sim::Truth& t, const std::string& name) {
 TEST(RecoveryPipeline, AViewThatMissesTheFrontBelowTheDoorLooksAgainLower) {
   if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
   Registry registry({CREASE_PLUGIN_DIR});
-  const std::string descriptor = std::string(CREASE_SOURCE_DIR) + "/pipelines/wm_recovery.yaml";
-  auto run = [&](const fs::path& dir, bool movable) {
-    LoadOptions lo;
-    if (movable) lo.source_params["replay"] = dir.string();
-    else lo.input_override = dir.string();
-    auto spec = load_pipeline(descriptor, registry, lo);
-    Pipeline p(spec);
-    Frame f;
-    EXPECT_TRUE(p.next(f));
-    p.process(f, "");
-    return f;
-  };
+  auto run = [&](const fs::path& dir, bool movable) { return run_recovery(registry, dir, movable); };
   sim::SceneSpec empty_spec;
   empty_spec.kind = sim::SceneKind::drum_empty;
   empty_spec.seed = 2103;
@@ -645,20 +647,9 @@ TEST(RecoveryPipeline, AViewThatMissesTheFrontBelowTheDoorLooksAgainLower) {
 TEST(RecoveryPipeline, ARefusedRegistrationLooksTowardTheDoorOpening) {
   if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
   Registry registry({CREASE_PLUGIN_DIR});
-  const std::string descriptor = std::string(CREASE_SOURCE_DIR) + "/pipelines/wm_recovery.yaml";
   const sim::Truth t = steep_view(2104, 0.55);
   const fs::path dir = save_scene(t, "refused");
-  auto run = [&](bool movable) {
-    LoadOptions lo;
-    if (movable) lo.source_params["replay"] = dir.string();
-    else lo.input_override = dir.string();
-    auto spec = load_pipeline(descriptor, registry, lo);
-    Pipeline p(spec);
-    Frame f;
-    EXPECT_TRUE(p.next(f));
-    p.process(f, "");
-    return f;
-  };
+  auto run = [&](bool movable) { return run_recovery(registry, dir, movable); };
   const Frame fixed = run(false);
   EXPECT_EQ(fixed.status, "registration_failed") << fixed.reason;
   EXPECT_NE(fixed.reason.find("toward the door opening"), std::string::npos) << fixed.reason;
