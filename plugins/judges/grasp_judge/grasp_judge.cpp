@@ -74,7 +74,9 @@ class GraspJudge final : public crease::Stage {
             {port<SceneRef>("scene", "the simulated scene the frame came from (the picoflexx sensor's, or a file source reading a `crease sim` scene)"),
              port<GraspPose>("grasp", "the selected grasp, camera optical frame"),
              port<PoseList>("tip_path", "optional: a planner's jaw-tip path after closing (camera frame, 10 ms apart); "
-                            "followed instead of the built-in lift / push", true)},
+                            "followed instead of the built-in lift / push", true),
+             port<Report>("execution", "optional: the planner's execution report; its press_force_N and depth_below_target_m "
+                          "(how the planned descent ends) replace descent_force_limit and depth_below_target", true)},
             {port<Report>("outcome", "success, full_success, reason, anchored nodes, collisions, fractions, costs")},
             crease::param_specs<Params>()};
   }
@@ -154,8 +156,14 @@ class GraspJudge final : public crease::Stage {
       for (const auto& p : path->poses) params.tip_path_after_close.push_back(X_WC * p.position);
       params.path_dt_s = 0.01;
     }
+    if (const auto* plan = ctx.optional_input<Report>("execution")) {
+      if (const double* f = plan->number("press_force_N")) params.descent_force_limit_N = *f;
+      if (const double* d = plan->number("depth_below_target_m")) params.depth_below_target_m = *d;
+    }
     std::string key = scene_id;
     for (const auto& p : params.tip_path_after_close) key.append(reinterpret_cast<const char*>(p.data()), sizeof(double) * 3);
+    key.append(reinterpret_cast<const char*>(&params.descent_force_limit_N), sizeof(double));
+    key.append(reinterpret_cast<const char*>(&params.depth_below_target_m), sizeof(double));
     key.append(reinterpret_cast<const char*>(pose_W.position.data()), sizeof(double) * 3);
     key.append(reinterpret_cast<const char*>(pose_W.rotation.data()), sizeof(double) * 9);
     auto it = memo_.find(key);
@@ -182,6 +190,7 @@ class GraspJudge final : public crease::Stage {
     r.set("slipped", o.slipped ? 1 : 0);
     r.set("tip_height_m", o.tip_height_m);
     r.set("descent_force_N", o.descent_force_N);
+    r.set("descent_force_limit_N", params.descent_force_limit_N);
     r.set("tip_depth_past_target_m", o.tip_stop_depth_m);
     r.set("target_to_cloth_m", o.target_to_cloth_m);
     r.set("target_on_cloth", o.target_to_cloth_m < 0.01 ? 1 : 0);  // recovery: on the part outside the drum

@@ -60,7 +60,7 @@ struct Params {
   std::string task = "bin";
   int max_candidates = 8;
   double pregrasp_distance = 0.10, depth_below_target = 0.015, grasp_tolerance = 0.012, via_tolerance = 0.03, min_lift = 0.25,
-         lift_height = 0.0, push_standoff = 0.34, joint_limit_band = 0.15;
+         lift_height = 0.0, push_standoff = 0.34, joint_limit_band = 0.15, press_force = 2.0;
   std::vector<double> push = {0.0, 0.0, 0.25};
 
   template <class A>
@@ -71,6 +71,9 @@ struct Params {
               "how many of the selector's ranked candidates to try, the selected one first; 1 = the selected grasp only, as published");
     a.real("pregrasp_distance", pregrasp_distance, "m", 0.0, 0.5, "pre-grasp stand-off along the approach axis");
     a.real("depth_below_target", depth_below_target, "m", -0.05, 0.1, "jaw tips go this far past the target (as the judge)");
+    a.real("press_force", press_force, "N", 0.1, 30.0,
+           "the arm's force-limited descent: the approach stops where the jaw tips press this hard on what they land on (the "
+           "executing world, a task's or the judge's, stops there; reported as press_force_N)");
     a.real("grasp_tolerance", grasp_tolerance, "m", 0.0, 0.05,
            "a grasp way-point the arm stalls short of, within this distance (and 2 deg), is kept: the jaws close where the arm got "
            "to, which the judge's descent then aims at (the tips go 15 mm past the target, so a few mm short still reaches the "
@@ -132,6 +135,8 @@ class GraspWaypoints final : public crease::Stage {
     via_tolerance_ = p.via_tolerance;
     min_lift_ = p.min_lift;
     tip_ = robot_->gripper().finger_length_m - p.depth_below_target;
+    depth_below_target_ = p.depth_below_target;
+    press_force_ = p.press_force;
     lift_ = p.lift_height > 0 ? p.lift_height : robot_->lift_height_m();
     push_ = p.push;
     if (push_.size() != 3) throw crease::Error("grasp_waypoints: push needs 3 values");
@@ -263,6 +268,9 @@ class GraspWaypoints final : public crease::Stage {
     traj.positions.emplace_back(q_observe_.data(), q_observe_.data() + q_observe_.size());
     Report& report = out.report;
     report.set_text("task", recovery_ ? "recovery" : "bin");
+    // How the descent ends, for whatever executes the plan in a world (a task, the judge).
+    report.set("press_force_N", press_force_);
+    report.set("depth_below_target_m", depth_below_target_);
     traj.reachable = true;
     double t = 0, worst_margin = 1e9, next_tip_sample = 0;
     PoseList& tip_path = out.tip_path;
@@ -341,7 +349,8 @@ class GraspWaypoints final : public crease::Stage {
   Vector q_observe_;
   Eigen::Isometry3d X_EC_ = Eigen::Isometry3d::Identity();
   bool recovery_ = false;
-  double pregrasp_ = 0.1, grasp_tolerance_ = 0.012, via_tolerance_ = 0.03, min_lift_ = 0.25, lift_ = 1.0, band_ = 0.15, tip_ = 0.1, standoff_ = 0.34;
+  double pregrasp_ = 0.1, grasp_tolerance_ = 0.012, via_tolerance_ = 0.03, min_lift_ = 0.25, lift_ = 1.0, band_ = 0.15, tip_ = 0.1, standoff_ = 0.34,
+         depth_below_target_ = 0.015, press_force_ = 2.0;
   int max_candidates_ = 8;
   std::vector<double> push_;
 };

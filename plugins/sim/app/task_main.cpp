@@ -456,6 +456,12 @@ class Episode {
         if (!p.frame.has(key)) continue;
         for (const auto& q : p.frame.get<crease::PoseList>(key).poses) params.tip_path_after_close.push_back(scene.X_WC * q.position);
         params.path_dt_s = 0.01;
+        // The descent ends as the planner planned it: how hard the tips press, how far past.
+        if (p.frame.has(st.id + ".execution")) {
+          const auto& report = p.frame.get<crease::Report>(st.id + ".execution");
+          if (const double* f = report.number("press_force_N")) params.descent_force_limit_N = *f;
+          if (const double* d = report.number("depth_below_target_m")) params.depth_below_target_m = *d;
+        }
       }
     return true;
   }
@@ -472,7 +478,8 @@ class Episode {
                 {"simulated_s", s.simulated_s}, {"folder", fs::path(s.dir).filename().string()}};
     if (o) {
       s.record["judge"] = {{"success", o->success}, {"reason", o->reason}, {"anchored_nodes", o->anchored_nodes},
-                           {"pinched_layers", o->pinched_layers}, {"slipped", o->slipped}, {"grasped_cloth", o->grasped_cloth}};
+                           {"pinched_layers", o->pinched_layers}, {"slipped", o->slipped}, {"grasped_cloth", o->grasped_cloth},
+                           {"pinch_bite", o->pinch_face_on}, {"descent_force_N", o->descent_force_N}, {"tip_height_m", o->tip_height_m}};
     }
     steps_.push_back(s);
     say(s);
