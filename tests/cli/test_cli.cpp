@@ -232,7 +232,7 @@ TEST(Cli, SimulatedGraspIsPlannedAndJudged) {
 
 // A bin pipeline on the simulated Baxter with the given selector and planner parameters.
 static std::string bin_execute_descriptor(const fs::path& dir, const std::string& name, const std::string& select,
-                                          const std::string& execute_params) {
+                                          const std::string& execute_params, bool judged = false) {
   const fs::path file = dir / (name + ".yaml");
   std::ofstream(file) << "crease: 1\nname: " << name << "\nrobot: {plugin: baxter}\n"
                       << "sensor: {plugin: picoflexx, params: {scene: bin, cloth: towel, seed: 1, frames: 1}}\n"
@@ -241,7 +241,8 @@ static std::string bin_execute_descriptor(const fs::path& dir, const std::string
                       << "  - {include: " << CREASE_SOURCE_DIR << "/pipelines/common/cues.yaml, params: {entropy: {threshold: 0.65}}}\n"
                       << "  - {include: " << CREASE_SOURCE_DIR << "/pipelines/common/wrinkle_grasps.yaml}\n"
                       << "  - {id: select, " << select << "}\n"
-                      << "  - {id: execute, plugin: grasp_waypoints, params: " << execute_params << "}\n";
+                      << "  - {id: execute, plugin: grasp_waypoints, params: " << execute_params << "}\n"
+                      << (judged ? "  - {id: judge, plugin: grasp_judge}\n" : "");
   return file.string();
 }
 
@@ -264,6 +265,22 @@ TEST(Cli, ALiftThatStallsHighEnoughIsKeptAndOneThatDoesNotIsRefused) {
   j = nlohmann::json::parse(std::ifstream(dir / "refused" / "result.json"));
   EXPECT_EQ(j["status"], "unreachable") << j.dump();
   EXPECT_EQ(j["reason"].get<std::string>().rfind("lift: ", 0), 0u) << j["reason"];  // stalled or timed out on the lift
+}
+
+// The planner's press_force is how its descent ends; the judge simulates that descent, not its own
+// default (2 N): the execution report carries the press, and the judge stops the tips there.
+TEST(Cli, TheJudgeSimulatesTheDescentThePlannerPlanned) {
+  auto dir = temp_dir("press");
+  const auto descriptor = bin_execute_descriptor(dir, "press", "plugin: highest_above_floor", "{press_force: 5.0}", true);
+  auto r = run("run " + descriptor + " --output " + (dir / "press").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  auto j = nlohmann::json::parse(std::ifstream(dir / "press" / "result.json"));
+  ASSERT_TRUE(j["reports"].contains("judge.outcome")) << j.dump();
+  const auto& e = j["reports"]["execute.execution"];
+  const auto& o = j["reports"]["judge.outcome"];
+  EXPECT_EQ(e["press_force_N"], 5.0) << e.dump();
+  EXPECT_EQ(o["descent_force_limit_N"], 5.0) << "the judge kept its own descent: " << o.dump();
+  EXPECT_EQ(o["tip_depth_past_target_m"].is_number(), true);
 }
 
 // The planner falls back along the selector's ranking: two poses out of reach ranked first, the

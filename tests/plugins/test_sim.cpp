@@ -223,6 +223,37 @@ TEST(GraspJudge, PinchCapacityRisesFromASliverToTheWholeSqueeze) {
   EXPECT_NEAR(pinch_capacity_N(3.0, p), 10.0, 1e-9) << "Coulomb: capacity scales with friction";
 }
 
+// The force-limited descent stops where the tips press `descent_force_limit_N` on resting cloth
+// (the planner's press_force). Straight down onto the top of a two-cloth pile, a 5 N press sinks
+// the tips further than a 2 N one, and each descent ends at the force it was given.
+TEST(GraspJudge, AHarderPressSinksTheTipsIntoThePile) {
+  SceneSpec spec;
+  spec.kind = SceneKind::bin;
+  spec.cloths = {"small_towel", "towel"};
+  spec.seed = 21;
+  const auto truth = cached_scene(spec);
+  Eigen::Vector3d top(0, 0, -1);
+  for (const auto& cloth : truth->cloth_nodes)
+    for (const auto& x : cloth)
+      if (x.z() > top.z()) top = x;
+  JudgeParams soft, firm;
+  soft.lift_height_m = firm.lift_height_m = 0.2;
+  soft.descent_force_limit_N = 2.0;
+  firm.descent_force_limit_N = 5.0;
+  const GraspPose g = down_at(top, truth->bin->X_WB.linear().col(0));
+  const auto a = judge_grasp(*truth, g, soft), b = judge_grasp(*truth, g, firm);
+  std::printf("2 N: tips %.1f mm above the floor, %.2f N, %d layers, bite %.2f; 5 N: %.1f mm, %.2f N, %d layers, bite %.2f\n",
+              1e3 * a.tip_height_m, a.descent_force_N, a.pinched_layers, a.pinch_face_on, 1e3 * b.tip_height_m, b.descent_force_N,
+              b.pinched_layers, b.pinch_face_on);
+  ASSERT_GT(height(*truth, top), 0.02) << "the top of the pile is not above the floor: nothing to press into";
+  EXPECT_TRUE(a.descent_force_stop) << "the 2 N descent should end on the pile, by force";
+  EXPECT_TRUE(b.descent_force_stop) << "the 5 N descent should end on the pile, by force";
+  EXPECT_GE(a.descent_force_N, 2.0);
+  EXPECT_GE(b.descent_force_N, 5.0);
+  EXPECT_LT(b.tip_height_m, a.tip_height_m - 0.001) << "pressing harder stopped no lower";
+  EXPECT_GT(b.pinched_layers, a.pinched_layers) << "the deeper tips take more of the layers under the top between the pads";
+}
+
 TEST(GraspJudge, FingersHittingTheWallAreReportedAndFail) {
   const auto world = World::generate(bin_spec(4));
   const Truth& t = world->truth();
