@@ -37,7 +37,8 @@ constexpr int kOk = 0, kUsage = 2, kRuntime = 3;
 const char* kUsageText =
     "usage: crease judge --scene DIR --grasp GRASP.json [--pinch-model M] [--frame camera|world]\n"
     "       crease judge --validate [--scenes N] [--seed S] [--cloth K] [--per-class K]\n"
-    "                    [--pinch-model force_limited|kinematic|both] [--bite MIN,FULL] [--jobs N]\n"
+    "                    [--pinch-model force_limited|kinematic|both] [--bite MIN,FULL] [--press N]\n"
+    "                    [--jobs N]\n"
     "                    [--output DIR]\n"
     "Judging: DIR is a `crease sim` scene folder (truth.json + cloth_<i>.ply). GRASP.json holds a\n"
     "grasp as in result.json's `grasp` (position, orientation_xyzw; camera optical frame unless\n"
@@ -49,10 +50,21 @@ const char* kUsageText =
     "Wilson 95% intervals; --output DIR writes validation.json (every trial) and validation.md.\n"
     "--bite MIN,FULL overrides the force-limited pinch's calibration (the bite, in face-on 1 cm\n"
     "cells, where the pads start to clamp and where they take the whole squeeze; default the\n"
-    "grasp_judge plugin's) to see how the verdicts move with it.\n";
+    "grasp_judge plugin's) to see how the verdicts move with it. --press N: the force-limited\n"
+    "descent stops at N newtons on the jaw tips (default 2; a planner's press_force).\n";
 
 struct UsageError : Error {
   using Error::Error;
+};
+
+// What the command line overrides in the judge's defaults: the pinch calibration, the press.
+struct Overrides {
+  std::pair<double, double> bite{0, 0};  // {0, 0}: the default
+  double press_N = 0;                    // 0: the default descent force limit
+  void apply(JudgeParams& p) const {
+    if (bite.second > 0) std::tie(p.bite_min, p.bite_full) = bite;
+    if (press_N > 0) p.descent_force_limit_N = press_N;
+  }
 };
 
 Eigen::Vector3d vec3(const json& j, const std::string& what) {
@@ -122,7 +134,7 @@ std::vector<PinchModel> models_from(const std::string& name) {
   return {pinch_model_from_name(name)};
 }
 
-int judge_one(const std::string& scene_dir, const std::string& grasp_file, const std::string& model, const std::string& frame, const std::pair<double, double>& bite) {
+int judge_one(const std::string& scene_dir, const std::string& grasp_file, const std::string& model, const std::string& frame, const Overrides& bite) {
   if (frame != "camera" && frame != "world") throw UsageError("--frame must be camera or world");
   const Truth truth = load_truth(scene_dir);
   std::ifstream in(grasp_file);
@@ -140,7 +152,7 @@ int judge_one(const std::string& scene_dir, const std::string& grasp_file, const
   }
   JudgeParams p;
   p.pinch_model = pinch_model_from_name(model);
-  if (bite.second > 0) std::tie(p.bite_min, p.bite_full) = bite;
+  bite.apply(p);
   const auto o = judge_grasp(truth, g, p);
   json out = outcome_json(o, p);
   out["scene"] = truth.spec.id();
@@ -149,7 +161,7 @@ int judge_one(const std::string& scene_dir, const std::string& grasp_file, const
 }
 
 // One scene's validation trials, as JSON records.
-std::vector<json> validate_scene(const SceneSpec& spec, int per_class, const std::vector<PinchModel>& models, const std::pair<double, double>& bite) {
+std::vector<json> validate_scene(const SceneSpec& spec, int per_class, const std::vector<PinchModel>& models, const Overrides& bite) {
   const auto truth = cached_scene(spec);
   std::vector<json> records;
   for (const auto k : scripted_classes())
@@ -160,7 +172,7 @@ std::vector<json> validate_scene(const SceneSpec& spec, int per_class, const std
         JudgeParams p;
         p.pinch_model = model;
         p.max_pinched_nodes = g->max_pinched_nodes;
-        if (bite.second > 0) std::tie(p.bite_min, p.bite_full) = bite;
+        bite.apply(p);
         const auto o = judge_grasp(*truth, g->pose_W, p);
         json r = outcome_json(o, p);
         r["scene"] = spec.id();
@@ -180,7 +192,7 @@ std::string fmt(const char* f, double a, double b = 0, double c = 0) {
   return text;
 }
 
-int validate(int scenes, std::uint64_t seed, const std::string& cloth, int per_class, const std::string& model, const std::pair<double, double>& bite,
+int validate(int scenes, std::uint64_t seed, const std::string& cloth, int per_class, const std::string& model, const Overrides& bite,
              int jobs, const std::string& output) {
   if (scenes < 1 || per_class < 1 || jobs < 1) throw UsageError("--scenes, --per-class and --jobs must be at least 1");
   const auto models = models_from(model);
@@ -225,7 +237,8 @@ int validate(int scenes, std::uint64_t seed, const std::string& cloth, int per_c
   // Table: class x model.
   std::ostringstream md;
   md << "Judge validation: " << scenes << " bin scenes (" << cloth << ", seeds " << seed << "-" << seed + static_cast<std::uint64_t>(scenes) - 1
-     << "), up to " << per_class << " grasp(s) per class and scene.\n\n";
+     << "), up to " << per_class << " grasp(s) per class and scene, descent stopped at "
+     << fmt("%.1f", [&] { JudgeParams p; bite.apply(p); return p.descent_force_limit_N; }()) << " N.\n\n";
   md << "| class | pinch model | success | Wilson 95% | mean nodes pinched | slipped | empty |\n|---|---|---|---|---|---|---|\n";
   for (const auto k : scripted_classes())
     for (const auto m : models) {
@@ -257,7 +270,8 @@ int run(int argc, char** argv) {
   std::string scene, grasp, model = "force_limited", frame = "camera", cloth = "towel", output;
   bool do_validate = false;
   int scenes = 10, per_class = 1, jobs = 1;
-  std::pair<double, double> bite{0, 0};  // {0, 0}: the default
+  Overrides overrides;
+  auto& bite = overrides.bite;
   std::uint64_t seed = 500;
   auto integer = [](const std::string& opt, const std::string& v) {
     std::size_t used = 0;
@@ -304,11 +318,22 @@ int run(int argc, char** argv) {
           !std::isfinite(bite.second))
         throw UsageError("--bite needs MIN,FULL with 0 <= MIN < FULL (face-on cells), got '" + v + "'");
     }
+    else if (a == "--press") {
+      const std::string v = value();
+      std::size_t used = 0;
+      try {
+        overrides.press_N = std::stod(v, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != v.size() || !(overrides.press_N > 0) || !std::isfinite(overrides.press_N))
+        throw UsageError("--press needs a force in N above 0, got '" + v + "'");
+    }
     else throw UsageError("unknown option '" + a + "'");
   }
-  if (do_validate) return validate(scenes, seed, cloth, per_class, model, bite, jobs, output);
+  if (do_validate) return validate(scenes, seed, cloth, per_class, model, overrides, jobs, output);
   if (scene.empty() || grasp.empty()) throw UsageError("give --scene DIR and --grasp GRASP.json, or --validate");
-  return judge_one(scene, grasp, model, frame, bite);
+  return judge_one(scene, grasp, model, frame, overrides);
 }
 
 }  // namespace
