@@ -354,6 +354,9 @@ TEST(Cli, JudgeAnyGraspOnASavedScene) {
   EXPECT_NE(r.out.find("nowhere"), std::string::npos) << r.out;
   EXPECT_EQ(run("judge --scene " + (dir / "scene").string()).code, 2);
   EXPECT_EQ(run("judge --validate --scenes 0").code, 2);
+  r = run("judge --press -1 --validate");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("--press needs a force in N above 0, got '-1'"), std::string::npos) << r.out;
 }
 
 namespace {
