@@ -24,6 +24,3 @@ stages:
     fallback_for: select
   - id: execute
     plugin: grasp_waypoints
-    # Press 5 N into the pile before closing, not 2 N: on a pile top the tips then sink a few mm
-    # further and take the layers under the crest between the pads (docs/09, "Pressing harder").
-    params: {press_force: 5.0}

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+
 using namespace crease;
 using namespace crease::wrinkle;
 
@@ -102,4 +104,53 @@ TEST(Splines, ClosestParameterOnProjection) {
   Plane pl{Eigen::Vector3d(0, 0, 1), 0.0};
   double u = closest_parameter_projected(s, pl, {1, 0.3, 5}, 1000);
   EXPECT_NEAR(s.evaluate(u).x(), 1.0, 5e-3);
+}
+
+namespace {
+// A height field sampled every 3 mm on the plane z = 0 (normal up), within 5 cm of the origin.
+std::vector<std::pair<Eigen::Vector3d, float>> height_field(const std::function<double(double, double)>& h) {
+  std::vector<std::pair<Eigen::Vector3d, float>> pts;
+  for (double x = -0.05; x <= 0.05; x += 0.003)
+    for (double y = -0.05; y <= 0.05; y += 0.003) pts.emplace_back(Eigen::Vector3d(x, y, 0), static_cast<float>(h(x, y)));
+  return pts;
+}
+double degrees_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::acos(std::min(1.0, std::abs(a.normalized().dot(b.normalized())))) * 180 / M_PI;
+}
+}  // namespace
+
+// Known answers: on a ridge 2 cm high and 2 cm wide running at 30 deg, the crest direction is
+// found within 3 deg whatever the hint (the spline's tangent, here 40 deg or 90 deg off), at the
+// crest and 5 mm beside it; a dome, a flat patch and a valley have no crest; too few points, none.
+TEST(Crest, DirectionOfARidgeWhateverTheHintAndNoneOnADomeAFlatOrAValley) {
+  Plane floor;
+  floor.normal = Eigen::Vector3d::UnitZ();
+  floor.offset = 0;
+  const double a = 30 * M_PI / 180;
+  const Eigen::Vector3d along(std::cos(a), std::sin(a), 0), across(-std::sin(a), std::cos(a), 0);
+  const auto ridge = height_field([&](double x, double y) {
+    const double d = Eigen::Vector3d(x, y, 0).dot(across);
+    return 0.02 * std::exp(-d * d / (2 * 0.01 * 0.01));
+  });
+  for (const double hint_deg : {70.0, 120.0})
+    for (const double offset : {0.0, 0.005}) {
+      const Eigen::Vector3d hint(std::cos(hint_deg * M_PI / 180), std::sin(hint_deg * M_PI / 180), 0);
+      const auto d = wrinkle::crest_direction(ridge, floor, offset * across, hint, 0.025, 15.0);
+      ASSERT_TRUE(d) << "hint " << hint_deg << " deg, " << offset << " m beside the crest";
+      EXPECT_LT(degrees_between(*d, along), 3.0) << "hint " << hint_deg << " deg, " << offset << " m beside the crest";
+      EXPECT_NEAR(d->z(), 0.0, 1e-9) << "in the plane";
+      EXPECT_GT(d->dot(hint), 0.0) << "on the hint's side";
+    }
+  const Eigen::Vector3d hint = Eigen::Vector3d::UnitX();
+  const auto dome = height_field([](double x, double y) { return 0.02 * std::exp(-(x * x + y * y) / (2 * 0.015 * 0.015)); });
+  EXPECT_FALSE(wrinkle::crest_direction(dome, floor, Eigen::Vector3d::Zero(), hint, 0.025, 15.0)) << "a round dome has no crest";
+  const auto flat = height_field([](double x, double y) { return 0.004 + 0.1 * x + 0.05 * y; });
+  EXPECT_FALSE(wrinkle::crest_direction(flat, floor, Eigen::Vector3d::Zero(), hint, 0.025, 15.0)) << "a tilted flat patch";
+  const auto valley = height_field([&](double x, double y) {
+    const double d = Eigen::Vector3d(x, y, 0).dot(across);
+    return 0.02 - 0.02 * std::exp(-d * d / (2 * 0.01 * 0.01));
+  });
+  EXPECT_FALSE(wrinkle::crest_direction(valley, floor, Eigen::Vector3d::Zero(), hint, 0.025, 15.0)) << "a valley curves up";
+  const auto sparse = std::vector<std::pair<Eigen::Vector3d, float>>(ridge.begin(), ridge.begin() + 11);
+  EXPECT_FALSE(wrinkle::crest_direction(sparse, floor, sparse.front().first, hint, 0.025, 15.0)) << "11 points cannot fix 6 coefficients";
 }

@@ -1,5 +1,8 @@
 #include "wrinkle_path.hpp"
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/QR>
+
 #include <crease/error.hpp>
 
 #include <algorithm>
@@ -97,6 +100,46 @@ Spline fit_spline(const std::vector<Eigen::Vector3d>& points, int degree, int id
   for (Eigen::Index i = 0; i < sp.ctrls().cols(); ++i) s.control_points.push_back(sp.ctrls().col(i));
   for (Eigen::Index i = 0; i < params.size(); ++i) s.node_parameters.push_back(params(i));
   return s;
+}
+
+// A quadratic fit by least squares (Eigen's QR) rather than PCL's principal curvatures: those are
+// of the surface normals over a neighbourhood, noisier at the PicoFlexx's 1.6 mm than heights.
+std::optional<Eigen::Vector3d> crest_direction(const std::vector<std::pair<Eigen::Vector3d, float>>& pts, const Plane& pl,
+                                               const Eigen::Vector3d& q, const Eigen::Vector3d& hint, double radius,
+                                               double min_curvature) {
+  const Eigen::Vector3d e1 = (hint - hint.dot(pl.normal) * pl.normal).normalized();
+  const Eigen::Vector3d e2 = pl.normal.cross(e1);
+  std::vector<Eigen::Matrix<double, 6, 1>> rows;
+  std::vector<double> hs;
+  const double r2 = radius * radius;
+  for (const auto& [x, h] : pts) {
+    const Eigen::Vector3d d = x - q;
+    if (d.squaredNorm() > r2) continue;
+    const double u = d.dot(e1), v = d.dot(e2);
+    Eigen::Matrix<double, 6, 1> r;
+    r << u * u, u * v, v * v, u, v, 1.0;
+    rows.push_back(r);
+    hs.push_back(h);
+  }
+  if (rows.size() < 12) return std::nullopt;
+  Eigen::MatrixXd A(static_cast<Eigen::Index>(rows.size()), 6);
+  Eigen::VectorXd b(static_cast<Eigen::Index>(rows.size()));
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    A.row(static_cast<Eigen::Index>(i)) = rows[i].transpose();
+    b(static_cast<Eigen::Index>(i)) = hs[i];
+  }
+  const Eigen::VectorXd k = A.colPivHouseholderQr().solve(b);
+  Eigen::Matrix2d H;
+  H << 2 * k(0), k(1), k(1), 2 * k(2);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(H);  // eigenvalues ascending
+  const double across = es.eigenvalues()(0), along = es.eigenvalues()(1);
+  // A crest: curving down across it, and at least twice as much as along it (a dome, a flat
+  // patch or a valley has no crest direction).
+  if (!(across < -min_curvature) || !(across < 2 * along)) return std::nullopt;
+  const Eigen::Vector2d w = es.eigenvectors().col(1);
+  Eigen::Vector3d dir = w(0) * e1 + w(1) * e2;
+  if (dir.dot(hint) < 0) dir = -dir;
+  return dir;
 }
 
 double closest_parameter_projected(const Spline& s, const Plane& plane, const Eigen::Vector3d& p, int samples) {

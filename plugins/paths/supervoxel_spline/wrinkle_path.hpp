@@ -1,6 +1,8 @@
 #pragma once
 // The wrinkle-path rules of the paper (section III-A), independent of how the graph is built.
 #include <crease/types.hpp>
+#include <optional>
+#include <utility>
 #include <vector>
 
 namespace crease::wrinkle {
@@ -29,6 +31,16 @@ std::vector<std::vector<int>> build_paths(const Graph& g, const PathRules& rules
 /// Degree-d interpolating B-spline (Eigen's SplineFitting, chord-length parameters) through
 /// the points; the degree drops to points-1 when there are too few points.
 Spline fit_spline(const std::vector<Eigen::Vector3d>& points, int degree, int id);
+
+/// The direction of the local ridge crest at `q` (a point on `plane`), when the cloth's height
+/// field has one there: h = a u^2 + b uv + c v^2 + d u + e v + f is fitted to the `points`
+/// (projected on the plane, with their height above it) within `radius` of q, and the Hessian's
+/// eigenvectors are the principal curvature directions. A crest curves down across it by at
+/// least `min_curvature` (1/m) and at least twice as much as along it; a dome, a flat patch, a
+/// valley, or fewer than 12 points give none. The direction is in the plane, on the side of `hint`.
+std::optional<Eigen::Vector3d> crest_direction(const std::vector<std::pair<Eigen::Vector3d, float>>& points, const Plane& plane,
+                                               const Eigen::Vector3d& q, const Eigen::Vector3d& hint, double radius,
+                                               double min_curvature);
 
 /// Parameter u in [0, 1] of the point of `s` closest to `p` after projection on `plane`.
 double closest_parameter_projected(const Spline& s, const Plane& plane, const Eigen::Vector3d& p, int samples = 400);

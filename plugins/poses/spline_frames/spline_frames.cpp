@@ -21,6 +21,8 @@ struct Params {
   long long secant_span = 2;
   long long samples = 400;
   double frame_length = 0.05;
+  std::string sliding = "spline";
+  double ridge_radius = 0.025, ridge_min_curvature = 15.0;
 
   template <class A>
   void describe(A& a) {
@@ -31,6 +33,14 @@ struct Params {
     a.integer("secant_span", secant_span, 1, 20, "nodes on each side that the secant spans");
     a.integer("samples", samples, 10, 100000, "spline samples for the closest-point search");
     a.real("frame_length", frame_length, "m", 0.005, 0.5, "axis length of frames drawn in debug pictures and the PLY");
+    a.text("sliding", sliding, {"spline", "ridge"},
+           "sliding axis: the spline's tangent (the paper), or along the local ridge crest where the cloth's height field "
+           "has one (its principal curvature directions within ridge_radius; the jaws then close across the crest), the "
+           "tangent elsewhere");
+    a.real("ridge_radius", ridge_radius, "m", 0.005, 0.1, "sliding ridge: radius (in the plane) of the height-field fit");
+    a.real("ridge_min_curvature", ridge_min_curvature, "1/m", 0.0, 1000.0,
+           "sliding ridge: a crest needs a downward curvature across it of at least this (15/m: 1 cm of drop at 3.7 cm "
+           "to the side), and at least twice the curvature along it (a dome or a flat patch keeps the tangent)");
   }
 };
 }  // namespace
@@ -61,6 +71,7 @@ class SplineFrames final : public Stage {
     const double r2 = std::pow(p_.top_radius, 2);
     PoseList out;
     const bool secant = p_.tangent == "secant";
+    const bool ridge = p_.sliding == "ridge";
     const std::size_t span = static_cast<std::size_t>(p_.secant_span);
     for (const auto& s : splines)
       for (std::size_t k = 0; k < s.nodes.size(); ++k) {
@@ -73,6 +84,10 @@ class SplineFrames final : public Stage {
                                                            s.evaluate(s.node_parameters[k > span ? k - span : 0]))
                                          : s.derivative(u);
         tangent -= tangent.dot(pl.normal) * pl.normal;
+        if (ridge)
+          if (const auto crest = wrinkle::crest_direction(top_pts, pl, pl.project(pos), tangent, p_.ridge_radius, p_.ridge_min_curvature)) {
+            tangent = *crest;
+          }
         GraspPose g = GraspPose::from_axes(pos, -pl.normal, tangent);
         g.spline_id = s.id;
         g.height_above_floor_m = pl.signed_distance(pos);
