@@ -313,6 +313,42 @@ TEST(GraspJudge, RecoveryPushesTheHangingEndIntoTheDrum) {
   EXPECT_EQ(e.anchored_nodes, 0);
 }
 
+// The door step's press (pipelines/tasks/variants/recover_press.yaml): jaws that come at a sheet
+// hanging flat off the panel face-on find no fold to close across; touching it lightly (2 N,
+// tips 1.5 cm past the target) they pinch a sliver edge-on that slips; pressed toward the panel
+// (5 N, 4 cm past) the closing pads buckle the sheet between them and pinch it face-on. Seed 6
+// hangs a sheet 6-12 cm in front of the panel. (Not every hanging cloth gains: on the rope of
+// seed 3 the light touch pushes it in and the press does not; docs/09.)
+TEST(GraspJudge, PressingAHangingSheetTowardThePanelPinchesItFaceOn) {
+  const Truth t = *cached_scene(drum_spec(6));
+  ASSERT_EQ(t.hanging, "sheet");
+  const auto& m = *t.machine;
+  const Eigen::Vector3d O = m.opening_centre_W, n = m.front_normal_W;
+  std::vector<Eigen::Vector3d> below;
+  for (const auto& x : t.cloth_nodes[0])
+    if ((x - O).dot(n) > 0.005 && x.z() < O.z() - m.opening_radius_m - 0.02) below.push_back(x);
+  ASSERT_GT(below.size(), 20u) << "the sheet does not hang below the lip";
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& x : below) mean += x;
+  mean /= static_cast<double>(below.size());
+  Eigen::Vector3d at = below.front();
+  for (const auto& x : below)
+    if ((x - mean).norm() < (at - mean).norm()) at = x;
+  const GraspPose face_on = GraspPose::from_axes(at, -n, Eigen::Vector3d::UnitX());
+  JudgeParams light, pressed;
+  pressed.descent_force_limit_N = 5.0;
+  pressed.depth_below_target_m = 0.04;
+  const auto a = judge_grasp(t, face_on, light), b = judge_grasp(t, face_on, pressed);
+  std::printf("hanging sheet, face-on: light %s (bite %.2f); pressed %s (bite %.2f, %d nodes)\n", a.reason.c_str(), a.pinch_face_on,
+              b.reason.c_str(), b.pinch_face_on, b.anchored_nodes);
+  EXPECT_FALSE(a.success) << a.reason;
+  EXPECT_LT(a.pinch_face_on, 1.0);
+  EXPECT_TRUE(b.success) << b.reason;
+  EXPECT_FALSE(b.slipped);
+  EXPECT_GT(b.pinch_face_on, 3 * std::max(a.pinch_face_on, 0.5));
+  EXPECT_GT(b.inside_after, b.inside_before + 0.3);
+}
+
 // A generated hanging cloth bunched into a rope (motions.cpp gather_into_rope) keeps its pleats:
 // the generator gives it a set (its bending links rest in the gathered shape), and the judge's
 // restored copy rests in the shape it is restored in. Seed 4 draws a rope: narrow below the lip
