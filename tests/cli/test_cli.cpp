@@ -590,16 +590,24 @@ TEST(Cli, TaskDescriptorMistakesAreReportedWithTheirPlace) {
   const std::string bad = std::string(CREASE_TEST_FIXTURES) + "/tasks/bad_task.yaml";
   auto r = run("task " + bad);
   EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("5 problems"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("bad_task.yaml:7:28"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("7 problems"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bad_task.yaml:8:28"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("expected 0.2-2.0 m"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("bad_task.yaml:12:12"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("unknown condition 'bin_emptied'; known: bin_empty, nothing_hangs, holding"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("bad_task.yaml:16:11"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bad_task.yaml:14:12"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("unknown condition 'bin_emptied'; known: bin_empty, nothing_hangs, holding, slipped"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bad_task.yaml:18:11"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("unknown action; known: pick, load, recover"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("expected 0 to 0.36 m"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("bad_task.yaml:17:36"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bad_task.yaml:20:36"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("expected 0 to 0.3 m (the rise inside the drum)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bad_task.yaml:21:28"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("runs pipelines.pick_frim, which the task does not declare (declared: pick, pick_firm)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bad_task.yaml:11:3"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("pipelines.pick_firm is run by no node of the tree"), std::string::npos) << r.out;
+  // --pipeline swaps a declared pipeline only: a misspelt name would silently run the default.
+  const auto o = run("task " + pipeline("tasks/load_machine.yaml") + " --pipeline pick_x=" + pipeline("tasks/pick.yaml"));
+  EXPECT_EQ(o.code, 2) << o.out;
+  EXPECT_NE(o.out.find("the task declares no pipeline 'pick_x' (declared: pick, recover)"), std::string::npos) << o.out;
   EXPECT_EQ(run("task " + bad + " --episodes 0").code, 2);
   EXPECT_EQ(run("task " + pipeline("tasks/load_machine.yaml") + " --clothes sock").code, 2);
   EXPECT_EQ(run("task /no/such/task.yaml").code, 3);
@@ -637,6 +645,33 @@ TEST(Cli, LoadingLoopRunsAnEpisodeAndItsFiguresAddUp) {
   std::ifstream md(dir / "summary.md");
   const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("5.2 grasps"), std::string::npos) << "the paper's figure beside ours";
+}
+
+// The tree's `slipped` condition and a pick naming another pipeline: on this bin (a towel under
+// jeans, seed 2) the second pick slips on the flat towel; the pick after it, and only that one,
+// runs `pick_firm` (pressing 5 N, as its planner reports) on the view the plain pick would see.
+TEST(Cli, LoadingLoopPicksFirmerRightAfterASlip) {
+  const auto dir = temp_dir("retry_after_slip");
+  const std::string task = std::string(CREASE_TEST_FIXTURES) + "/tasks/retry_after_slip.yaml";
+  auto r = run("task " + task + " --quiet --output " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto e = read_json(dir / "episode_2" / "episode.json");
+  int slips = 0, firm = 0;
+  bool after_slip = false;
+  for (const auto& s : e["steps"]) {
+    if (s["action"] != "pick") continue;
+    EXPECT_EQ(s["pipeline"], after_slip ? "pick_firm" : "pick") << s.dump();
+    if (s["status"] == "grasped") {
+      const auto res = read_json(dir / "episode_2" / s["folder"].get<std::string>() / "result.json");
+      EXPECT_DOUBLE_EQ(res["reports"]["execute.execution"]["press_force_N"].get<double>(), after_slip ? 5.0 : 2.0) << s.dump();
+      firm += after_slip;
+    }
+    after_slip = s["outcome"] == "slipped";
+    slips += after_slip;
+  }
+  ASSERT_GE(slips, 1) << "the fixture's bin no longer slips a pick (the world changed): choose another seed\n" << e.dump();
+  EXPECT_GE(firm, 1) << e.dump();
+  EXPECT_EQ(e["left_in_bin"], 0) << e.dump();
 }
 
 // Suite (b) at a small size (one cloth, for CI time), crease's pipeline and a region baseline on

@@ -24,10 +24,13 @@
 #include <limits>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <iostream>
 #include <map>
 #include <random>
+#include <regex>
+#include <set>
 #include <sstream>
 
 namespace fs = std::filesystem;
@@ -47,7 +50,8 @@ const char* kHelp =
     "  --seed N           first episode seed (default: the descriptor's)\n"
     "  --episodes N       episodes, seeds N, N+1, ... (default 1)\n"
     "  --clothes A,B,..   the bin's clothes (default: the descriptor's)\n"
-    "  --pipeline K=FILE  use FILE for the descriptor's pipeline K (a variant: pick=..., recover=...)\n"
+    "  --pipeline K=FILE  use FILE for the descriptor's pipeline K (a variant: pick=..., recover=...;\n"
+    "                     K must be one the task declares)\n"
     "  --output DIR       where to write (default out/<task name>)\n"
     "  --jobs N           run episodes in N processes at once (default 1); the figures do not change\n"
     "  --shard I/N        run only episodes I, I+N, I+2N, ... (0 <= I < N) of the seed range, as\n"
@@ -61,6 +65,7 @@ const char* kHelp =
 struct Node {
   enum Kind { act, sequence, repeat, branch } kind = act;
   std::string action;  // pick, load, recover
+  std::string pipeline;  // pick, recover: the descriptor's pipeline it runs (default: the action's name)
   double depth_m = 0.2;  // load: how far past the front the hand carries the cloth
   double feed_m = 0.0;   // load: how far the hand then rises inside the drum before it lets go
   std::vector<Node> children;  // sequence; repeat: [do]; branch: [then, else?]
@@ -80,26 +85,53 @@ struct Task {
   double door_distance_m = 0.56, door_below_camera_m = 0.04;
   std::vector<double> placement_error = {0.02, 3.0};
   std::uint64_t seed = 1;
-  std::map<std::string, std::string> pipelines;  // pick, recover
+  std::map<std::string, std::string> pipelines;  // by name: pick, recover, and any the tree names
+  std::map<std::string, YAML::Mark> pipeline_marks;  // where each is declared (unused ones are reported there)
   Node tree;
 };
 
-const std::set<std::string> kConditions = {"bin_empty", "nothing_hangs", "holding"};
+// slipped: the last pick grasped cloth that slipped out of the jaws (a real gripper sees it: the
+// fingers close on nothing as the arm lifts), so the tree can try again differently.
+const std::set<std::string> kConditions = {"bin_empty", "nothing_hangs", "holding", "slipped"};
+const char* const kConditionList = "bin_empty, nothing_hangs, holding, slipped";
+
+// The pipeline an action runs: `pipelines.<name>`, which must exist.
+void check_pipeline(crease::yaml::Checker& c, const YAML::Node& at, const std::string& action, const std::string& name, const Task& t) {
+  if (!t.pipelines.count(name)) {
+    std::string known;
+    for (const auto& [k, v] : t.pipelines) known += (known.empty() ? "" : ", ") + k;
+    c.add(at, action, "'" + action + "' runs pipelines." + name + ", which the task does not declare (declared: " +
+                          (known.empty() ? "none" : known) + ")");
+  }
+}
 
 Node parse_node(crease::yaml::Checker& c, const YAML::Node& n, const Task& t) {
   Node out;
   if (n.IsScalar()) {
     out.action = n.Scalar();
     if (out.action != "pick" && out.action != "recover" && out.action != "load")
-      c.add(n, out.action, "unknown action; known: pick, load, recover (or a map: sequence, repeat, if, load)");
-    if (out.action == "pick" && !t.pipelines.count("pick")) c.add(n, "pick", "'pick' needs pipelines.pick");
-    if (out.action == "recover" && !t.pipelines.count("recover")) c.add(n, "recover", "'recover' needs pipelines.recover");
+      c.add(n, out.action, "unknown action; known: pick, load, recover (or a map: sequence, repeat, if, load, pick, recover)");
+    if (out.action == "pick" || out.action == "recover") {
+      out.pipeline = out.action;
+      check_pipeline(c, n, out.action, out.pipeline, t);
+    }
     return out;
   }
   if (!n.IsMap() || n.size() == 0) {
-    c.add(n, "", "a tree node is an action name or a map with one of: sequence, repeat, if, load");
+    c.add(n, "", "a tree node is an action name or a map with one of: sequence, repeat, if, load, pick, recover");
     return out;
   }
+  for (const char* action : {"pick", "recover"})
+    if (n[action]) {
+      // {pick: {pipeline: NAME}}: the action with another of the descriptor's pipelines.
+      c.keys(n, {action}, {action}, std::string("a ") + action);
+      out.action = action;
+      if (c.keys(n[action], {"pipeline"}, {"pipeline"}, action)) {
+        out.pipeline = c.text(n[action], "pipeline").value_or(action);
+        check_pipeline(c, n[action]["pipeline"], action, out.pipeline, t);
+      }
+      return out;
+    }
   if (n["sequence"]) {
     c.keys(n, {"sequence"}, {"sequence"}, "a sequence");
     out.kind = Node::sequence;
@@ -113,7 +145,7 @@ Node parse_node(crease::yaml::Checker& c, const YAML::Node& n, const Task& t) {
     if (c.keys(r, {"until", "max", "do"}, {"until", "max", "do"}, "a repeat")) {
       out.condition = c.text(r, "until").value_or("");
       if (!out.condition.empty() && !kConditions.count(out.condition))
-        c.add(r["until"], "until", "unknown condition '" + out.condition + "'; known: bin_empty, nothing_hangs, holding");
+        c.add(r["until"], "until", "unknown condition '" + out.condition + "'; known: " + kConditionList);
       const auto m = c.integer(r, "max");
       if (m && (*m < 1 || *m > 1000)) c.add(r["max"], "max", "expected 1 to 1000 iterations");
       out.max = static_cast<int>(m.value_or(1));
@@ -124,7 +156,7 @@ Node parse_node(crease::yaml::Checker& c, const YAML::Node& n, const Task& t) {
     out.kind = Node::branch;
     out.condition = c.text(n, "if").value_or("");
     if (!out.condition.empty() && !kConditions.count(out.condition))
-      c.add(n["if"], "if", "unknown condition '" + out.condition + "'; known: bin_empty, nothing_hangs, holding");
+      c.add(n["if"], "if", "unknown condition '" + out.condition + "'; known: " + kConditionList);
     out.children.push_back(parse_node(c, n["then"], t));
     if (n["else"]) out.children.push_back(parse_node(c, n["else"], t));
   } else if (n["load"]) {
@@ -139,7 +171,7 @@ Node parse_node(crease::yaml::Checker& c, const YAML::Node& n, const Task& t) {
       c.add(n["load"], "load", "expected a map (depth, feed)");
     }
   } else {
-    c.keys(n, {"sequence", "repeat", "if", "load"}, {}, "a tree node");
+    c.keys(n, {"sequence", "repeat", "if", "load", "pick", "recover"}, {}, "a tree node");
   }
   return out;
 }
@@ -202,17 +234,44 @@ Task load_task(const std::string& path, const std::map<std::string, std::string>
       if (t.clothes.empty() && !t.machine) c.add(w, "world", "needs a bin with clothes, a machine, or both");
     }
     if (const YAML::Node p = root["pipelines"]; p) {
-      if (c.keys(p, {"pick", "recover"}, {}, "pipelines"))
-        for (const char* k : {"pick", "recover"})
-          if (auto v = c.text(p, k, false)) {
+      // Named pipeline descriptors: `pick` and `recover` for the plain actions, any other name
+      // for a tree node that asks for it ({pick: {pipeline: NAME}}).
+      if (!p.IsMap()) c.add(p, "pipelines", "expected a map of name: pipeline descriptor");
+      else
+        for (const auto& kv : p) {
+          const auto k = c.key_text(kv.first);
+          if (!k) continue;
+          if (!std::regex_match(*k, std::regex("[a-z][a-z0-9_]*"))) {
+            c.add(kv.first, *k, "a pipeline name is lower case letters, digits and _");
+            continue;
+          }
+          if (auto v = c.text(p, *k)) {
             fs::path f = *v;
             if (f.is_relative()) f = fs::path(path).parent_path() / f;
-            if (!fs::exists(f)) c.add(p[k], k, "no such pipeline descriptor: " + f.string());
-            t.pipelines[k] = f.string();
+            if (!fs::exists(f)) c.add(p[*k], *k, "no such pipeline descriptor: " + f.string());
+            t.pipelines[*k] = f.string();
+            t.pipeline_marks[*k] = kv.first.Mark();
           }
+        }
     }
-    for (const auto& [k, v] : pipeline_overrides) t.pipelines[k] = v;
+    for (const auto& [k, v] : pipeline_overrides) {
+      if (!t.pipelines.count(k)) {
+        std::string known;
+        for (const auto& [name, f] : t.pipelines) known += (known.empty() ? "" : ", ") + name;
+        throw UsageError("--pipeline " + k + "=...: the task declares no pipeline '" + k + "' (declared: " + known + ")");
+      }
+      t.pipelines[k] = v;
+    }
     t.tree = parse_node(c, root["tree"], t);
+    // A declared pipeline no node runs is a typo or a forgotten branch (strict, as unknown keys).
+    std::set<std::string> used;
+    std::function<void(const Node&)> collect = [&](const Node& n) {
+      if (!n.pipeline.empty()) used.insert(n.pipeline);
+      for (const auto& ch : n.children) collect(ch);
+    };
+    collect(t.tree);
+    for (const auto& [k, m] : t.pipeline_marks)
+      if (!used.count(k)) c.add_at(path, m, k, "pipelines." + k + " is run by no node of the tree");
   });
   c.throw_if_any();
   return t;
@@ -221,13 +280,14 @@ Task load_task(const std::string& path, const std::map<std::string, std::string>
 // ------------------------------------------------------------------ one episode
 struct Blackboard {
   bool bin_empty = false, nothing_hangs = false;
+  bool slipped = false;  // the last pick's cloth slipped out of the jaws
   std::vector<std::string> holding;
   std::vector<int> held_nodes;  // where the gripper holds each cloth (node index), -1 unknown
 };
 
 struct Step {
   int index = 0;
-  std::string action, status, outcome, detail;
+  std::string action, pipeline, status, outcome, detail;
   double simulated_s = 0, wall_s = 0;
   std::string dir;
   json record;
@@ -371,6 +431,7 @@ class Episode {
     if (c == "bin_empty") return bb_.bin_empty;
     if (c == "nothing_hangs") return bb_.nothing_hangs;
     if (c == "holding") return !bb_.holding.empty();
+    if (c == "slipped") return bb_.slipped;
     throw crease::Error("unknown condition " + c);
   }
 
@@ -390,8 +451,8 @@ class Episode {
         if (condition(n.condition)) return tick(n.children[0]);
         return n.children.size() > 1 ? tick(n.children[1]) : true;
       case Node::act:
-        if (n.action == "pick") return pick();
-        if (n.action == "recover") return recover();
+        if (n.action == "pick") return pick(n.pipeline);
+        if (n.action == "recover") return recover(n.pipeline);
         return load(n.depth_m, n.feed_m);
     }
     return false;
@@ -405,7 +466,9 @@ class Episode {
     crease::Cloud cloud;
     std::string dir;
   };
-  Perceived perceive(const std::string& which, const crease::sim::Truth& scene, Step& step) {
+  // `which` is the action (its views draw from that action's noise stream, whatever pipeline
+  // runs on them); `pipeline` the descriptor's pipeline to run.
+  Perceived perceive(const std::string& which, const std::string& pipeline, const crease::sim::Truth& scene, Step& step) {
     Perceived p;
     char name[64];
     std::snprintf(name, sizeof name, "step_%02d_%s", step.index, which == "pick" ? "pick" : "recover");
@@ -421,7 +484,7 @@ class Episode {
     crease::sim::save_truth(scene_dir, scene, {});
     crease::LoadOptions o;
     o.input_override = scene_dir + "/cloud.pcd";
-    p.spec = crease::load_pipeline(task_.pipelines.at(which), crease::Registry::instance(), o);
+    p.spec = crease::load_pipeline(task_.pipelines.at(pipeline), crease::Registry::instance(), o);
     // A judge stage would grasp a second time: the task executes the grasp in its own world.
     p.spec.stages.erase(std::remove_if(p.spec.stages.begin(), p.spec.stages.end(),
                                        [](const crease::StageSpec& st) { return st.loaded->info.kind == crease::PluginKind::judge; }),
@@ -468,7 +531,8 @@ class Episode {
 
   void say(const Step& s) {
     if (quiet_) return;
-    std::printf("  [seed %llu] step %2d %-7s %-18s %s\n", static_cast<unsigned long long>(seed_), s.index, s.action.c_str(),
+    const std::string action = s.pipeline.empty() || s.pipeline == s.action ? s.action : s.action + " (" + s.pipeline + ")";
+    std::printf("  [seed %llu] step %2d %-7s %-18s %s\n", static_cast<unsigned long long>(seed_), s.index, action.c_str(),
                 (s.status + (s.outcome.empty() ? "" : "/" + s.outcome)).c_str(), s.detail.c_str());
     std::fflush(stdout);
   }
@@ -476,6 +540,7 @@ class Episode {
   void record(Step& s, const crease::sim::JudgeOutcome* o) {
     s.record = {{"step", s.index}, {"action", s.action}, {"status", s.status}, {"outcome", s.outcome}, {"detail", s.detail},
                 {"simulated_s", s.simulated_s}, {"folder", fs::path(s.dir).filename().string()}};
+    if (!s.pipeline.empty()) s.record["pipeline"] = s.pipeline;
     if (o) {
       s.record["judge"] = {{"success", o->success}, {"reason", o->reason}, {"anchored_nodes", o->anchored_nodes},
                            {"pinched_layers", o->pinched_layers}, {"slipped", o->slipped}, {"grasped_cloth", o->grasped_cloth},
@@ -485,12 +550,14 @@ class Episode {
     say(s);
   }
 
-  bool pick() {
+  bool pick(const std::string& pipeline) {
     Step s;
     s.index = ++step_count_;
     s.action = "pick";
+    s.pipeline = pipeline;
     if (!bin_) throw crease::Error("'pick' with no bin in the world");
-    auto p = perceive("pick", *bin_, s);
+    bb_.slipped = false;
+    auto p = perceive("pick", pipeline, *bin_, s);
     frames_.push_back(view_of(p, s.index, "pick"));
     if (p.frame.status != "ok") {
       // An empty bin, as the bin pipeline's segmenter sees it, ends the picking.
@@ -527,6 +594,7 @@ class Episode {
     if (!u.dropped.empty()) s.detail += "; " + std::to_string(u.dropped.size()) + " fell out of the bin";
     bb_.holding = u.lifted;
     bb_.held_nodes = u.held_nodes;
+    bb_.slipped = u.lifted.empty() && o.slipped;
     bb_.bin_empty = false;
     record(s, &o);
     frames_.back().outcome = s.outcome;
@@ -574,12 +642,13 @@ class Episode {
     return true;
   }
 
-  bool recover() {
+  bool recover(const std::string& pipeline) {
     Step s;
     s.index = ++step_count_;
     s.action = "recover";
+    s.pipeline = pipeline;
     if (!machine_) throw crease::Error("'recover' with no machine in the world");
-    auto p = perceive("recover", *machine_, s);
+    auto p = perceive("recover", pipeline, *machine_, s);
     frames_.push_back(view_of(p, s.index, "recover"));
     if (p.frame.status == "nothing_to_recover") {
       bb_.nothing_hangs = true;
@@ -751,8 +820,8 @@ int run(int argc, char** argv) {
     } else if (a == "--pipeline") {
       const std::string v = value();
       const auto eq = v.find('=');
-      if (eq == std::string::npos || (v.substr(0, eq) != "pick" && v.substr(0, eq) != "recover"))
-        throw UsageError("--pipeline needs pick=FILE or recover=FILE, got '" + v + "'");
+      if (eq == std::string::npos || eq == 0 || eq + 1 == v.size())
+        throw UsageError("--pipeline needs NAME=FILE (a pipeline the task declares: pick=FILE, recover=FILE, ...), got '" + v + "'");
       overrides[v.substr(0, eq)] = v.substr(eq + 1);
     } else if (a.rfind("--", 0) == 0) throw UsageError("unknown option '" + a + "'");
     else if (file.empty()) file = a;
