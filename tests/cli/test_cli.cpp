@@ -674,6 +674,51 @@ TEST(Cli, LoadingLoopPicksFirmerRightAfterASlip) {
   EXPECT_EQ(e["left_in_bin"], 0) << e.dump();
 }
 
+// `crease task compare` on runs with a known answer: four paired seeds, the variant takes fewer
+// grasps on three and the same on one (sign test p = 2 / 2^3 = 0.25), a seed only the variant ran
+// is left out and named, and runs of other clothes or without a summary are refused.
+TEST(Cli, TaskComparePairsRunsSeedBySeed) {
+  const auto dir = temp_dir("task_compare");
+  auto episode = [](int seed, int bin, int rec, bool complete, int slips, int misses) {
+    nlohmann::json f = nlohmann::json::object();
+    if (slips) f["pick: slipped"] = slips;
+    if (misses) f["recover: empty_grasp"] = misses;
+    return nlohmann::json{{"seed", seed}, {"grasps", bin + rec}, {"bin_grasps", bin}, {"recovery_grasps", rec}, {"complete", complete},
+                          {"failures", f}, {"on_floor", complete ? 0 : 1}, {"hanging_out", 0}, {"left_in_bin", 0},
+                          {"dropped", nlohmann::json::array()}};
+  };
+  auto write = [&](const std::string& name, const std::vector<nlohmann::json>& eps, const std::string& cloth) {
+    fs::create_directories(dir / name);
+    std::ofstream(dir / name / "summary.json") << nlohmann::json{{"task", "load_machine"}, {"clothes", {cloth, "jeans"}}, {"results", eps}}.dump();
+    return (dir / name).string();
+  };
+  const auto base = write("base", {episode(1, 5, 1, true, 2, 1), episode(2, 5, 0, true, 1, 0), episode(3, 6, 1, false, 3, 0), episode(4, 4, 0, true, 0, 0)}, "towel");
+  const auto variant = write("variant", {episode(1, 4, 0, true, 0, 0), episode(2, 4, 0, true, 0, 0), episode(3, 5, 1, true, 1, 1),
+                                         episode(4, 4, 0, true, 0, 0), episode(5, 9, 0, true, 5, 0)}, "towel");
+  auto r = run("task compare " + base + " " + variant + " --output " + (dir / "out").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("2 runs paired on 4 seeds (1-4)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("| 1 | yes, 6 (5 + 1), 2 slips, 1 door miss | yes, 4 (4 + 0) |"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("| 3 | no (1 on the floor), 7 (6 + 1), 3 slips | yes, 6 (5 + 1), 1 slip, 1 door miss |"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("3 / 1 / 0 (p = 0.25)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Left out (not in every run): seeds 5."), std::string::npos) << r.out;
+  const auto j = read_json(dir / "out" / "compare.json");
+  EXPECT_DOUBLE_EQ(j["runs"][0]["mean_grasps"].get<double>(), 22.0 / 4);
+  EXPECT_DOUBLE_EQ(j["runs"][1]["mean_grasps"].get<double>(), 18.0 / 4);
+  EXPECT_EQ(j["runs"][0]["complete"], 3);
+  EXPECT_EQ(j["runs"][1]["slips"], 1);
+  EXPECT_NEAR(j["runs"][1]["sign_test_p"].get<double>(), 0.25, 1e-12);
+  EXPECT_TRUE(fs::exists(dir / "out" / "compare.png"));
+  const auto other = write("other", {episode(1, 4, 0, true, 0, 0)}, "shirt");
+  auto o = run("task compare " + base + " " + other);
+  EXPECT_EQ(o.code, 3) << o.out;
+  EXPECT_NE(o.out.find("ran other clothes"), std::string::npos) << o.out;
+  o = run("task compare " + base + " " + (dir / "nothing").string());
+  EXPECT_EQ(o.code, 3) << o.out;
+  EXPECT_NE(o.out.find("has no summary.json"), std::string::npos) << o.out;
+  EXPECT_EQ(run("task compare " + base).code, 2);
+}
+
 // Suite (b) at a small size (one cloth, for CI time), crease's pipeline and a region baseline on
 // the same bin: the cloth is either out or still counted in the bin, and the figures add up.
 TEST(Cli, EmptyBinSuiteAtASmallSize) {

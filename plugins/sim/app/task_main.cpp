@@ -45,6 +45,7 @@ struct UsageError : crease::Error {
 const char* kHelp =
     "usage: crease task TASK.yaml [options]\n"
     "       crease task merge SHARD_DIR... --output DIR\n"
+    "       crease task compare BASE_DIR VARIANT_DIR... [--output DIR]\n"
     "Runs a task descriptor (a behaviour tree of pick / load / recover over the bin and machine\n"
     "pipelines) in the simulated world, episode after episode.\n"
     "  --seed N           first episode seed (default: the descriptor's)\n"
@@ -59,7 +60,11 @@ const char* kHelp =
     "  --quiet            no progress lines\n"
     "Writes DIR/episode_<seed>/ (one folder per step with the scene, the pipeline's result.json\n"
     "and pictures; episode.json; episode.png, the run as a strip of frames) and DIR/summary.json,\n"
-    "DIR/summary.md. Exit 0 when every episode ran (whatever its outcome), 2 usage, 3 errors.\n";
+    "DIR/summary.md. Exit 0 when every episode ran (whatever its outcome), 2 usage, 3 errors.\n"
+    "compare: runs of the same task on the same seeds (each a --output or merge DIR with its\n"
+    "summary.json), paired seed by seed against the first: per-seed grasps, slips, door misses and\n"
+    "completion, the means, fewer / same / more grasps than the base and the two-sided sign test on\n"
+    "them. Prints Markdown; --output DIR also writes compare.md, compare.json and compare.png.\n";
 
 // ------------------------------------------------------------------ the task descriptor
 struct Node {
@@ -757,6 +762,7 @@ struct Meta {
 };
 void write_summary(const Meta& meta, const json& all, const json& excluded, const std::string& output, bool quiet);
 int merge(const std::vector<std::string>& args);
+int compare(const std::vector<std::string>& args);
 
 json read_json(const fs::path& p) {
   std::ifstream in(p);
@@ -775,6 +781,7 @@ int run(int argc, char** argv) {
     return kOk;
   }
   if (args[0] == "merge") return merge({args.begin() + 1, args.end()});
+  if (args[0] == "compare") return compare({args.begin() + 1, args.end()});
   std::string file, output;
   std::optional<std::uint64_t> seed;
   int episodes = 1, jobs = 1, shard_index = 0, shard_count = 1;
@@ -926,6 +933,172 @@ int merge(const std::vector<std::string>& args) {
   for (const auto& [s, x] : excluded) ex.push_back(x);
   fs::create_directories(output);
   write_summary(*meta, all, ex, output, quiet);
+  return kOk;
+}
+
+/// `crease task compare BASE VARIANT... [--output DIR]`: loop runs paired seed by seed. A loop
+/// episode is deterministic given its seed and the actions taken (each action's views draw from
+/// their own stream), so two runs on the same seeds differ only where their pipelines choose
+/// differently; the paired sign test is then the honest test of "fewer grasps".
+int compare(const std::vector<std::string>& args) {
+  std::string output;
+  std::vector<std::string> dirs;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--output") {
+      if (i + 1 >= args.size()) throw UsageError("--output needs a value");
+      output = args[++i];
+    } else if (args[i].rfind("--", 0) == 0) throw UsageError("compare: unknown option '" + args[i] + "'");
+    else dirs.push_back(args[i]);
+  }
+  if (dirs.size() < 2) throw UsageError("compare needs a BASE_DIR and at least one VARIANT_DIR");
+  struct Run {
+    std::string dir, task;
+    std::vector<std::string> clothes;
+    std::map<std::uint64_t, json> episodes;
+  };
+  std::vector<Run> runs;
+  for (const auto& d : dirs) {
+    const fs::path summary = fs::path(d) / "summary.json";
+    if (!fs::exists(summary)) throw crease::InputError("'" + d + "' has no summary.json (a `crease task` --output or merge folder that finished)");
+    const json j = read_json(summary);
+    Run r{d, j.at("task").get<std::string>(), j.at("clothes").get<std::vector<std::string>>(), {}};
+    for (const auto& e : j.at("results")) r.episodes[e.at("seed").get<std::uint64_t>()] = e;
+    // The same seed with other clothes is another bin: nothing to pair.
+    if (!runs.empty() && r.clothes != runs[0].clothes)
+      throw crease::InputError("'" + d + "' ran other clothes than '" + runs[0].dir + "': its seeds are other bins");
+    runs.push_back(std::move(r));
+  }
+  std::vector<std::uint64_t> seeds;
+  for (const auto& [s, e] : runs[0].episodes) {
+    bool everywhere = true;
+    for (const auto& r : runs) everywhere = everywhere && r.episodes.count(s);
+    if (everywhere) seeds.push_back(s);
+  }
+  if (seeds.empty()) throw crease::InputError("the runs share no seed: nothing to pair");
+  std::set<std::uint64_t> unpaired;
+  for (const auto& r : runs)
+    for (const auto& [s, e] : r.episodes)
+      if (!std::binary_search(seeds.begin(), seeds.end(), s)) unpaired.insert(s);
+  auto failures_of = [](const json& e, const std::string& prefix) {
+    int n = 0;
+    for (const auto& [k, v] : e.at("failures").items())
+      if (k.rfind(prefix, 0) == 0) n += v.get<int>();
+    return n;
+  };
+  auto cell = [&](const json& e) {
+    std::string c = e.at("complete").get<bool>() ? "yes" : "no";
+    std::vector<std::string> why;
+    if (int k = e.value("on_floor", 0)) why.push_back(std::to_string(k) + " on the floor");
+    if (int k = e.at("hanging_out").get<int>()) why.push_back(std::to_string(k) + " hanging");
+    if (int k = e.at("left_in_bin").get<int>()) why.push_back(std::to_string(k) + " in the bin");
+    if (int k = static_cast<int>(e.at("dropped").size())) why.push_back(std::to_string(k) + " dropped");
+    if (!why.empty()) {
+      c += " (";
+      for (std::size_t i = 0; i < why.size(); ++i) c += (i ? ", " : "") + why[i];
+      c += ")";
+    }
+    c += ", " + std::to_string(e.at("grasps").get<int>()) + " (" + std::to_string(e.at("bin_grasps").get<int>()) + " + " +
+         std::to_string(e.at("recovery_grasps").get<int>()) + ")";
+    if (int k = failures_of(e, "pick: slipped")) c += ", " + std::to_string(k) + " slip" + (k > 1 ? "s" : "");
+    if (int k = failures_of(e, "recover: ")) c += ", " + std::to_string(k) + " door miss" + (k > 1 ? "es" : "");
+    return c;
+  };
+  std::ostringstream md;
+  json out;
+  out["seeds"] = seeds;
+  md << "# " << runs[0].task << ": " << runs.size() << " runs paired on " << seeds.size() << " seed" << (seeds.size() > 1 ? "s" : "") << " ("
+     << seeds.front() << "-" << seeds.back() << ")\n\n| seed |";
+  for (std::size_t i = 0; i < runs.size(); ++i) md << " " << (i ? "" : "base: ") << runs[i].dir << " |";
+  md << "\n|---|";
+  for (std::size_t i = 0; i < runs.size(); ++i) md << "---|";
+  md << "\n";
+  for (const auto s : seeds) {
+    md << "| " << s << " |";
+    for (const auto& r : runs) md << " " << cell(r.episodes.at(s)) << " |";
+    md << "\n";
+  }
+  md << "\n| run | complete | grasps per episode | bin + recovery | slips | door misses | on the floor | vs base: fewer / same / more (sign test p) |\n"
+        "|---|---|---|---|---|---|---|---|\n";
+  const double n = static_cast<double>(seeds.size());
+  out["runs"] = json::array();
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    int complete = 0, slips = 0, misses = 0, floor = 0, fewer = 0, more = 0;
+    double grasps = 0, bin = 0, rec = 0;
+    for (const auto s : seeds) {
+      const json& e = runs[i].episodes.at(s);
+      complete += e.at("complete").get<bool>();
+      grasps += e.at("grasps").get<double>();
+      bin += e.at("bin_grasps").get<double>();
+      rec += e.at("recovery_grasps").get<double>();
+      slips += failures_of(e, "pick: slipped");
+      misses += failures_of(e, "recover: ");
+      floor += e.value("on_floor", 0);
+      const int g = e.at("grasps").get<int>(), g0 = runs[0].episodes.at(s).at("grasps").get<int>();
+      fewer += g < g0;
+      more += g > g0;
+    }
+    const auto ci = crease::wilson_interval(complete, static_cast<int>(seeds.size()));
+    const double p = crease::sign_test_p(fewer, more);
+    md << "| " << runs[i].dir << " | " << complete << "/" << seeds.size() << " (" << fmt(ci.first) << "-" << fmt(ci.second) << ") | "
+       << fmt(grasps / n) << " | " << fmt(bin / n) << " + " << fmt(rec / n) << " | " << slips << " | " << misses << " | " << floor << " | "
+       << (i == 0 ? std::string("(base)") : std::to_string(fewer) + " / " + std::to_string(static_cast<int>(n) - fewer - more) + " / " +
+                                               std::to_string(more) + " (p = " + fmt(p) + ")")
+       << " |\n";
+    json rj = {{"dir", runs[i].dir},          {"task", runs[i].task}, {"complete", complete},   {"complete_wilson95", {ci.first, ci.second}},
+               {"mean_grasps", grasps / n},   {"mean_bin_grasps", bin / n}, {"mean_recovery_grasps", rec / n}, {"slips", slips},
+               {"door_misses", misses},       {"on_floor", floor}};
+    if (i > 0) rj.update({{"fewer_grasps", fewer}, {"more_grasps", more}, {"sign_test_p", p}});
+    out["runs"].push_back(rj);
+  }
+  if (!unpaired.empty()) {
+    md << "\nLeft out (not in every run): seeds";
+    for (const auto s : unpaired) md << " " << s;
+    md << ".\n";
+    out["unpaired_seeds"] = unpaired;
+  }
+  md << "\nThe paper: 5.2 grasps to load 4 clothes. Paired on the same seeds; the sign test counts the seeds with fewer and\n"
+        "with more grasps than the base (ties dropped).\n";
+  std::cout << md.str();
+  if (!output.empty()) {
+    fs::create_directories(output);
+    std::ofstream(output + "/compare.md") << md.str();
+    std::ofstream(output + "/compare.json") << out.dump(2) << "\n";
+    // Grasps per seed, one line per run, the paper's 5.2 dashed: where the runs part is visible.
+    int most = 6;
+    for (const auto& r : runs)
+      for (const auto s : seeds) most = std::max(most, r.episodes.at(s).at("grasps").get<int>());
+    const int left = 40, top = 36, w = std::max(360, 36 * static_cast<int>(seeds.size())), h = 240;
+    cv::Mat img(top + h + 56 + 18 * static_cast<int>(runs.size()), left + w + 20, CV_8UC3, cv::Scalar(255, 255, 255));
+    const cv::Scalar colours[] = {{60, 60, 60}, {14, 127, 255}, {44, 160, 44}, {40, 39, 214}, {189, 103, 148}, {180, 119, 31}};
+    auto x_of = [&](std::size_t k) { return left + static_cast<int>((k + 0.5) * w / seeds.size()); };
+    auto y_of = [&](double g) { return top + h - static_cast<int>(std::lround(g * h / (most + 1))); };
+    cv::putText(img, runs[0].task + ": grasps per episode, seed by seed", {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
+    for (int g = 0; g <= most + 1; g += 2) {
+      cv::line(img, {left, y_of(g)}, {left + w, y_of(g)}, {225, 225, 225}, 1);
+      cv::putText(img, std::to_string(g), {10, y_of(g) + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.35, {0, 0, 0}, 1, cv::LINE_AA);
+    }
+    for (int x = left; x < left + w; x += 12) cv::line(img, {x, y_of(5.2)}, {std::min(x + 6, left + w), y_of(5.2)}, {0, 0, 220}, 1);
+    for (std::size_t k = 0; k < seeds.size(); ++k)
+      cv::putText(img, std::to_string(seeds[k]), {x_of(k) - 12, top + h + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.33, {0, 0, 0}, 1, cv::LINE_AA);
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      const cv::Scalar col = colours[i % 6];
+      const int dx = static_cast<int>(i) * 3 - static_cast<int>(runs.size());  // ties side by side
+      for (std::size_t k = 0; k < seeds.size(); ++k) {
+        const json& e = runs[i].episodes.at(seeds[k]);
+        const cv::Point at(x_of(k) + dx, y_of(e.at("grasps").get<double>()));
+        if (k > 0) cv::line(img, {x_of(k - 1) + dx, y_of(runs[i].episodes.at(seeds[k - 1]).at("grasps").get<double>())}, at, col, 1, cv::LINE_AA);
+        if (e.at("complete").get<bool>()) cv::circle(img, at, 4, col, cv::FILLED, cv::LINE_AA);
+        else cv::circle(img, at, 4, col, 1, cv::LINE_AA);  // open: the episode left a cloth out
+      }
+      const int ly = top + h + 34 + 18 * static_cast<int>(i);
+      cv::circle(img, {16, ly - 4}, 4, col, cv::FILLED, cv::LINE_AA);
+      cv::putText(img, (i ? "" : "base: ") + runs[i].dir, {28, ly}, cv::FONT_HERSHEY_SIMPLEX, 0.38, {0, 0, 0}, 1, cv::LINE_AA);
+    }
+    cv::putText(img, "dashed: the paper's 5.2; open circle: the episode left a cloth out", {8, img.rows - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.35,
+                {0, 0, 220}, 1, cv::LINE_AA);
+    crease::vis::save_png(output + "/compare.png", img);
+    std::cout << "\nwrote " << output << "/compare.md, compare.json, compare.png\n";
+  }
   return kOk;
 }
 
