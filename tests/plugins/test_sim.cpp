@@ -254,6 +254,39 @@ TEST(GraspJudge, AHarderPressSinksTheTipsIntoThePile) {
   EXPECT_GT(b.pinched_layers, a.pinched_layers) << "the deeper tips take more of the layers under the top between the pads";
 }
 
+// The other side of pressing: a towel lying folded flat on the bin floor has no fold standing up
+// for the tips to sink beside. Pressed at 10 N the tips go lower than at 2 N, but the pads still
+// clamp the sheet edge-on (a bite under bite_min) and it slips: the judge does not reward force
+// for its own sake (the 323 retries of docs/09 held at 10 N on low waves, not on a flat sheet).
+TEST(GraspJudge, PressingHardDoesNotPinchATowelLyingFlat) {
+  SceneSpec spec;
+  spec.kind = SceneKind::bin_flat;
+  spec.cloths = {"towel"};
+  spec.seed = 1;
+  const auto truth = cached_scene(spec);
+  const auto& nodes = truth->cloth_nodes[0];
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const auto& x : nodes) centre += x;
+  centre /= static_cast<double>(nodes.size());
+  Eigen::Vector3d middle = nodes[0];
+  for (const auto& x : nodes)
+    if ((x - centre).head<2>().norm() < (middle - centre).head<2>().norm()) middle = x;
+  JudgeParams light, hard;
+  light.lift_height_m = hard.lift_height_m = 0.3;
+  hard.descent_force_limit_N = 10.0;
+  const GraspPose g = down_at(middle, truth->bin->X_WB.linear().col(0));
+  const auto a = judge_grasp(*truth, g, light), b = judge_grasp(*truth, g, hard);
+  std::printf("2 N: tips %.1f mm, bite %.2f; 10 N: tips %.1f mm, %.1f N, bite %.2f\n", 1e3 * a.tip_height_m, a.pinch_face_on,
+              1e3 * b.tip_height_m, b.descent_force_N, b.pinch_face_on);
+  ASSERT_LT(height(*truth, middle), 0.04) << "the towel does not lie flat: not the case this test poses";
+  EXPECT_GE(b.descent_force_N, 10.0) << "the descent did not press 10 N";
+  EXPECT_LT(b.tip_height_m, a.tip_height_m - 0.002) << "pressing harder stopped no lower";
+  EXPECT_GT(b.anchored_nodes, 0) << "the pads closed on nothing: not the case this test poses";
+  EXPECT_LT(b.pinch_face_on, hard.bite_min);
+  EXPECT_FALSE(b.success);
+  EXPECT_FALSE(a.success);
+}
+
 TEST(GraspJudge, FingersHittingTheWallAreReportedAndFail) {
   const auto world = World::generate(bin_spec(4));
   const Truth& t = world->truth();
