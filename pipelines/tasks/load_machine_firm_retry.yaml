@@ -1,6 +1,7 @@
-# load_machine.yaml, except that a pick right after a slip presses 5 N into the pile before the
-# jaws close (pipelines/tasks/variants/pick_press5.yaml), not 2 N: a gripper that just closed on
-# a sliver tries again with a firmer bite, as a person does. The rest of the tree is the same.
+# load_machine.yaml, except that a pick right after a slip presses 10 N into the pile before the
+# jaws close (pipelines/tasks/variants/pick_press10.yaml), not 2 N: a gripper that just closed on
+# a sliver of a low wave tries again with the tips down among its walls, as a person pinches
+# harder. The rest of the tree is the same. Measured: docs/09, "A firmer pick after a slip".
 #   crease task pipelines/tasks/load_machine_firm_retry.yaml --episodes 10
 crease: 1
 name: load_machine_firm_retry
@@ -11,7 +12,7 @@ world:
   seed: 1
 pipelines:
   pick: pick.yaml
-  pick_firm: variants/pick_press5.yaml
+  pick_firm: variants/pick_press10.yaml
   recover: recover.yaml
 tree:
   repeat:
