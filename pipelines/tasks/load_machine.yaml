@@ -1,6 +1,9 @@
 # The system's title task: load a washing machine from a bin of clothes. The Baxter grasps from
 # the bin, carries the cloth to the open door and releases it in the drum, looks at the door and
-# pushes in what is left hanging; until the bin pipeline sees an empty bin.
+# pushes in what is left hanging; until the bin pipeline sees an empty bin. A pick right after a
+# slip presses 10 N into the pile before the jaws close (variants/pick_press10.yaml), not 2 N: the
+# tips go down among the walls of the low wave that just slipped out (docs/09, "A firmer pick
+# after a slip"). `--pipeline pick_firm=pipelines/tasks/pick.yaml` gives the tree without it.
 #   crease task pipelines/tasks/load_machine.yaml --episodes 10
 crease: 1
 name: load_machine
@@ -11,6 +14,7 @@ world:
   seed: 1
 pipelines:
   pick: pick.yaml
+  pick_firm: variants/pick_press10.yaml
   recover: recover.yaml
 tree:
   repeat:
@@ -18,7 +22,9 @@ tree:
     max: 12
     do:
       sequence:
-        - pick                      # perceive the bin, plan and execute a grasp and lift
+        - if: slipped               # the last pick's cloth slipped out of the jaws
+          then: {pick: {pipeline: pick_firm}}
+          else: pick                # perceive the bin, plan and execute a grasp and lift
         - load: {depth: 0.36, feed: 0.24}  # carry it 36 cm into the drum (as deep as it goes), rise 24 cm inside, release
         - repeat:
             until: nothing_hangs    # the recovery pipeline finds nothing out of place

@@ -607,7 +607,7 @@ TEST(Cli, TaskDescriptorMistakesAreReportedWithTheirPlace) {
   // --pipeline swaps a declared pipeline only: a misspelt name would silently run the default.
   const auto o = run("task " + pipeline("tasks/load_machine.yaml") + " --pipeline pick_x=" + pipeline("tasks/pick.yaml"));
   EXPECT_EQ(o.code, 2) << o.out;
-  EXPECT_NE(o.out.find("the task declares no pipeline 'pick_x' (declared: pick, recover)"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("the task declares no pipeline 'pick_x' (declared: pick, pick_firm, recover)"), std::string::npos) << o.out;
   EXPECT_EQ(run("task " + bad + " --episodes 0").code, 2);
   EXPECT_EQ(run("task " + pipeline("tasks/load_machine.yaml") + " --clothes sock").code, 2);
   EXPECT_EQ(run("task /no/such/task.yaml").code, 3);

@@ -1,6 +1,6 @@
 # Task pick-step variant: crease's pick (pipelines/tasks/pick.yaml) pressing 10 N into the pile
-# before the jaws close, not the default 2 N: the firm retry of load_machine_firm_retry.yaml, run
-# on the pick right after a slip. The tips then sink to a few mm above the floor and take the walls
+# before the jaws close, not the default 2 N: the firm retry of load_machine.yaml, run on the
+# pick right after a slip. The tips then sink to a few mm above the floor and take the walls
 # of a low wave between the pads. On the 49 picks that followed a slip in the loop runs of seeds
 # 311-330, re-judged: see docs/09 ("A firmer pick after a slip"). It does not pinch a towel lying
 # folded flat (test GraspJudge.PressingHardDoesNotPinchATowelLyingFlat); judge validation at 10 N
