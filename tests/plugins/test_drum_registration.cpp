@@ -9,6 +9,7 @@
 #include <crease/pipeline.hpp>
 #include <crease/result.hpp>
 #include <crease/sim/scene.hpp>
+#include <crease/sim/judge.hpp>
 
 #include <gtest/gtest.h>
 
@@ -711,4 +712,79 @@ TEST(RecoveryPipeline, AnExecutedPushAfterALookMovesTheCameraFirst) {
   EXPECT_LT((tips.poses.front().position - f.get<GraspPose>("execute.grasp").position).norm(), 0.02)
       << "the jaws closed away from the grasp, in the camera frame of the view";
   fs::remove_all(dir);
+}
+
+// The door step's push over the lower lip (pipelines/tasks/variants/recover_low.yaml), on a
+// scene the loading loop left (tests/fixtures/scenes/shirt_flap_over_lip: seed 344, step 7: the
+// jeans in the drum, the shirt 92% inside and a flap of it over the lower lip of the door ring).
+// Known answers: the paper's push lifts the hold to the drum axis in front of the door before it
+// goes in; `push_below_axis: 0.10` keeps the jaw tips at least 8 cm under the axis all the way
+// (5 cm over the lip) and still ends inside the drum; executed in the scene as `crease task`
+// executes it (the planner's tip path, the jaws opening before the hand withdraws), the flap goes
+// in and nothing of the shirt is left outside.
+TEST(RecoveryPipeline, APushOverTheLowerLipStaysUnderTheAxisAndTakesTheFlapIn) {
+  if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
+  const sim::Truth truth = sim::load_truth(std::string(CREASE_SOURCE_DIR) + "/tests/fixtures/scenes/shirt_flap_over_lip");
+  ASSERT_TRUE(truth.machine);
+  const auto& m = *truth.machine;
+  // The loop's own view of it (seed 344, the second door view: noise seed 344 * 1000 + 500 + 2).
+  // The flap is small: 109 points of this view differ from the machine model, the door step's
+  // threshold is 100, so another noise draw may see nothing out of place.
+  const fs::path dir = fs::temp_directory_path() / ("crease_flap_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  io::write_pcd((dir / "cloud.pcd").string(), render(truth, 344502), true);
+  Registry registry({CREASE_PLUGIN_DIR});
+  struct Plan {
+    GraspPose pose_W;
+    sim::JudgeParams params;
+    double highest_tip_z = -1e9, last_tip_depth = 0;
+    bool ok = false;
+  };
+  auto plan = [&](const std::string& descriptor) {
+    LoadOptions lo;
+    lo.input_override = (dir / "cloud.pcd").string();  // as `crease task` reads its door views
+    auto ps = load_pipeline(std::string(CREASE_SOURCE_DIR) + "/" + descriptor, registry, lo);
+    Pipeline p(ps);
+    Frame f;
+    EXPECT_TRUE(p.next(f));
+    p.process(f, "");
+    Plan out;
+    EXPECT_EQ(f.status, "ok") << descriptor << ": " << f.reason;
+    if (!f.has("execute.grasp") || !f.has("execute.tip_path") || f.get<PoseList>("execute.tip_path").poses.empty()) {
+      ADD_FAILURE() << descriptor << ": no executed grasp";
+      return out;
+    }
+    const auto& g = f.get<GraspPose>("execute.grasp");
+    out.pose_W.position = truth.X_WC * g.position;
+    out.pose_W.rotation = truth.X_WC.rotation() * g.rotation;
+    for (const auto& q : f.get<PoseList>("execute.tip_path").poses) {
+      const Eigen::Vector3d tip = truth.X_WC * q.position;
+      out.params.tip_path_after_close.push_back(tip);
+      out.highest_tip_z = std::max(out.highest_tip_z, tip.z());
+    }
+    out.params.path_dt_s = 0.01;
+    out.last_tip_depth = (m.opening_centre_W - out.params.tip_path_after_close.back()).dot(m.front_normal_W);
+    out.ok = true;
+    return out;
+  };
+  const Plan via_axis = plan("pipelines/tasks/recover.yaml");
+  const Plan over_lip = plan("pipelines/tasks/variants/recover_low.yaml");
+  fs::remove_all(dir);
+  ASSERT_TRUE(via_axis.ok && over_lip.ok);
+  const double axis_z = m.opening_centre_W.z();
+  EXPECT_NEAR((via_axis.pose_W.position - over_lip.pose_W.position).norm(), 0.0, 1e-9) << "the same grasp, another push";
+  EXPECT_GT(via_axis.highest_tip_z, axis_z - 0.02) << "the paper's push goes up to the axis";
+  EXPECT_LT(over_lip.highest_tip_z, axis_z - 0.08);
+  EXPECT_GT(over_lip.highest_tip_z, axis_z - m.opening_radius_m + 0.02) << "clear of the lower lip";
+  EXPECT_GT(via_axis.last_tip_depth, m.panel_thickness_m + 0.05);
+  EXPECT_GT(over_lip.last_tip_depth, m.panel_thickness_m + 0.05) << "the push ends inside the drum";
+  const auto o = sim::judge_grasp(truth, over_lip.pose_W, over_lip.params);
+  EXPECT_GT(o.anchored_nodes, 3) << o.reason;
+  EXPECT_GT(o.inside_before, 0.85) << "the fixture's shirt is mostly inside already";
+  EXPECT_GT(o.outside_before, 0.0) << "and a flap of it is outside";
+  EXPECT_TRUE(o.success) << o.reason;
+  EXPECT_GT(o.inside_at_release, 0.95);
+  EXPECT_EQ(o.outside_after, 0.0);
+  std::printf("over the lip: %d nodes, inside %.2f (outside %.2f) -> %.2f at release -> %.2f (outside %.2f): %s\n", o.anchored_nodes,
+              o.inside_before, o.outside_before, o.inside_at_release, o.inside_after, o.outside_after, o.reason.c_str());
 }

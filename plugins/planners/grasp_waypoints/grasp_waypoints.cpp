@@ -60,7 +60,7 @@ struct Params {
   std::string task = "bin";
   int max_candidates = 8;
   double pregrasp_distance = 0.10, depth_below_target = 0.015, grasp_tolerance = 0.012, via_tolerance = 0.03, min_lift = 0.25,
-         lift_height = 0.0, push_standoff = 0.34, joint_limit_band = 0.15, press_force = 2.0;
+         lift_height = 0.0, push_standoff = 0.34, joint_limit_band = 0.15, press_force = 2.0, push_below_axis = 0.0;
   std::vector<double> push = {0.0, 0.0, 0.25};
 
   template <class A>
@@ -89,6 +89,11 @@ struct Params {
     a.real("push_standoff", push_standoff, "m", 0.0, 1.0,
            "recovery with a drum frame: after backing off 5 cm the jaw tips go to the axis this far before the drum centre, clear "
            "of the door ring (the simulated machine: centre 0.22 m behind the front, ring 0.07 m proud)");
+    a.real("push_below_axis", push_below_axis, "m", 0.0, 0.2,
+           "recovery with a drum frame: the tips go to the opening and in this far below the drum axis (square to it, in the "
+           "vertical plane), not along the axis itself: a hold on a flap hanging over the lower lip is not lifted to the "
+           "axis first, which draws more of the cloth out over the lip than the push then takes in. The simulated "
+           "machine: opening radius 0.15 m, so 0.10 goes in 5 cm over the lower lip");
     a.real("joint_limit_band", joint_limit_band, "rad", 0.0, 1.0, "shaded in the plot (match the controller file)");
   }
 };
@@ -142,6 +147,7 @@ class GraspWaypoints final : public crease::Stage {
     if (push_.size() != 3) throw crease::Error("grasp_waypoints: push needs 3 values");
     band_ = p.joint_limit_band;
     standoff_ = p.push_standoff;
+    push_below_axis_ = p.push_below_axis;
   }
 
   void process(crease::StageContext& ctx) override {
@@ -253,8 +259,13 @@ class GraspWaypoints final : public crease::Stage {
     if (view.moved) waypoints.insert(waypoints.begin(), {"look", X_BC * X_EC_.inverse()});
     if (recovery_ && drum) {
       // The paper: move toward the drum centre. Tips to the axis in front of the opening, then
-      // along the axis to the perceived centre (base frame).
-      const Eigen::Vector3d c_B = X_BC * drum->origin(), z_B = X_BC.linear() * drum->z_axis();
+      // along the axis to the perceived centre (base frame); or, `push_below_axis` under it, in
+      // over the lower lip.
+      const Eigen::Vector3d z_B = X_BC.linear() * drum->z_axis();
+      // Down, square to the axis (the base's z is up).
+      Eigen::Vector3d down = -(Eigen::Vector3d::UnitZ() - Eigen::Vector3d::UnitZ().dot(z_B) * z_B);
+      down = down.norm() > 1e-6 ? Eigen::Vector3d(down.normalized()) : Eigen::Vector3d(-Eigen::Vector3d::UnitZ());
+      const Eigen::Vector3d c_B = X_BC * drum->origin() + down * push_below_axis_;
       waypoints.pop_back();
       waypoints.push_back({"back_off", pose(p_ee - a * 0.05)});
       waypoints.push_back({"to_opening", pose(c_B - z_B * standoff_ - a * tip_)});
@@ -353,6 +364,7 @@ class GraspWaypoints final : public crease::Stage {
          depth_below_target_ = 0.015, press_force_ = 2.0;
   int max_candidates_ = 8;
   std::vector<double> push_;
+  double push_below_axis_ = 0;
 };
 
 CREASE_PLUGIN(GraspWaypoints)

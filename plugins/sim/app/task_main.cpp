@@ -550,6 +550,11 @@ class Episode {
       s.record["judge"] = {{"success", o->success}, {"reason", o->reason}, {"anchored_nodes", o->anchored_nodes},
                            {"pinched_layers", o->pinched_layers}, {"slipped", o->slipped}, {"grasped_cloth", o->grasped_cloth},
                            {"pinch_bite", o->pinch_face_on}, {"descent_force_N", o->descent_force_N}, {"tip_height_m", o->tip_height_m}};
+      if (o->task == "recovery" && o->anchored_nodes > 0)
+        for (const auto& [k, v] : {std::pair<const char*, double>{"inside_before", o->inside_before}, {"outside_before", o->outside_before},
+                                   {"inside_at_release", o->inside_at_release}, {"inside_after", o->inside_after},
+                                   {"outside_after", o->outside_after}})
+          s.record["judge"][k] = v;
     }
     steps_.push_back(s);
     say(s);

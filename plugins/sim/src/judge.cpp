@@ -295,12 +295,13 @@ JudgeOutcome judge_grasp(const Truth& scene, const GraspPose& pose, const JudgeP
     }
   };
 
+  double jaw_gap = g.closed_gap_m;  // after closing; opened again before the recovery withdraws
   auto move = [&](const Eigen::Vector3d& to, double speed) {
     const Eigen::Vector3d from = tip;
     const int n = std::max(1, static_cast<int>(std::ceil((to - from).norm() / speed / World::kStep)));
     for (int i = 1; i <= n; ++i) {
       tip = from + (to - from) * (static_cast<double>(i) / n);
-      place(tip, g.closed_gap_m);
+      place(tip, jaw_gap);
       step(tip);
       check_load();
       for (auto* f : fingers)
@@ -348,6 +349,9 @@ JudgeOutcome judge_grasp(const Truth& scene, const GraspPose& pose, const JudgeP
     move(tip + n * std::max(0.0, standoff - (tip - O).dot(n)), P.push_speed_mps);
     move(O + n * standoff, P.push_speed_mps);
     move(O - n * (m.panel_thickness_m + P.push_depth_m), P.push_speed_mps);
+    // Held there before letting go, as a planned path ends (the loop's pushes): letting go the
+    // moment the hand stops leaves the cloth swinging over the lip, and it slides back out.
+    hold(P.hold_s);
   }
 
   // Outcome.
@@ -369,14 +373,26 @@ JudgeOutcome judge_grasp(const Truth& scene, const GraspPose& pose, const JudgeP
     } else {
       const auto& m = *scene.machine;
       o.inside_before = fraction_inside_drum(m, scene.cloth_nodes[static_cast<std::size_t>(o.grasped_cloth)]);
+      o.inside_at_release = fraction_inside_drum(m, nodes[static_cast<std::size_t>(o.grasped_cloth)]);
       release();
+      // The jaws open before the hand withdraws, as the gripper does: withdrawn closed, the pads
+      // that held the cloth drag it back out over the lip.
+      const int open_steps = std::max(1, static_cast<int>(std::lround(P.close_time_s / World::kStep)));
+      for (int i = 1; i <= open_steps; ++i) {
+        jaw_gap = g.closed_gap_m + (g.open_gap_m - g.closed_gap_m) * (static_cast<double>(i) / open_steps);
+        place(tip, jaw_gap);
+        step(tip);
+      }
       move(m.opening_centre_W + m.front_normal_W * 0.15, P.push_speed_mps);
       hold(P.settle_s);
       nodes = world->cloth_nodes();
       const auto& after = nodes[static_cast<std::size_t>(o.grasped_cloth)];
       o.inside_after = fraction_inside_drum(m, after);
       o.outside_after = fraction_outside_machine(m, after);
-      o.success = o.inside_after >= o.inside_before + P.min_inside_gain;
+      o.outside_before = fraction_outside_machine(m, scene.cloth_nodes[static_cast<std::size_t>(o.grasped_cloth)]);
+      // More of it inside, or none of it left outside: a small flap pushed in whole gains less
+      // than `min_inside_gain` and is still a success (the loop's next look finds nothing).
+      o.success = o.inside_after >= o.inside_before + P.min_inside_gain || (o.outside_before > 0 && o.outside_after == 0.0);
       o.full_success = o.success && o.outside_after == 0.0;
       o.reason = o.full_success ? "cloth fully inside the drum" : o.success ? "more of the cloth inside the drum" : "cloth not pushed in" + slip_note;
     }

@@ -67,12 +67,12 @@ struct JudgeParams {
   double close_time_s = 0.3;
   double lift_height_m = 1.0;          // bin task
   double lift_speed_mps = 0.3;
-  double hold_s = 1.0;
+  double hold_s = 1.0;                 // after the lift / push (built-in or planned), before the outcome
   double bin_success_fraction = 0.9;   // of the grasped cloth's nodes above the rim after the hold
   double push_depth_m = 0.25;          // recovery: past the opening, along the drum axis
   double push_speed_mps = 0.2;
   double settle_s = 1.0;               // recovery: after release
-  double min_inside_gain = 0.05;       // recovery success: inside fraction grows by this much
+  double min_inside_gain = 0.05;       // recovery success: inside fraction grows by this much (or nothing is left outside)
   /// Optional end-effector (jaw-tip) path after closing, world frame, replacing the built-in
   /// task motion (a planner's trajectory); sampled every `path_dt_s`. It is the grasp point's path
   /// (the tips `depth_below_target` beyond it); its first point, where the arm had it when the
@@ -93,6 +93,8 @@ struct JudgeOutcome {
   int collisions_after_close = 0;  // control steps with a finger inside static geometry
   double fraction_above_rim = 0;   // bin
   double inside_before = 0, inside_after = 0, outside_after = 0;  // recovery
+  double inside_at_release = 0;  // recovery: the grasped cloth's fraction inside the drum as the jaws let go
+  double outside_before = 0;     // recovery: the grasped cloth's fraction outside the machine before the grasp
   double tip_stop_depth_m = 0;     // how far past the target the tips got
   double tip_height_m = 0;         // jaw-tip height above the reference surface where the descent stopped
   double descent_force_N = 0;      // contact force on the tips when the descent stopped

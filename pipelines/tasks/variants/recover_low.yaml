@@ -1,0 +1,29 @@
+# Task recover-step variant: crease's door step (pipelines/tasks/recover.yaml) with the push going
+# in over the lower lip, 10 cm under the drum axis (5 cm over the lip of the 15 cm opening), not
+# up to the axis first. A hold on a flap hanging over the lip, lifted to the axis in front of the
+# door, draws the cloth out over the lip; the push, which stops 9-14 cm short of the drum centre
+# (the Baxter's reach), does not take it back in (docs/09, "The door step: in over the lip").
+crease: 1
+name: task_recover_low
+description: crease's door step pushing in over the lower lip (10 cm under the drum axis), planned for the Baxter
+robot:
+  plugin: baxter
+sensor:
+  plugin: picoflexx
+  params: {scene: drum, cloth: small_towel, seed: 1, frames: 1}
+stages:
+  - id: segment
+    plugin: drum_registration
+    params: {model: sim_machine}
+  - include: ../../common/cues.yaml
+    params:
+      entropy: {threshold: 0.75}
+  - include: ../../common/wrinkle_grasps.yaml
+  - id: select
+    plugin: farthest_from_drum_centre
+  - id: fallback
+    plugin: nearest_to_camera
+    fallback_for: select
+  - id: execute
+    plugin: grasp_waypoints
+    params: {task: recovery, push_below_axis: 0.10}
