@@ -1,8 +1,9 @@
 # Task recover-step variant: crease's door step (pipelines/tasks/recover.yaml) with the push going
 # in over the lower lip, 10 cm under the drum axis (5 cm over the lip of the 15 cm opening), not
-# up to the axis first. A hold on a flap hanging over the lip, lifted to the axis in front of the
-# door, draws the cloth out over the lip; the push, which stops 9-14 cm short of the drum centre
-# (the Baxter's reach), does not take it back in (docs/09, "The door step: in over the lip").
+# up to the axis first. A hold on a flap over the lip, lifted to the axis in front of the door,
+# can draw the cloth out over the lip (seed 347: 72% inside before, 15% as the jaws let go). In the
+# loop (seeds 344, 346, 347) it kept more inside at release but took 6, 9, 8 grasps against 6, 7,
+# 7: not better, a variant (docs/09, "The jaws open before the hand withdraws").
 crease: 1
 name: task_recover_low
 description: crease's door step pushing in over the lower lip (10 cm under the drum axis), planned for the Baxter
