@@ -102,6 +102,42 @@ TEST(SimScene, SameSeedGivesABitIdenticalCloud) {
   EXPECT_EQ(a.origin, "sim:bin:small_towel:default:5");
 }
 
+TEST(SimScene, SheetPointsNameWhereANodeLiesOnTheFlatCloth) {
+  const auto shirt = cloth_kind("shirt");  // 0.6 x 0.6 m, 61 x 61 nodes
+  const auto centre = sheet_point(shirt, 30 * 61 + 30);
+  EXPECT_NEAR(centre.u_m, 0.0, 1e-9);
+  EXPECT_NEAR(centre.from_edge_m, 0.30, 1e-9);
+  EXPECT_NEAR(centre.farthest_corner_m, std::hypot(0.3, 0.3), 1e-9);
+  const auto corner = sheet_point(shirt, 0);
+  EXPECT_NEAR(corner.from_edge_m, 0.0, 1e-9);
+  EXPECT_NEAR(corner.farthest_corner_m, std::hypot(0.6, 0.6), 1e-9);
+  const auto edge_middle = sheet_point(shirt, 30);  // the middle of the first row
+  EXPECT_NEAR(edge_middle.u_m, 0.0, 1e-9);
+  EXPECT_NEAR(edge_middle.v_m, -0.3, 1e-9);
+  EXPECT_NEAR(edge_middle.farthest_corner_m, std::hypot(0.6, 0.3), 1e-9);
+  EXPECT_THROW(sheet_point(shirt, 61 * 61), crease::Error);
+  EXPECT_THROW(sheet_point(shirt, -1), crease::Error);
+
+  // The world's mesh numbers its nodes the same way: in a settled towel (0.5 x 0.3 m), nodes one
+  // step apart on the sheet stay about 10 mm apart, while the first node of a row is far from the
+  // last of the row before (the index does not wrap along the width).
+  auto world = World::generate(bin_spec(3, "towel"));
+  const auto& n = world->truth().cloth_nodes.at(0);
+  const auto towel = cloth_kind("towel");
+  double worst_neighbour = 0, mean_wrap = 0;
+  int wraps = 0;
+  for (int k = 0; k + 1 < static_cast<int>(n.size()); ++k) {
+    const auto a = sheet_point(towel, k), b = sheet_point(towel, k + 1);
+    const double on_sheet = std::hypot(a.u_m - b.u_m, a.v_m - b.v_m);
+    const double in_world = (n[k] - n[k + 1]).norm();
+    if (on_sheet < 0.011) worst_neighbour = std::max(worst_neighbour, in_world);
+    else mean_wrap += in_world, ++wraps;
+  }
+  EXPECT_EQ(wraps, 30) << "31 rows along the width";
+  EXPECT_LT(worst_neighbour, 0.016) << "neighbours on the sheet are neighbours in the mesh";
+  EXPECT_GT(mean_wrap / wraps, 0.05) << "a row's end and the next row's start lie a sheet's length apart";
+}
+
 TEST(SimScene, DatasetRoundTripRestoresTheSameCloud) {
   auto w = World::generate(bin_spec(8));
   const auto dir = std::filesystem::temp_directory_path() / "crease_test_sim_dataset";

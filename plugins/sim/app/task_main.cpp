@@ -629,6 +629,7 @@ class Episode {
       return true;
     }
     std::string detail;
+    nlohmann::json loads = nlohmann::json::array();
     for (std::size_t k = 0; k < bb_.holding.size(); ++k) {
       const std::string& cloth = bb_.holding[k];
       const int held = k < bb_.held_nodes.size() ? bb_.held_nodes[k] : -1;
@@ -641,6 +642,15 @@ class Episode {
                     100 * u.hanging);
       detail += text;
       ++loaded_;
+      // Where the bin grasp held it on the sheet: the load's outcome depends on it (docs/09, "What
+      // a load motion cannot fix: the hold").
+      nlohmann::json load = {{"cloth", cloth}, {"held_node", held}, {"inside", u.inside}, {"hanging", u.hanging}};
+      if (held >= 0) {
+        const auto at = crease::sim::sheet_point(crease::sim::cloth_kind(cloth), held);
+        load["hold_from_edge_m"] = at.from_edge_m;
+        load["hold_farthest_corner_m"] = at.farthest_corner_m;
+      }
+      loads.push_back(std::move(load));
     }
     bb_.holding.clear();
     bb_.held_nodes.clear();
@@ -649,6 +659,7 @@ class Episode {
     s.detail = detail;
     s.dir = out_;
     record(s, nullptr);
+    steps_.back().record["loads"] = std::move(loads);
     return true;
   }
 

@@ -54,6 +54,19 @@ ClothKind cloth_kind(const std::string& name, const std::string& stiffness) {
   throw Error("unknown cloth kind '" + name + "'; known: " + known);
 }
 
+SheetPoint sheet_point(const ClothKind& kind, int node) {
+  const int nx = static_cast<int>(std::lround(kind.length_m / kClothNodeSpacing)) + 1;
+  const int ny = static_cast<int>(std::lround(kind.width_m / kClothNodeSpacing)) + 1;
+  if (node < 0 || node >= nx * ny)
+    throw Error("sheet_point: " + kind.name + " has nodes 0.." + std::to_string(nx * ny - 1) + ", not " + std::to_string(node));
+  SheetPoint p;
+  p.u_m = kind.length_m * (static_cast<double>(node % nx) / (nx - 1) - 0.5);
+  p.v_m = kind.width_m * (static_cast<double>(node / nx) / (ny - 1) - 0.5);
+  p.from_edge_m = std::min(kind.length_m / 2 - std::abs(p.u_m), kind.width_m / 2 - std::abs(p.v_m));
+  p.farthest_corner_m = std::hypot(kind.length_m / 2 + std::abs(p.u_m), kind.width_m / 2 + std::abs(p.v_m));
+  return p;
+}
+
 const char* scene_kind_name(SceneKind k) {
   switch (k) {
     case SceneKind::bin: return "bin";

@@ -124,7 +124,7 @@ btRigidBody* World::Impl::add_kinematic_box(const std::string& name, const Eigen
 }
 
 World::Impl::ClothBody& World::Impl::add_cloth(const ClothKind& kind, const Eigen::Isometry3d& X) {
-  constexpr double spacing = 0.01;  // simulation.md: 10 mm nodes
+  constexpr double spacing = kClothNodeSpacing;
   const int rx = static_cast<int>(std::lround(kind.length_m / spacing)) + 1;
   const int ry = static_cast<int>(std::lround(kind.width_m / spacing)) + 1;
   const double L = kind.length_m, Wd = kind.width_m;

@@ -31,6 +31,17 @@ std::vector<std::string> cloth_kind_names();
 /// Throws Error listing the known kinds.
 ClothKind cloth_kind(const std::string& name, const std::string& stiffness = "default");
 
+/// A cloth is a patch of nodes this far apart (simulation.md: 10 mm), node index i + j * nx with
+/// i along its length and j along its width.
+constexpr double kClothNodeSpacing = 0.01;
+/// Where node `node` lies on the flat sheet of `kind`: (u, v) from the sheet's centre along its
+/// length and width (m), how far in from the nearest edge, and how far the farthest corner is
+/// (the longest the cloth can hang below a hold there). Throws Error for a node it does not have.
+struct SheetPoint {
+  double u_m = 0, v_m = 0, from_edge_m = 0, farthest_corner_m = 0;
+};
+SheetPoint sheet_point(const ClothKind& kind, int node);
+
 /// bin: clothes dropped crumpled into a bin. bin_over_rim: the same, and the last cloth laid
 /// across a wall so that part of it hangs over the rim (the rim hidden there). bin_flat: one
 /// cloth spread flat over most of the bin floor, with low waves (the last, thin cloth of a bin).
