@@ -714,6 +714,50 @@ TEST(RecoveryPipeline, AnExecutedPushAfterALookMovesTheCameraFirst) {
   fs::remove_all(dir);
 }
 
+namespace {
+// A door step planned as `crease task` plans it on a loop scene (its view written to `cloud`, read
+// through input_override), with the judge parameters `crease task` executes it with: the
+// planner's jaw-tip path after closing, the press force and depth its execution report names.
+struct DoorPlan {
+  GraspPose pose_W;
+  sim::JudgeParams params;
+  double highest_tip_z = -1e9, last_tip_depth = 0;
+  bool ok = false;
+};
+DoorPlan plan_door_step(const sim::Truth& truth, const fs::path& cloud, const std::string& descriptor) {
+  Registry registry({CREASE_PLUGIN_DIR});
+  LoadOptions lo;
+  lo.input_override = cloud.string();
+  auto ps = load_pipeline(std::string(CREASE_SOURCE_DIR) + "/" + descriptor, registry, lo);
+  Pipeline p(ps);
+  Frame f;
+  EXPECT_TRUE(p.next(f));
+  p.process(f, "");
+  DoorPlan out;
+  EXPECT_EQ(f.status, "ok") << descriptor << ": " << f.reason;
+  if (!f.has("execute.grasp") || !f.has("execute.tip_path") || f.get<PoseList>("execute.tip_path").poses.empty()) {
+    ADD_FAILURE() << descriptor << ": no executed grasp";
+    return out;
+  }
+  const auto& g = f.get<GraspPose>("execute.grasp");
+  out.pose_W.position = truth.X_WC * g.position;
+  out.pose_W.rotation = truth.X_WC.rotation() * g.rotation;
+  for (const auto& q : f.get<PoseList>("execute.tip_path").poses) {
+    const Eigen::Vector3d tip = truth.X_WC * q.position;
+    out.params.tip_path_after_close.push_back(tip);
+    out.highest_tip_z = std::max(out.highest_tip_z, tip.z());
+  }
+  out.params.path_dt_s = 0.01;
+  const auto& report = f.get<Report>("execute.execution");
+  if (const double* force = report.number("press_force_N")) out.params.descent_force_limit_N = *force;
+  if (const double* depth = report.number("depth_below_target_m")) out.params.depth_below_target_m = *depth;
+  const auto& m = *truth.machine;
+  out.last_tip_depth = (m.opening_centre_W - out.params.tip_path_after_close.back()).dot(m.front_normal_W);
+  out.ok = true;
+  return out;
+}
+}  // namespace
+
 // The door step's push over the lower lip (pipelines/tasks/variants/recover_low.yaml), on a
 // scene the loading loop left (tests/fixtures/scenes/shirt_flap_over_lip: seed 344, step 7: the
 // jeans in the drum, the shirt 92% inside and a flap of it over the lower lip of the door ring).
@@ -733,42 +777,8 @@ TEST(RecoveryPipeline, APushOverTheLowerLipStaysUnderTheAxisAndTakesTheFlapIn) {
   const fs::path dir = fs::temp_directory_path() / ("crease_flap_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   io::write_pcd((dir / "cloud.pcd").string(), render(truth, 344502), true);
-  Registry registry({CREASE_PLUGIN_DIR});
-  struct Plan {
-    GraspPose pose_W;
-    sim::JudgeParams params;
-    double highest_tip_z = -1e9, last_tip_depth = 0;
-    bool ok = false;
-  };
-  auto plan = [&](const std::string& descriptor) {
-    LoadOptions lo;
-    lo.input_override = (dir / "cloud.pcd").string();  // as `crease task` reads its door views
-    auto ps = load_pipeline(std::string(CREASE_SOURCE_DIR) + "/" + descriptor, registry, lo);
-    Pipeline p(ps);
-    Frame f;
-    EXPECT_TRUE(p.next(f));
-    p.process(f, "");
-    Plan out;
-    EXPECT_EQ(f.status, "ok") << descriptor << ": " << f.reason;
-    if (!f.has("execute.grasp") || !f.has("execute.tip_path") || f.get<PoseList>("execute.tip_path").poses.empty()) {
-      ADD_FAILURE() << descriptor << ": no executed grasp";
-      return out;
-    }
-    const auto& g = f.get<GraspPose>("execute.grasp");
-    out.pose_W.position = truth.X_WC * g.position;
-    out.pose_W.rotation = truth.X_WC.rotation() * g.rotation;
-    for (const auto& q : f.get<PoseList>("execute.tip_path").poses) {
-      const Eigen::Vector3d tip = truth.X_WC * q.position;
-      out.params.tip_path_after_close.push_back(tip);
-      out.highest_tip_z = std::max(out.highest_tip_z, tip.z());
-    }
-    out.params.path_dt_s = 0.01;
-    out.last_tip_depth = (m.opening_centre_W - out.params.tip_path_after_close.back()).dot(m.front_normal_W);
-    out.ok = true;
-    return out;
-  };
-  const Plan via_axis = plan("pipelines/tasks/recover.yaml");
-  const Plan over_lip = plan("pipelines/tasks/variants/recover_low.yaml");
+  const DoorPlan via_axis = plan_door_step(truth, dir / "cloud.pcd", "pipelines/tasks/recover.yaml");
+  const DoorPlan over_lip = plan_door_step(truth, dir / "cloud.pcd", "pipelines/tasks/variants/recover_low.yaml");
   fs::remove_all(dir);
   ASSERT_TRUE(via_axis.ok && over_lip.ok);
   const double axis_z = m.opening_centre_W.z();
@@ -787,4 +797,40 @@ TEST(RecoveryPipeline, APushOverTheLowerLipStaysUnderTheAxisAndTakesTheFlapIn) {
   EXPECT_EQ(o.outside_after, 0.0);
   std::printf("over the lip: %d nodes, inside %.2f (outside %.2f) -> %.2f at release -> %.2f (outside %.2f): %s\n", o.anchored_nodes,
               o.inside_before, o.outside_before, o.inside_at_release, o.inside_after, o.outside_after, o.reason.c_str());
+}
+
+// The door step's press (pipelines/tasks/variants/recover_press.yaml) against the light touch
+// (pipelines/tasks/recover.yaml), on a scene the loading loop left
+// (tests/fixtures/scenes/shirt_flat_flap: seed 348, step 6: the jeans in the drum, the shirt 92%
+// inside and a flap of it lying flat 1-3 cm off the panel under the door ring). Known answers, as
+// the loop found them: the same grasp for both; touched lightly (2 N, the tips 1.5 cm past the
+// surface the camera sees), the jaws close in front of the sheet on nothing; pressed (5 N, 4 cm
+// past) the tips reach into the sheet, the pads hold it, and the push leaves nothing outside.
+TEST(RecoveryPipeline, PressingAFlatFlapOnThePanelPinchesItWhereALightTouchClosesOnNothing) {
+  if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
+  const sim::Truth truth = sim::load_truth(std::string(CREASE_SOURCE_DIR) + "/tests/fixtures/scenes/shirt_flat_flap");
+  ASSERT_TRUE(truth.machine);
+  // The loop's own view of it: the second door view of seed 348 (noise seed 348 * 1000 + 500 + 2).
+  const fs::path dir = fs::temp_directory_path() / ("crease_flat_flap_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  io::write_pcd((dir / "cloud.pcd").string(), render(truth, 348502), true);
+  const DoorPlan light = plan_door_step(truth, dir / "cloud.pcd", "pipelines/tasks/recover.yaml");
+  const DoorPlan pressed = plan_door_step(truth, dir / "cloud.pcd", "pipelines/tasks/variants/recover_press.yaml");
+  fs::remove_all(dir);
+  ASSERT_TRUE(light.ok && pressed.ok);
+  EXPECT_NEAR((light.pose_W.position - pressed.pose_W.position).norm(), 0.0, 1e-9) << "the same grasp, another touch";
+  EXPECT_LT(light.params.descent_force_limit_N, pressed.params.descent_force_limit_N);
+  EXPECT_LT(light.params.depth_below_target_m, pressed.params.depth_below_target_m);
+  const auto a = sim::judge_grasp(truth, light.pose_W, light.params);
+  const auto b = sim::judge_grasp(truth, pressed.pose_W, pressed.params);
+  std::printf("light: %d nodes, tips %.1f mm off the panel, %s\npressed: %d nodes (bite %.2f), tips %.1f mm off, %.2f N; inside %.2f -> %.2f, outside %.2f -> %.2f: %s\n",
+              a.anchored_nodes, 1e3 * a.tip_height_m, a.reason.c_str(), b.anchored_nodes, b.pinch_face_on, 1e3 * b.tip_height_m,
+              b.descent_force_N, b.inside_before, b.inside_after, b.outside_before, b.outside_after, b.reason.c_str());
+  EXPECT_EQ(a.anchored_nodes, 0) << "the light touch stops in front of the sheet: " << a.reason;
+  EXPECT_FALSE(a.success);
+  EXPECT_GT(b.anchored_nodes, 5) << b.reason;
+  EXPECT_FALSE(b.slipped) << b.reason;
+  EXPECT_GT(b.outside_before, 0.0) << "a flap of the shirt is outside";
+  EXPECT_TRUE(b.success) << b.reason;
+  EXPECT_EQ(b.outside_after, 0.0) << "nothing of it is left outside";
 }
