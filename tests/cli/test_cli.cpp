@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -631,6 +632,16 @@ TEST(Cli, LoadingLoopRunsAnEpisodeAndItsFiguresAddUp) {
     if (s["action"] == "load") {
       ++loads;
       EXPECT_EQ(s["status"], "released") << s.dump();
+      // Where the bin grasp held the small towel (0.3 x 0.3 m) on its flat sheet.
+      ASSERT_EQ(s["loads"].size(), 1u) << s.dump();
+      const auto& l = s["loads"][0];
+      EXPECT_EQ(l["cloth"], "small_towel");
+      ASSERT_GE(l["held_node"].get<int>(), 0) << "the pick knows which node it pinched: " << s.dump();
+      EXPECT_GE(l["hold_from_edge_m"].get<double>(), 0.0);
+      EXPECT_LE(l["hold_from_edge_m"].get<double>(), 0.15 + 1e-9);
+      EXPECT_GE(l["hold_farthest_corner_m"].get<double>(), std::hypot(0.15, 0.15) - 1e-9);
+      EXPECT_LE(l["hold_farthest_corner_m"].get<double>(), std::hypot(0.3, 0.3) + 1e-9);
+      EXPECT_GE(l["inside"].get<double>() + l["hanging"].get<double>(), 0.0);
     }
     recovers += s["action"] == "recover";
   }
