@@ -777,7 +777,7 @@ TEST(RecoveryPipeline, APushOverTheLowerLipStaysUnderTheAxisAndTakesTheFlapIn) {
   const fs::path dir = fs::temp_directory_path() / ("crease_flap_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   io::write_pcd((dir / "cloud.pcd").string(), render(truth, 344502), true);
-  const DoorPlan via_axis = plan_door_step(truth, dir / "cloud.pcd", "pipelines/tasks/recover.yaml");
+  const DoorPlan via_axis = plan_door_step(truth, dir / "cloud.pcd", "pipelines/tasks/variants/recover_light.yaml");
   const DoorPlan over_lip = plan_door_step(truth, dir / "cloud.pcd", "pipelines/tasks/variants/recover_low.yaml");
   fs::remove_all(dir);
   ASSERT_TRUE(via_axis.ok && over_lip.ok);
@@ -799,8 +799,8 @@ TEST(RecoveryPipeline, APushOverTheLowerLipStaysUnderTheAxisAndTakesTheFlapIn) {
               o.inside_before, o.outside_before, o.inside_at_release, o.inside_after, o.outside_after, o.reason.c_str());
 }
 
-// The door step's press (pipelines/tasks/variants/recover_press.yaml) against the light touch
-// (pipelines/tasks/recover.yaml), on a scene the loading loop left
+// The door step's press (pipelines/tasks/recover.yaml, crease's since session 19) against the
+// paper's light touch (pipelines/tasks/variants/recover_light.yaml), on a scene the loading loop left
 // (tests/fixtures/scenes/shirt_flat_flap: seed 348, step 6: the jeans in the drum, the shirt 92%
 // inside and a flap of it lying flat 1-3 cm off the panel under the door ring). Known answers, as
 // the loop found them: the same grasp for both; touched lightly (2 N, the tips 1.5 cm past the
@@ -814,8 +814,8 @@ TEST(RecoveryPipeline, PressingAFlatFlapOnThePanelPinchesItWhereALightTouchClose
   const fs::path dir = fs::temp_directory_path() / ("crease_flat_flap_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   io::write_pcd((dir / "cloud.pcd").string(), render(truth, 348502), true);
-  const DoorPlan light = plan_door_step(truth, dir / "cloud.pcd", "pipelines/tasks/recover.yaml");
-  const DoorPlan pressed = plan_door_step(truth, dir / "cloud.pcd", "pipelines/tasks/variants/recover_press.yaml");
+  const DoorPlan light = plan_door_step(truth, dir / "cloud.pcd", "pipelines/tasks/variants/recover_light.yaml");
+  const DoorPlan pressed = plan_door_step(truth, dir / "cloud.pcd", "pipelines/tasks/recover.yaml");
   fs::remove_all(dir);
   ASSERT_TRUE(light.ok && pressed.ok);
   EXPECT_NEAR((light.pose_W.position - pressed.pose_W.position).norm(), 0.0, 1e-9) << "the same grasp, another touch";

@@ -382,7 +382,7 @@ TEST(GraspJudge, RecoveryPushesTheHangingEndIntoTheDrum) {
   EXPECT_EQ(e.anchored_nodes, 0);
 }
 
-// The door step's press (pipelines/tasks/variants/recover_press.yaml): jaws that come at a sheet
+// The door step's press (pipelines/tasks/recover.yaml): jaws that come at a sheet
 // hanging flat off the panel face-on find no fold to close across; touching it lightly (2 N,
 // tips 1.5 cm past the target) they pinch a sliver edge-on that slips; pressed toward the panel
 // (5 N, 4 cm past) the closing pads buckle the sheet between them and pinch it face-on. Seed 6

@@ -1,12 +1,12 @@
-# Task recover-step variant: crease's door step (pipelines/tasks/recover.yaml) with the push going
-# in over the lower lip, 10 cm under the drum axis (5 cm over the lip of the 15 cm opening), not
+# Task recover-step variant: the light touch at the door (variants/recover_light.yaml, crease's
+# door step until session 19) with the push going in over the lower lip, 10 cm under the drum axis (5 cm over the lip of the 15 cm opening), not
 # up to the axis first. A hold on a flap over the lip, lifted to the axis in front of the door,
 # can draw the cloth out over the lip (seed 347: 72% inside before, 15% as the jaws let go). In the
 # loop (seeds 344, 346, 347) it kept more inside at release but took 6, 9, 8 grasps against 6, 7,
 # 7: not better, a variant (docs/09, "The jaws open before the hand withdraws").
 crease: 1
 name: task_recover_low
-description: crease's door step pushing in over the lower lip (10 cm under the drum axis), planned for the Baxter
+description: the light touch at the door pushing in over the lower lip (10 cm under the drum axis), planned for the Baxter
 robot:
   plugin: baxter
 sensor:
@@ -27,4 +27,4 @@ stages:
     fallback_for: select
   - id: execute
     plugin: grasp_waypoints
-    params: {task: recovery, push_below_axis: 0.10}
+    params: {task: recovery, press_force: 2.0, depth_below_target: 0.015, push_below_axis: 0.10}

@@ -1,11 +1,12 @@
-# Task recover-step variant: crease's door step pressing the hanging cloth onto the machine front
-# before the jaws close (variants/recover_press.yaml: 5 N, the tips 4 cm past the target) and
-# pushing it in over the lower lip, 10 cm under the drum axis (variants/recover_low.yaml), not up
-# to the axis in front of the door first: a pressed grasp holds the flap, and lifted to the axis
-# the held flap draws the cloth inside back out over the lip (docs/09, session 19).
+# Task recover-step variant: crease's door step (pipelines/tasks/recover.yaml: the press, 5 N, the
+# tips 4 cm past the target) pushing the cloth in over the lower lip, 10 cm under the drum axis
+# (as variants/recover_low.yaml), not up to the axis in front of the door first: lifted to the
+# axis, a held flap can draw the cloth inside back out over the lip. In the loop on 341-360 it
+# drew cloth out as often (5 of 21 door grasps against 4 of 29) and completed 16 episodes of 20
+# against the press's 17: a variant (docs/09, "The door press again").
 crease: 1
 name: task_recover_press_low
-description: crease's door step pressing the cloth onto the machine front (5 N, 4 cm) and pushing it in over the lower lip, planned for the Baxter
+description: crease's door step (the press) pushing the cloth in over the lower lip, planned for the Baxter
 robot:
   plugin: baxter
 sensor:
