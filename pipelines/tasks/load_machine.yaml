@@ -4,6 +4,8 @@
 # slip presses 10 N into the pile before the jaws close (variants/pick_press10.yaml), not 2 N: the
 # tips go down among the walls of the low wave that just slipped out (docs/09, "A firmer pick
 # after a slip"). `--pipeline pick_firm=pipelines/tasks/pick.yaml` gives the tree without it.
+# The door step presses the hanging cloth onto the machine front before the jaws close
+# (recover.yaml; the paper's light touch: --pipeline recover=pipelines/tasks/variants/recover_light.yaml).
 #   crease task pipelines/tasks/load_machine.yaml --episodes 10
 crease: 1
 name: load_machine
