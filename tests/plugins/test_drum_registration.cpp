@@ -756,6 +756,16 @@ DoorPlan plan_door_step(const sim::Truth& truth, const fs::path& cloud, const st
   out.ok = true;
   return out;
 }
+// Two door steps planned on one view of `truth` (rendered with the loop's noise seed).
+std::pair<DoorPlan, DoorPlan> plan_two_door_steps(const sim::Truth& truth, std::uint64_t noise_seed, const std::string& first,
+                                                  const std::string& second) {
+  const fs::path dir = fs::temp_directory_path() / ("crease_door_view_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  io::write_pcd((dir / "cloud.pcd").string(), render(truth, noise_seed), true);
+  auto plans = std::make_pair(plan_door_step(truth, dir / "cloud.pcd", first), plan_door_step(truth, dir / "cloud.pcd", second));
+  fs::remove_all(dir);
+  return plans;
+}
 }  // namespace
 
 // The door step's push over the lower lip (pipelines/tasks/variants/recover_low.yaml), on a
@@ -774,12 +784,8 @@ TEST(RecoveryPipeline, APushOverTheLowerLipStaysUnderTheAxisAndTakesTheFlapIn) {
   // The loop's own view of it (seed 344, the second door view: noise seed 344 * 1000 + 500 + 2).
   // The flap is small: 109 points of this view differ from the machine model, the door step's
   // threshold is 100, so another noise draw may see nothing out of place.
-  const fs::path dir = fs::temp_directory_path() / ("crease_flap_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  io::write_pcd((dir / "cloud.pcd").string(), render(truth, 344502), true);
-  const DoorPlan via_axis = plan_door_step(truth, dir / "cloud.pcd", "pipelines/tasks/variants/recover_light.yaml");
-  const DoorPlan over_lip = plan_door_step(truth, dir / "cloud.pcd", "pipelines/tasks/variants/recover_low.yaml");
-  fs::remove_all(dir);
+  const auto [via_axis, over_lip] =
+      plan_two_door_steps(truth, 344502, "pipelines/tasks/variants/recover_light.yaml", "pipelines/tasks/variants/recover_low.yaml");
   ASSERT_TRUE(via_axis.ok && over_lip.ok);
   const double axis_z = m.opening_centre_W.z();
   EXPECT_NEAR((via_axis.pose_W.position - over_lip.pose_W.position).norm(), 0.0, 1e-9) << "the same grasp, another push";
@@ -811,12 +817,7 @@ TEST(RecoveryPipeline, PressingAFlatFlapOnThePanelPinchesItWhereALightTouchClose
   const sim::Truth truth = sim::load_truth(std::string(CREASE_SOURCE_DIR) + "/tests/fixtures/scenes/shirt_flat_flap");
   ASSERT_TRUE(truth.machine);
   // The loop's own view of it: the second door view of seed 348 (noise seed 348 * 1000 + 500 + 2).
-  const fs::path dir = fs::temp_directory_path() / ("crease_flat_flap_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  io::write_pcd((dir / "cloud.pcd").string(), render(truth, 348502), true);
-  const DoorPlan light = plan_door_step(truth, dir / "cloud.pcd", "pipelines/tasks/variants/recover_light.yaml");
-  const DoorPlan pressed = plan_door_step(truth, dir / "cloud.pcd", "pipelines/tasks/recover.yaml");
-  fs::remove_all(dir);
+  const auto [light, pressed] = plan_two_door_steps(truth, 348502, "pipelines/tasks/variants/recover_light.yaml", "pipelines/tasks/recover.yaml");
   ASSERT_TRUE(light.ok && pressed.ok);
   EXPECT_NEAR((light.pose_W.position - pressed.pose_W.position).norm(), 0.0, 1e-9) << "the same grasp, another touch";
   EXPECT_LT(light.params.descent_force_limit_N, pressed.params.descent_force_limit_N);
