@@ -2,7 +2,7 @@
 # library: the `picoflexx` source renders its scenes and the `grasp_judge` stage grasps in them,
 # and both see the same scene cache because they link this one library.
 find_package(Bullet REQUIRED)
-add_library(crease_sim SHARED src/scene.cpp src/world.cpp src/motions.cpp src/judge.cpp src/truth.cpp src/scripted.cpp src/episode.cpp)
+add_library(crease_sim SHARED src/scene.cpp src/world.cpp src/motions.cpp src/judge.cpp src/truth.cpp src/scripted.cpp src/episode.cpp src/machine_solid.cpp)
 add_library(crease::sim ALIAS crease_sim)
 target_include_directories(crease_sim PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${BULLET_INCLUDE_DIRS})

@@ -179,6 +179,57 @@ TEST(SimScene, DrumClothHangsOverTheLipAndTheEmptyMachineHasNone) {
   EXPECT_TRUE(px.x() > 0 && px.x() < 224 && px.y() > 0 && px.y() < 171) << px.transpose();
 }
 
+// The machine's solid parts, on points whose answer the geometry gives (opening radius 0.15 m,
+// drum radius 0.24 m behind a 2 cm panel, door ring 15 mm thick and 7 cm proud).
+TEST(SimScene, TheMachineIsSolidInItsPanelCabinetAndRingAndOpenInItsOpeningAndDrum) {
+  const MachineGeometry m;  // opening centre at the origin, the front facing +y
+  auto solid = [&](double u, double y, double w) { return inside_machine_solid(m, Eigen::Vector3d(u, y, w)); };
+  EXPECT_TRUE(solid(0, -0.01, -0.20)) << "the panel under the opening";
+  EXPECT_TRUE(solid(0, -0.10, -0.35)) << "the cabinet under the drum";
+  EXPECT_TRUE(solid(0.28, -0.10, 0.0)) << "the cabinet beside the drum";
+  EXPECT_TRUE(solid(0, 0.03, -0.157)) << "the door ring's lower lip";
+  EXPECT_FALSE(solid(0, -0.01, -0.10)) << "the opening";
+  EXPECT_FALSE(solid(0, -0.10, -0.20)) << "the drum";
+  EXPECT_FALSE(solid(0, 0.01, -0.30)) << "in front of the panel";
+  EXPECT_FALSE(solid(0, 0.03, -0.10)) << "inside the door ring";
+  EXPECT_FALSE(solid(0.35, -0.10, -0.35)) << "beside the cabinet";
+  EXPECT_DOUBLE_EQ(fraction_in_machine_solid(m, {Eigen::Vector3d(0, -0.01, -0.20), Eigen::Vector3d(0, -0.10, -0.20)}), 0.5);
+  // Inside the drum is in the drum's volume, not merely behind the front.
+  EXPECT_DOUBLE_EQ(fraction_inside_drum(m, {Eigen::Vector3d(0, -0.10, -0.20), Eigen::Vector3d(0, -0.10, -0.35)}), 0.5);
+}
+
+// A cloth pressed into the front panel deeper than half its 2 cm (as a 5 N press on a flap, or a
+// hanging shirt's pull over the lip, left them in the loop) comes back out of the front, not out
+// of the back: Bullet alone pushes such nodes out of the nearer face, and behind the panel under
+// the drum they fell to the ground inside the cabinet (docs/09, "The machine leaked").
+TEST(SimScene, ClothPressedIntoTheFrontPanelComesBackOutOfTheFront) {
+  SceneSpec s = drum_spec(3);
+  s.kind = SceneKind::drum_empty;
+  Truth t = World::generate(s)->truth();
+  ASSERT_TRUE(t.machine);
+  const auto& m = *t.machine;
+  // A small towel (31 x 31 nodes): 15 rows upright 14 mm into the panel under the drum (6 mm
+  // from its back face), the other 16 lying forward on the ground in front of the machine.
+  std::vector<Eigen::Vector3d> nodes;
+  for (int iy = 0; iy < 31; ++iy)
+    for (int ix = 0; ix < 31; ++ix) {
+      const double u = -0.15 + 0.01 * ix;
+      const Eigen::Vector3d local = iy < 15 ? Eigen::Vector3d(u, -0.014, -0.27 - 0.01 * iy) : Eigen::Vector3d(u, 0.006 + 0.01 * (iy - 15), -0.441);
+      nodes.push_back(m.opening_centre_W + m.X_WM.linear() * local);
+    }
+  t.cloth_names = {"small_towel"};
+  t.cloth_nodes = {nodes};
+  ASSERT_GT(fraction_in_machine_solid(m, nodes), 0.45) << "the upright rows start inside the panel";
+  auto w = World::restore(t);
+  w->step(120);  // 0.5 s
+  const auto after = w->cloth_nodes()[0];
+  int behind = 0;
+  for (const auto& x : after)
+    if ((x - m.opening_centre_W).dot(m.front_normal_W) < -m.panel_thickness_m) ++behind;
+  EXPECT_EQ(fraction_in_machine_solid(m, after), 0.0);
+  EXPECT_EQ(behind, 0) << "nodes went out of the panel's back face into the cabinet";
+}
+
 // Judge validation on scripted grasps whose outcome a roboticist predicts (scenes 100-103; the
 // figures in the notes come from `crease judge --validate` on seeds 500+, which no test uses).
 TEST(GraspJudge, ScriptedGraspsSeparateAsARoboticistExpects) {

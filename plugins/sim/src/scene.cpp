@@ -258,7 +258,12 @@ double fraction_above(const std::vector<Eigen::Vector3d>& nodes, double z) {
 double fraction_inside_drum(const MachineGeometry& m, const std::vector<Eigen::Vector3d>& nodes) {
   if (nodes.empty()) return 0;
   const auto n = std::count_if(nodes.begin(), nodes.end(), [&](const Eigen::Vector3d& p) {
-    return (p - m.opening_centre_W).dot(m.front_normal_W) < -m.panel_thickness_m;
+    // In the drum's volume (1 cm of slack for the cloth's margin), not merely behind the front:
+    // a node that leaked behind the panel into the cabinet is not loaded.
+    const Eigen::Vector3d d = p - m.opening_centre_W;
+    const double y = d.dot(m.front_normal_W);
+    return y < -m.panel_thickness_m && y > -(m.panel_thickness_m + m.drum_depth_m + 0.01) &&
+           (d - y * m.front_normal_W).norm() < m.drum_radius_m + 0.01;
   });
   return static_cast<double>(n) / static_cast<double>(nodes.size());
 }

@@ -195,6 +195,30 @@ void World::Impl::step() {
   // live cells, shorter chains; the drum scene generates 2.5x faster, with identical results.
   world->getWorldInfo().m_sparsesdf.GarbageCollect(24);
   separate_cloth_nodes();
+  keep_cloth_out_of_machine();
+}
+
+void World::Impl::keep_cloth_out_of_machine() {
+  if (!truth.machine) return;
+  const MachineGeometry& m = *truth.machine;
+  constexpr double margin = 0.002;  // inside the cloth's 4 mm collision margin: Bullet's contact takes over from there
+  for (auto& c : cloths)
+    for (int i = 0; i < c.body->m_nodes.size(); ++i) {
+      auto& n = c.body->m_nodes[i];
+      if (n.m_im <= 0 || n.m_battach) continue;  // held or anchored to a finger: moved by the hand
+      const Eigen::Vector3d x(n.m_x.x(), n.m_x.y(), n.m_x.z());
+      if (!inside_machine_solid(m, x)) continue;
+      const Eigen::Vector3d from(n.m_q.x(), n.m_q.y(), n.m_q.z());
+      const Eigen::Vector3d out = machine_solid_exit(m, x, from, margin);
+      const Eigen::Vector3d push = out - x;
+      n.m_x = bt(out);
+      if (push.norm() > 1e-9) {
+        const btVector3 dir = bt(Eigen::Vector3d(push.normalized()));
+        const btScalar into = n.m_v.dot(dir);
+        if (into < 0) n.m_v -= dir * into;
+      }
+      ++machine_escapes;
+    }
 }
 
 // Cloth-cloth contact as a thickness constraint between nodes (position-based, as in PBD

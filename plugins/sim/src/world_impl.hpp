@@ -61,6 +61,10 @@ struct World::Impl {
   void set_sdf_voxel(double voxel_m);
   void step();
   void separate_cloth_nodes();
+  /// A node that got into the machine's solid parts goes back out by the face it entered
+  /// (machine_solid.cpp); its velocity into the solid is removed. Counts in `machine_escapes`.
+  void keep_cloth_out_of_machine();
+  long machine_escapes = 0;
   bool touches_static(btCollisionObject* obj, std::string* name);
 };
 
@@ -79,6 +83,9 @@ void release_node(btSoftBody* b, int node, btScalar mass);
 void pin(btSoftBody* b, int node, const Eigen::Vector3d& x);
 double lerp(double a, double b, double s);
 double fraction_outside_bin(const BinGeometry& b, const std::vector<Eigen::Vector3d>& nodes);
+/// Where a node at `p` inside the machine's solid leaves it: `margin` outside the face nearest
+/// `from` (where it was a step before; when that was inside too, the face nearest `p`).
+Eigen::Vector3d machine_solid_exit(const MachineGeometry& m, const Eigen::Vector3d& p, const Eigen::Vector3d& from, double margin);
 /// The generation motions (motions.cpp); each returns whether the cloth settled as intended.
 bool drop_into_bin(World::Impl& w, const ClothKind& kind, const BinGeometry& bin, Rng& rng);
 bool drape_over_rim(World::Impl& w, const ClothKind& kind, const BinGeometry& bin, Rng& rng);

@@ -84,7 +84,18 @@ struct MachineGeometry {
   /// The door ring (gasket and hinge ring) stands this far out of the front around the opening:
   /// a cloth left over its lower lip hangs free in front of the panel, as in the real recording.
   double lip_depth_m = 0.07;
+  double door_ring_wall_m = 0.015, drum_wall_m = 0.02;
+  /// The cabinet the drum sits in, from the front face back to the drum's back plate: its half
+  /// width and its bottom and top relative to the opening centre (the ground is at -0.45).
+  double cabinet_half_width_m = 0.30, cabinet_bottom_m = -0.449, cabinet_top_m = 0.40;
 };
+
+/// Where `p` (world) lies inside the machine's solid parts: the front panel around the opening,
+/// the cabinet around the drum (as a real machine's, closed), the door ring. Cloth is never
+/// there; the world keeps it out (World's step) and the loop's figures check it.
+bool inside_machine_solid(const MachineGeometry& m, const Eigen::Vector3d& p);
+/// The fraction of `nodes` inside the machine's solid parts (0 in a sound scene).
+double fraction_in_machine_solid(const MachineGeometry& m, const std::vector<Eigen::Vector3d>& nodes);
 
 struct Truth {
   SceneSpec spec;
@@ -146,7 +157,8 @@ Truth load_truth(const std::string& directory);
 
 /// Fraction of a cloth's nodes with world z above `z`.
 double fraction_above(const std::vector<Eigen::Vector3d>& nodes, double z);
-/// Recovery-task measures: nodes behind the panel (inside) / in front of it beyond 5 mm (outside).
+/// Recovery-task measures: nodes in the drum behind the panel (inside) / in front of the panel
+/// beyond 5 mm (outside).
 double fraction_inside_drum(const MachineGeometry& m, const std::vector<Eigen::Vector3d>& nodes);
 double fraction_outside_machine(const MachineGeometry& m, const std::vector<Eigen::Vector3d>& nodes);
 /// Nodes hanging out of the door: in front of the panel and outside the door ring's tube (over
