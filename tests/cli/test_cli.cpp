@@ -649,6 +649,7 @@ TEST(Cli, LoadingLoopRunsAnEpisodeAndItsFiguresAddUp) {
   if (loads > 0) EXPECT_GE(recovers, 1) << "the door is looked at after a load";
   EXPECT_EQ(e["loaded"].get<int>() + e["left_in_bin"].get<int>() + static_cast<int>(e["dropped"].size()), 1) << e.dump();
   EXPECT_EQ(e["bin_grasps"].get<int>() + e["recovery_grasps"].get<int>(), e["grasps"].get<int>());
+  EXPECT_EQ(e["nodes_in_machine_solid"].get<int>(), 0) << "no cloth leaked into the simulated machine's panel or cabinet";
   EXPECT_TRUE(fs::exists(dir / "episode_3" / "episode.png"));
   const auto s = read_json(dir / "summary.json");
   EXPECT_EQ(s["episodes"], 1);
@@ -789,7 +790,9 @@ TEST(Cli, InsertHangingSuiteAtASmallSize) {
   for (const auto& s : e["steps"]) EXPECT_EQ(s["action"], "recover") << s.dump();
   EXPECT_EQ(e["bin_grasps"], 0);
   EXPECT_LE(e["recovery_grasps"].get<int>(), 2);
-  EXPECT_EQ(e["complete"].get<bool>(), e["hanging_out"].get<int>() == 0 && e["on_floor"].get<int>() == 0) << e.dump();
+  EXPECT_EQ(e["complete"].get<bool>(),
+            e["hanging_out"].get<int>() == 0 && e["on_floor"].get<int>() == 0 && e["nodes_in_machine_solid"].get<int>() == 0)
+      << e.dump();
   EXPECT_EQ(e["clothes"].size(), 1u);
   // The door is seen from the robot's door observation pose (camera 15 deg down), the machine
   // standing 0.56 m ahead with its opening 4 cm below the camera, within the 2 cm / 3 deg

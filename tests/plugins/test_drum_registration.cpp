@@ -768,14 +768,18 @@ std::pair<DoorPlan, DoorPlan> plan_two_door_steps(const sim::Truth& truth, std::
 }
 }  // namespace
 
-// The door step's push over the lower lip (pipelines/tasks/variants/recover_low.yaml), on a
-// scene the loading loop left (tests/fixtures/scenes/shirt_flap_over_lip: seed 344, step 7: the
-// jeans in the drum, the shirt 92% inside and a flap of it over the lower lip of the door ring).
-// Known answers: the paper's push lifts the hold to the drum axis in front of the door before it
-// goes in; `push_below_axis: 0.10` keeps the jaw tips at least 8 cm under the axis all the way
-// (5 cm over the lip) and still ends inside the drum; executed in the scene as `crease task`
-// executes it (the planner's tip path, the jaws opening before the hand withdraws), the flap goes
-// in and nothing of the shirt is left outside.
+// The door step's push over the lower lip (pipelines/tasks/variants/recover_press_low.yaml, the
+// press and `push_below_axis: 0.10`) against crease's push via the axis (recover.yaml), on a scene
+// the loading loop left (tests/fixtures/scenes/shirt_flap_over_lip: seed 344, step 7: the jeans in
+// the drum, the shirt 92% inside and a flap of it over the lower lip of the door ring; recorded in
+// session 18, before the world kept cloth out of the machine: 15 of the shirt's nodes lay inside
+// the panel, and the first step puts them back out in front of it). Known answers: the push via
+// the axis lifts the hold to the drum axis in front of the door before it goes in;
+// `push_below_axis: 0.10` keeps the jaw tips at least 7 cm under the axis all the way (5 cm over
+// the lip) and still ends inside the drum; executed in the scene as `crease task` executes it (the
+// planner's tip path, the jaws opening before the hand withdraws), the flap goes in and nothing of
+// the shirt is left outside. (The light touch's push over the lip, recover_low.yaml, pinches the
+// flap edge-on here and it slips.)
 TEST(RecoveryPipeline, APushOverTheLowerLipStaysUnderTheAxisAndTakesTheFlapIn) {
   if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
   const sim::Truth truth = sim::load_truth(std::string(CREASE_SOURCE_DIR) + "/tests/fixtures/scenes/shirt_flap_over_lip");
@@ -785,12 +789,12 @@ TEST(RecoveryPipeline, APushOverTheLowerLipStaysUnderTheAxisAndTakesTheFlapIn) {
   // The flap is small: 109 points of this view differ from the machine model, the door step's
   // threshold is 100, so another noise draw may see nothing out of place.
   const auto [via_axis, over_lip] =
-      plan_two_door_steps(truth, 344502, "pipelines/tasks/variants/recover_light.yaml", "pipelines/tasks/variants/recover_low.yaml");
+      plan_two_door_steps(truth, 344502, "pipelines/tasks/recover.yaml", "pipelines/tasks/variants/recover_press_low.yaml");
   ASSERT_TRUE(via_axis.ok && over_lip.ok);
   const double axis_z = m.opening_centre_W.z();
   EXPECT_NEAR((via_axis.pose_W.position - over_lip.pose_W.position).norm(), 0.0, 1e-9) << "the same grasp, another push";
-  EXPECT_GT(via_axis.highest_tip_z, axis_z - 0.02) << "the paper's push goes up to the axis";
-  EXPECT_LT(over_lip.highest_tip_z, axis_z - 0.08);
+  EXPECT_GT(via_axis.highest_tip_z, axis_z - 0.02) << "the push via the axis goes up to it";
+  EXPECT_LT(over_lip.highest_tip_z, axis_z - 0.07);
   EXPECT_GT(over_lip.highest_tip_z, axis_z - m.opening_radius_m + 0.02) << "clear of the lower lip";
   EXPECT_GT(via_axis.last_tip_depth, m.panel_thickness_m + 0.05);
   EXPECT_GT(over_lip.last_tip_depth, m.panel_thickness_m + 0.05) << "the push ends inside the drum";
@@ -806,32 +810,37 @@ TEST(RecoveryPipeline, APushOverTheLowerLipStaysUnderTheAxisAndTakesTheFlapIn) {
 }
 
 // The door step's press (pipelines/tasks/recover.yaml, crease's since session 19) against the
-// paper's light touch (pipelines/tasks/variants/recover_light.yaml), on a scene the loading loop left
-// (tests/fixtures/scenes/shirt_flat_flap: seed 348, step 6: the jeans in the drum, the shirt 92%
-// inside and a flap of it lying flat 1-3 cm off the panel under the door ring). Known answers, as
-// the loop found them: the same grasp for both; touched lightly (2 N, the tips 1.5 cm past the
-// surface the camera sees), the jaws close in front of the sheet on nothing; pressed (5 N, 4 cm
-// past) the tips reach into the sheet, the pads hold it, and the push leaves nothing outside.
-TEST(RecoveryPipeline, PressingAFlatFlapOnThePanelPinchesItWhereALightTouchClosesOnNothing) {
+// paper's light touch (pipelines/tasks/variants/recover_light.yaml), on a scene the loading loop
+// left in the sound machine (session 20; tests/fixtures/scenes/shirt_hanging_flap: seed 341, step
+// 5, the shirt loaded first, 54% inside and 42% of it outside, hanging over the lower lip in front
+// of the panel). Known answers, as the loop found them: the same grasp for both; touched lightly
+// (2 N, the tips 1.5 cm past the surface the camera sees) the jaws pinch the hanging sheet
+// edge-on, a sliver of it (bite under the 2.0 where the pads start to clamp), and it slips out as
+// the push starts; pressed (5 N, 4 cm past) they take more of it face-on, it holds, and the push
+// takes the whole shirt in.
+TEST(RecoveryPipeline, PressingAHangingFlapPinchesItFaceOnWhereALightTouchSlips) {
   if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
-  const sim::Truth truth = sim::load_truth(std::string(CREASE_SOURCE_DIR) + "/tests/fixtures/scenes/shirt_flat_flap");
+  const sim::Truth truth = sim::load_truth(std::string(CREASE_SOURCE_DIR) + "/tests/fixtures/scenes/shirt_hanging_flap");
   ASSERT_TRUE(truth.machine);
-  // The loop's own view of it: the second door view of seed 348 (noise seed 348 * 1000 + 500 + 2).
-  const auto [light, pressed] = plan_two_door_steps(truth, 348502, "pipelines/tasks/variants/recover_light.yaml", "pipelines/tasks/recover.yaml");
+  // The loop's own view of it: the first door view of seed 341 (noise seed 341 * 1000 + 500 + 1).
+  const auto [light, pressed] = plan_two_door_steps(truth, 341501, "pipelines/tasks/variants/recover_light.yaml", "pipelines/tasks/recover.yaml");
   ASSERT_TRUE(light.ok && pressed.ok);
   EXPECT_NEAR((light.pose_W.position - pressed.pose_W.position).norm(), 0.0, 1e-9) << "the same grasp, another touch";
   EXPECT_LT(light.params.descent_force_limit_N, pressed.params.descent_force_limit_N);
   EXPECT_LT(light.params.depth_below_target_m, pressed.params.depth_below_target_m);
   const auto a = sim::judge_grasp(truth, light.pose_W, light.params);
   const auto b = sim::judge_grasp(truth, pressed.pose_W, pressed.params);
-  std::printf("light: %d nodes, tips %.1f mm off the panel, %s\npressed: %d nodes (bite %.2f), tips %.1f mm off, %.2f N; inside %.2f -> %.2f, outside %.2f -> %.2f: %s\n",
-              a.anchored_nodes, 1e3 * a.tip_height_m, a.reason.c_str(), b.anchored_nodes, b.pinch_face_on, 1e3 * b.tip_height_m,
-              b.descent_force_N, b.inside_before, b.inside_after, b.outside_before, b.outside_after, b.reason.c_str());
-  EXPECT_EQ(a.anchored_nodes, 0) << "the light touch stops in front of the sheet: " << a.reason;
+  std::printf("light: %d nodes (bite %.2f), %s\npressed: %d nodes (bite %.2f); inside %.2f -> %.2f, outside %.2f -> %.2f: %s\n",
+              a.anchored_nodes, a.pinch_face_on, a.reason.c_str(), b.anchored_nodes, b.pinch_face_on, b.inside_before, b.inside_after,
+              b.outside_before, b.outside_after, b.reason.c_str());
+  EXPECT_GT(a.anchored_nodes, 0) << "the light touch reaches the sheet: " << a.reason;
+  EXPECT_LT(a.pinch_face_on, sim::JudgeParams().bite_min) << "but pinches it edge-on";
+  EXPECT_TRUE(a.slipped) << a.reason;
   EXPECT_FALSE(a.success);
-  EXPECT_GT(b.anchored_nodes, 5) << b.reason;
+  EXPECT_GT(b.pinch_face_on, sim::JudgeParams().bite_full) << "the press takes it face-on";
   EXPECT_FALSE(b.slipped) << b.reason;
-  EXPECT_GT(b.outside_before, 0.0) << "a flap of the shirt is outside";
+  EXPECT_GT(b.outside_before, 0.3) << "much of the shirt is outside";
   EXPECT_TRUE(b.success) << b.reason;
   EXPECT_EQ(b.outside_after, 0.0) << "nothing of it is left outside";
+  EXPECT_EQ(sim::fraction_in_machine_solid(*truth.machine, b.cloth_nodes_after[0]), 0.0) << "and none of it went into the machine";
 }

@@ -409,6 +409,13 @@ class Episode {
         (floor ? on_floor : hanging) += 1;
       }
     }
+    // The simulation's own soundness: cloth inside the machine's solid parts (the panel, the
+    // cabinet under the drum) is a leak, not a load; the world keeps it out, this shows it did.
+    int in_solid = 0;
+    if (machine_)
+      for (const auto& cloth : machine_->cloth_nodes)
+        for (const auto& p : cloth) in_solid += crease::sim::inside_machine_solid(*machine_->machine, p) ? 1 : 0;
+    e["nodes_in_machine_solid"] = in_solid;
     e["left_in_bin"] = left_in_bin;
     e["left_in_bin_clothes"] = bin_ ? bin_->cloth_names : std::vector<std::string>{};
     e["dropped"] = dropped_;
@@ -416,7 +423,7 @@ class Episode {
     e["on_floor"] = on_floor;
     e["loaded"] = loaded_;
     const int n = static_cast<int>(clothes_.size());
-    e["complete"] = left_in_bin == 0 && hanging == 0 && on_floor == 0 && dropped_.empty() && (!task_.machine || loaded_ == n);
+    e["complete"] = left_in_bin == 0 && hanging == 0 && on_floor == 0 && in_solid == 0 && dropped_.empty() && (!task_.machine || loaded_ == n);
     const int grasps = picks + recoveries;
     e["grasps"] = grasps;
     e["grasps_per_cloth"] = n > 0 ? static_cast<double>(grasps) / n : 0.0;
@@ -1008,6 +1015,7 @@ int compare(const std::vector<std::string>& args) {
     if (int k = e.at("hanging_out").get<int>()) why.push_back(std::to_string(k) + " hanging");
     if (int k = e.at("left_in_bin").get<int>()) why.push_back(std::to_string(k) + " in the bin");
     if (int k = static_cast<int>(e.at("dropped").size())) why.push_back(std::to_string(k) + " dropped");
+    if (int k = e.value("nodes_in_machine_solid", 0)) why.push_back(std::to_string(k) + " cloth nodes inside the machine's solid parts");
     if (!why.empty()) {
       c += " (";
       for (std::size_t i = 0; i < why.size(); ++i) c += (i ? ", " : "") + why[i];
@@ -1138,8 +1146,9 @@ void write_summary(const Meta& meta, const json& all, const json& excluded, cons
   int complete = 0;
   std::vector<double> bin_grasps, attempts, grasps, per_cloth, recoveries, sim_s;
   std::map<std::string, int> failures;
-  int single = 0, multi = 0, left = 0, hanging = 0, on_floor = 0, dropped = 0;
+  int single = 0, multi = 0, left = 0, hanging = 0, on_floor = 0, dropped = 0, leaked_episodes = 0;
   for (const auto& e : all) {
+    leaked_episodes += e.value("nodes_in_machine_solid", 0) > 0;
     complete += e["complete"].get<bool>();
     bin_grasps.push_back(e["bin_grasps"]);
     attempts.push_back(e["bin_attempts"]);
@@ -1176,6 +1185,7 @@ void write_summary(const Meta& meta, const json& all, const json& excluded, cons
   sum["clothes_hanging_out"] = hanging;
   sum["clothes_on_floor"] = on_floor;
   sum["clothes_dropped"] = dropped;
+  sum["episodes_with_cloth_in_machine_solid"] = leaked_episodes;
   sum["mean_simulated_s"] = mean(sim_s);
   sum["results"] = all;
   std::ofstream(output + "/summary.json") << sum.dump(2) << "\n";
@@ -1190,10 +1200,12 @@ void write_summary(const Meta& meta, const json& all, const json& excluded, cons
        << e["single_picks"].get<int>() << " | " << e["multi_picks"].get<int>() << " | " << e["recovery_grasps"].get<int>() << " | "
        << fmt(e["grasps_per_cloth"].get<double>()) << " | " << e["left_in_bin"].get<int>() << " | " << e["hanging_out"].get<int>() << " | "
        << e.value("on_floor", 0) << " | " << (e["complete"].get<bool>() ? "yes" : "no") << " | " << fmt(e["simulated_s"].get<double>(), 1) << " |\n";
-  md << "\nComplete (bin empty, nothing hanging out, nothing on the floor or dropped): " << complete << "/" << ran << " (Wilson 95% "
+  md << "\nComplete (bin empty, nothing hanging out, nothing on the floor or dropped, no cloth inside the machine's solid parts): " << complete << "/" << ran << " (Wilson 95% "
      << fmt(ci.first) << "-" << fmt(ci.second) << "). Mean bin grasps " << fmt(mean(bin_grasps)) << " (attempts " << fmt(mean(attempts))
      << "), recovery grasps " << fmt(mean(recoveries)) << ", all grasps " << fmt(mean(grasps)) << " (" << fmt(mean(per_cloth))
      << " per cloth). The paper: 5.2 grasps to empty a bin of 4 clothes; 1.8 (small towel) and 3.2 (big towel) to insert a hanging cloth.\n";
+  if (leaked_episodes)
+    md << "\nSimulation check: " << leaked_episodes << " episode(s) end with cloth inside the machine's solid parts (a leak of the simulated machine, not a load).\n";
   if (!failures.empty()) {
     md << "\nFailures by kind:";
     for (const auto& [k, v] : failures) md << " " << k << " " << v << ";";
