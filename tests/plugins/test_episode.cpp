@@ -84,18 +84,22 @@ TEST(Episode, ClothsLoadedIntoTheMachineGoIntoTheDrum) {
   EXPECT_THROW(cached_scene(b.scene.spec), Error);
 }
 
-// A shirt held a quarter of the way in from a corner trails half its length over the lip when it
-// is carried in and lowered to the drum's floor, and that part's weight drags it out. Rising
+// A shirt held a quarter of the way in from a corner trails most of its length over the lip when
+// it is carried in and lowered to the drum's floor, and that part's weight drags it out. Rising
 // inside the drum before letting go (the task's `feed`) lifts the part inside off the floor and
-// draws the trailing part in after it. Same machine, hold and seed: only the motion at depth
-// differs. (Held by an edge or a corner, a third or more still hangs out either way: docs/09.)
+// draws some of the trailing part in after it. Same machine, hold and seed: only the motion at
+// depth differs. In the sound machine (session 20) the gain is 8 points inside and 13 fewer
+// hanging (0.12 -> 0.20 inside, 0.75 -> 0.62 hanging); in the leaking one, where the shirt caught in
+// the panel, it looked like 30 and more. Over eight holds of the shirt: 0 to 35 points more inside,
+// never less (docs/09, "The machine leaked").
 TEST(Episode, RisingInsideTheDrumBeforeLettingGoDrawsTheTrailingPartIn) {
   const Truth empty = empty_machine(5);
   const int quarter = 15 * 61 + 15;  // the shirt's nodes: 61 x 61, 1 cm apart
   const LoadUpdate lowered = load_into_machine(empty, "shirt", 0.36, 11, "lowered", quarter);
   const LoadUpdate fed = load_into_machine(empty, "shirt", 0.36, 11, "fed", quarter, 0.24);
-  EXPECT_GT(lowered.hanging, 0.3) << "lowered: inside " << lowered.inside;
-  EXPECT_GT(fed.inside, lowered.inside + 0.3) << "lowered " << lowered.inside << ", fed " << fed.inside;
-  EXPECT_LT(fed.hanging, 0.15) << "fed: inside " << fed.inside;
+  EXPECT_GT(lowered.hanging, 0.5) << "lowered: inside " << lowered.inside;
+  EXPECT_GT(fed.inside, lowered.inside + 0.05) << "lowered " << lowered.inside << ", fed " << fed.inside;
+  EXPECT_LT(fed.hanging, lowered.hanging - 0.08) << "lowered " << lowered.hanging << ", fed " << fed.hanging;
+  EXPECT_GT(fed.hanging, 0.3) << "a shirt held this far off its middle still hangs out: the door step's job";
   EXPECT_GT(fed.simulated_s, lowered.simulated_s) << "the rise takes time";
 }

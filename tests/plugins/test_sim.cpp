@@ -436,11 +436,12 @@ TEST(GraspJudge, RecoveryPushesTheHangingEndIntoTheDrum) {
 // The door step's press (pipelines/tasks/recover.yaml): jaws that come at a sheet
 // hanging flat off the panel face-on find no fold to close across; touching it lightly (2 N,
 // tips 1.5 cm past the target) they pinch a sliver edge-on that slips; pressed toward the panel
-// (5 N, 4 cm past) the closing pads buckle the sheet between them and pinch it face-on. Seed 6
-// hangs a sheet 6-12 cm in front of the panel. (Not every hanging cloth gains: on the rope of
-// seed 3 the light touch pushes it in and the press does not; docs/09.)
+// (5 N, 4 cm past) the closing pads buckle the sheet between them and pinch it face-on. Seed 9
+// hangs a sheet in front of the panel (seed 6 did, until the machine stopped leaking in session 20:
+// the generated scenes changed; of seeds 7-12 in the sound machine, 9 is the one sheet where the
+// light touch slips, on 7 and 12 both push it in). (Not every hanging cloth gains: docs/09.)
 TEST(GraspJudge, PressingAHangingSheetTowardThePanelPinchesItFaceOn) {
-  const Truth t = *cached_scene(drum_spec(6));
+  const Truth t = *cached_scene(drum_spec(9));
   ASSERT_EQ(t.hanging, "sheet");
   const auto& m = *t.machine;
   const Eigen::Vector3d O = m.opening_centre_W, n = m.front_normal_W;
