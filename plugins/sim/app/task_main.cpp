@@ -409,12 +409,13 @@ class Episode {
         (floor ? on_floor : hanging) += 1;
       }
     }
-    // The simulation's own soundness: cloth inside the machine's solid parts (the panel, the
-    // cabinet under the drum) is a leak, not a load; the world keeps it out, this shows it did.
+    // The simulation's own soundness: cloth deeper than Bullet's contact holds it in the
+    // machine's solid parts (the panel, the cabinet under the drum) is a leak, not a load; the
+    // world keeps it out, this shows it did.
     int in_solid = 0;
     if (machine_)
       for (const auto& cloth : machine_->cloth_nodes)
-        for (const auto& p : cloth) in_solid += crease::sim::inside_machine_solid(*machine_->machine, p) ? 1 : 0;
+        for (const auto& p : cloth) in_solid += crease::sim::machine_solid_depth(*machine_->machine, p) >= crease::sim::kMachineContactTolerance_m ? 1 : 0;
     e["nodes_in_machine_solid"] = in_solid;
     e["left_in_bin"] = left_in_bin;
     e["left_in_bin_clothes"] = bin_ ? bin_->cloth_names : std::vector<std::string>{};

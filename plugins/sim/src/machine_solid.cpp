@@ -66,10 +66,18 @@ bool inside_machine_solid(const MachineGeometry& m, const Eigen::Vector3d& p) {
   return in_cabinet_box(m, l) && !in_opening(m, l) && !in_drum(m, l);
 }
 
-double fraction_in_machine_solid(const MachineGeometry& m, const std::vector<Eigen::Vector3d>& nodes) {
+double fraction_in_machine_solid(const MachineGeometry& m, const std::vector<Eigen::Vector3d>& nodes, double deeper_than_m) {
   if (nodes.empty()) return 0;
-  const auto n = std::count_if(nodes.begin(), nodes.end(), [&](const Eigen::Vector3d& p) { return inside_machine_solid(m, p); });
+  const auto n = std::count_if(nodes.begin(), nodes.end(), [&](const Eigen::Vector3d& p) {
+    return inside_machine_solid(m, p) && machine_solid_depth(m, p) >= deeper_than_m;
+  });
   return static_cast<double>(n) / static_cast<double>(nodes.size());
+}
+
+double machine_solid_depth(const MachineGeometry& m, const Eigen::Vector3d& p) {
+  if (!inside_machine_solid(m, p)) return 0;
+  const Eigen::Vector3d out = machine_solid_exit(m, p, p, 1e-6);
+  return (out - p).norm();
 }
 
 Eigen::Vector3d machine_solid_exit(const MachineGeometry& m, const Eigen::Vector3d& p, const Eigen::Vector3d& from, double margin) {

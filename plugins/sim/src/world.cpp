@@ -5,6 +5,7 @@
 #include <crease/error.hpp>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 
 namespace crease::sim {
@@ -84,7 +85,7 @@ void World::Impl::add_static_convex(const std::string& name, const std::vector<E
   X.setOrigin(bt(centre));
   b->motion = std::make_unique<btDefaultMotionState>(X);
   btRigidBody::btRigidBodyConstructionInfo ci(0, b->motion.get(), b->shape.get());
-  ci.m_friction = btScalar(0.8);
+  ci.m_friction = btScalar(kRigidFriction);
   b->body = std::make_unique<btRigidBody>(ci);
   b->body->setUserPointer(b.get());
   world->addRigidBody(b->body.get());
@@ -112,7 +113,7 @@ btRigidBody* World::Impl::add_kinematic_box(const std::string& name, const Eigen
   b->shape = std::move(box);
   b->motion = std::make_unique<btDefaultMotionState>();
   btRigidBody::btRigidBodyConstructionInfo ci(0, b->motion.get(), b->shape.get());
-  ci.m_friction = btScalar(0.8);
+  ci.m_friction = btScalar(kRigidFriction);
   b->body = std::make_unique<btRigidBody>(ci);
   b->body->setCollisionFlags(b->body->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
   b->body->setActivationState(DISABLE_DEACTIVATION);
@@ -202,12 +203,19 @@ void World::Impl::keep_cloth_out_of_machine() {
   if (!truth.machine) return;
   const MachineGeometry& m = *truth.machine;
   constexpr double margin = 0.002;  // inside the cloth's 4 mm collision margin: Bullet's contact takes over from there
-  for (auto& c : cloths)
+  for (auto& c : cloths) {
+    // Coulomb friction on the velocity the correction removes, as Bullet's own contact would
+    // apply it (the soft body's kDF times the machine's friction, world.cpp add_static_*).
+    const double mu = c.body->m_cfg.kDF * kRigidFriction;
     for (int i = 0; i < c.body->m_nodes.size(); ++i) {
       auto& n = c.body->m_nodes[i];
       if (n.m_im <= 0 || n.m_battach) continue;  // held or anchored to a finger: moved by the hand
       const Eigen::Vector3d x(n.m_x.x(), n.m_x.y(), n.m_x.z());
-      if (!inside_machine_solid(m, x)) continue;
+      // Shallow nodes are Bullet's contact, with its friction: a node resting on the ring's
+      // staves sits up to a few mm inside the analytic ring (a 12-gon through an 8 mm SDF).
+      // Lifting those out each step left them no contact, and the lip held cloth like ice
+      // (docs/09, "The lip was ice").
+      if (machine_solid_depth(m, x) < kMachineContactTolerance_m) continue;
       const Eigen::Vector3d from(n.m_q.x(), n.m_q.y(), n.m_q.z());
       const Eigen::Vector3d out = machine_solid_exit(m, x, from, margin);
       const Eigen::Vector3d push = out - x;
@@ -215,10 +223,16 @@ void World::Impl::keep_cloth_out_of_machine() {
       if (push.norm() > 1e-9) {
         const btVector3 dir = bt(Eigen::Vector3d(push.normalized()));
         const btScalar into = n.m_v.dot(dir);
-        if (into < 0) n.m_v -= dir * into;
+        if (into < 0) {
+          n.m_v -= dir * into;
+          const btVector3 slide = n.m_v - dir * n.m_v.dot(dir);
+          const double speed = slide.length();
+          if (speed > 1e-9) n.m_v -= slide * btScalar(std::min(1.0, mu * -into / speed));
+        }
       }
       ++machine_escapes;
     }
+  }
 }
 
 // Cloth-cloth contact as a thickness constraint between nodes (position-based, as in PBD

@@ -61,8 +61,9 @@ struct World::Impl {
   void set_sdf_voxel(double voxel_m);
   void step();
   void separate_cloth_nodes();
-  /// A node that got into the machine's solid parts goes back out by the face it entered
-  /// (machine_solid.cpp); its velocity into the solid is removed. Counts in `machine_escapes`.
+  /// A node deeper than kMachineContactTolerance_m in the machine's solid parts goes back out by
+  /// the face it entered (machine_solid.cpp); its velocity into the solid is removed, with
+  /// Coulomb friction on the rest. Counts in `machine_escapes`.
   void keep_cloth_out_of_machine();
   long machine_escapes = 0;
   bool touches_static(btCollisionObject* obj, std::string* name);
@@ -76,6 +77,8 @@ struct Rng {
   std::mt19937_64 engine;
 };
 std::vector<Eigen::Vector3d> nodes_of(const btSoftBody* b);
+/// Friction of the static bodies and the fingers; a cloth's contact with them has kDF times this.
+inline constexpr double kRigidFriction = 0.8;
 int steps_for(double seconds);
 /// Holding a node: zero inverse mass, moved by hand (pin); release gives its mass back.
 void hold_node(btSoftBody* b, int node);

@@ -94,8 +94,16 @@ struct MachineGeometry {
 /// the cabinet around the drum (as a real machine's, closed), the door ring. Cloth is never
 /// there; the world keeps it out (World's step) and the loop's figures check it.
 bool inside_machine_solid(const MachineGeometry& m, const Eigen::Vector3d& p);
-/// The fraction of `nodes` inside the machine's solid parts (0 in a sound scene).
-double fraction_in_machine_solid(const MachineGeometry& m, const std::vector<Eigen::Vector3d>& nodes);
+/// How deep `p` lies in the machine's solid parts: its distance to the nearest face (0 outside).
+double machine_solid_depth(const MachineGeometry& m, const Eigen::Vector3d& p);
+/// Bullet's contact holds a resting cloth node up to this deep in the machine's surfaces (the
+/// cloth's 4 mm margin, the 8 mm SDF over 15-20 mm walls); deeper is a leak. The world corrects
+/// only deeper nodes and the loop's figures count only those.
+inline constexpr double kMachineContactTolerance_m = 0.005;
+/// The fraction of `nodes` deeper than `deeper_than_m` inside the machine's solid parts (0 in a
+/// sound scene).
+double fraction_in_machine_solid(const MachineGeometry& m, const std::vector<Eigen::Vector3d>& nodes,
+                                 double deeper_than_m = kMachineContactTolerance_m);
 
 struct Truth {
   SceneSpec spec;
