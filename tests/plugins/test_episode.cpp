@@ -84,22 +84,37 @@ TEST(Episode, ClothsLoadedIntoTheMachineGoIntoTheDrum) {
   EXPECT_THROW(cached_scene(b.scene.spec), Error);
 }
 
-// A shirt held a quarter of the way in from a corner trails most of its length over the lip when
-// it is carried in and lowered to the drum's floor, and that part's weight drags it out. Rising
-// inside the drum before letting go (the task's `feed`) lifts the part inside off the floor and
-// draws some of the trailing part in after it. Same machine, hold and seed: only the motion at
-// depth differs. In the sound machine (session 20) the gain is 8 points inside and 13 fewer
-// hanging (0.12 -> 0.20 inside, 0.75 -> 0.62 hanging); in the leaking one, where the shirt caught in
-// the panel, it looked like 30 and more. Over eight holds of the shirt: 0 to 35 points more inside,
-// never less (docs/09, "The machine leaked").
+// A shirt held by a corner trails most of its length over the lip when it is carried in and
+// lowered to the drum's floor, and that part's weight drags it back out. Rising inside the drum
+// before letting go (the task's `feed`) lifts the part inside off the floor and draws some of the
+// trailing part in after it. Same machine, hold and seed: only the motion at depth differs. With
+// friction on the lip (session 21): 0.36 -> 0.78 inside, 0.39 -> 0.03 hanging. On the icy lip of
+// session 20 a shirt held a quarter in from a corner gained 8 points; it now goes in whole either
+// way (docs/09, "The lip was ice").
 TEST(Episode, RisingInsideTheDrumBeforeLettingGoDrawsTheTrailingPartIn) {
   const Truth empty = empty_machine(5);
-  const int quarter = 15 * 61 + 15;  // the shirt's nodes: 61 x 61, 1 cm apart
-  const LoadUpdate lowered = load_into_machine(empty, "shirt", 0.36, 11, "lowered", quarter);
-  const LoadUpdate fed = load_into_machine(empty, "shirt", 0.36, 11, "fed", quarter, 0.24);
-  EXPECT_GT(lowered.hanging, 0.5) << "lowered: inside " << lowered.inside;
-  EXPECT_GT(fed.inside, lowered.inside + 0.05) << "lowered " << lowered.inside << ", fed " << fed.inside;
-  EXPECT_LT(fed.hanging, lowered.hanging - 0.08) << "lowered " << lowered.hanging << ", fed " << fed.hanging;
-  EXPECT_GT(fed.hanging, 0.3) << "a shirt held this far off its middle still hangs out: the door step's job";
+  const int corner = 0;  // the shirt's nodes: 61 x 61, 1 cm apart; 0.85 m to the far corner
+  const LoadUpdate lowered = load_into_machine(empty, "shirt", 0.36, 12, "lowered", corner);
+  const LoadUpdate fed = load_into_machine(empty, "shirt", 0.36, 12, "fed", corner, 0.24);
+  EXPECT_GT(lowered.hanging, 0.25) << "lowered: inside " << lowered.inside;
+  EXPECT_GT(fed.inside, lowered.inside + 0.2) << "lowered " << lowered.inside << ", fed " << fed.inside;
+  EXPECT_LT(fed.hanging, lowered.hanging - 0.2) << "lowered " << lowered.hanging << ", fed " << fed.hanging;
   EXPECT_GT(fed.simulated_s, lowered.simulated_s) << "the rise takes time";
+}
+
+// The door ring's lip holds cloth by friction. A shirt released 36 cm in by a hold 0.64 m from its
+// farthest corner has most of its length behind the lip; it stays there, and 3 s later it is where
+// it was. When the machine pass lifted every resting node on the ring out of Bullet's contact
+// (session 20), the same load was 20% inside when the hand let go and slid out to 0% within 6 s,
+// as over ice; Bullet alone keeps 89% in (docs/simulation.md, "The lip was ice").
+TEST(Episode, AShirtLeftMostlyBehindTheLipStaysInTheDrum) {
+  const Truth empty = empty_machine(5);
+  const int quarter = 15 * 61 + 15;
+  const LoadUpdate u = load_into_machine(empty, "shirt", 0.36, 11, "fed", quarter, 0.24);
+  EXPECT_GT(u.inside, 0.8) << "hanging " << u.hanging;
+  auto w = World::restore(u.scene);
+  w->step(static_cast<int>(3.0 / World::kStep));
+  const auto later = w->cloth_nodes().back();
+  EXPECT_NEAR(fraction_inside_drum(*u.scene.machine, later), u.inside, 0.05) << "it slides";
+  EXPECT_EQ(fraction_in_machine_solid(*u.scene.machine, later), 0.0) << "and none of it is in the ring or the panel";
 }
