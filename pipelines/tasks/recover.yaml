@@ -4,8 +4,10 @@
 # One change from the paper's touch: the jaw tips press the hanging cloth onto the machine front
 # before they close (4 cm past the target the camera sees, stopping at 5 N; not 1.5 cm and 2 N).
 # The loop's loads leave flaps lying flat 1-3 cm off the panel, and a light touch closes in front
-# of them on nothing. On seeds 341-360: 17 episodes of 20 complete against 16, and on the 16 that
-# both completed 4 took fewer grasps, none more: 5.31 against 5.62 (docs/09, "The door press again");
+# of them on nothing. Chosen on seeds 341-350 in the machine of session 20: 6.10 grasps against
+# 7.50, fewer on 5 seeds, more on none (docs/09, "The machine leaked"); that machine's lip had no
+# friction (docs/09, "The lip was ice"), and the two have not been compared on the frictional lip,
+# where loads leave far less out (door grasps 0.40 per episode on 341-350).
 # variants/recover_light.yaml is the light touch, for comparisons.
 crease: 1
 name: task_recover
