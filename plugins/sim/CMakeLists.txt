@@ -29,7 +29,7 @@ install(TARGETS crease-judge RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # `crease task`: a task descriptor (a small behaviour tree over the bin and machine pipelines)
 # run in the simulated world, episode after episode (docs/09-load-a-machine.md).
 add_executable(crease-task app/task_main.cpp)
-target_link_libraries(crease-task PRIVATE crease_sim crease_picoflexx crease_cloud_io crease::perception yaml-cpp
+target_link_libraries(crease-task PRIVATE crease_sim crease_picoflexx crease_cloud_io crease::perception crease::control yaml-cpp
   nlohmann_json::nlohmann_json opencv_core opencv_imgproc)
 set_target_properties(crease-task PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")

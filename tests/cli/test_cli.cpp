@@ -591,7 +591,7 @@ TEST(Cli, TaskDescriptorMistakesAreReportedWithTheirPlace) {
   const std::string bad = std::string(CREASE_TEST_FIXTURES) + "/tasks/bad_task.yaml";
   auto r = run("task " + bad);
   EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("7 problems"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("8 problems"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("bad_task.yaml:8:28"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("expected 0.2-2.0 m"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("bad_task.yaml:14:12"), std::string::npos) << r.out;
@@ -602,6 +602,8 @@ TEST(Cli, TaskDescriptorMistakesAreReportedWithTheirPlace) {
   EXPECT_NE(r.out.find("bad_task.yaml:20:36"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("expected 0 to 0.3 m (the rise inside the drum)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("bad_task.yaml:21:28"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("unknown load motion 'teleport'; known: planned, scripted"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bad_task.yaml:20:49"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("runs pipelines.pick_frim, which the task does not declare (declared: pick, pick_firm)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("bad_task.yaml:11:3"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("pipelines.pick_firm is run by no node of the tree"), std::string::npos) << r.out;
@@ -642,6 +644,18 @@ TEST(Cli, LoadingLoopRunsAnEpisodeAndItsFiguresAddUp) {
       EXPECT_GE(l["hold_farthest_corner_m"].get<double>(), std::hypot(0.15, 0.15) - 1e-9);
       EXPECT_LE(l["hold_farthest_corner_m"].get<double>(), std::hypot(0.3, 0.3) + 1e-9);
       EXPECT_GE(l["inside"].get<double>() + l["hanging"].get<double>(), 0.0);
+      // The load is the Baxter's own motion from the door pose, tracked as far as it reaches.
+      const auto& a = l["arm"];
+      EXPECT_EQ(a["motion"], "planned") << a.dump();
+      const double asked = a["depth_asked_m"].get<double>(), reached = a["depth_reached_m"].get<double>();
+      EXPECT_GT(reached, 0.05) << "the hand goes into the drum: " << a.dump();
+      EXPECT_LE(reached, asked + 0.005) << a.dump();
+      bool in_reached = false, in_beyond = false;
+      for (const auto& w : a["waypoints"])
+        if (w["name"] == "in") in_reached = w["reached"].get<bool>(), in_beyond = w["beyond_reach"].get<bool>();
+      if (in_reached) EXPECT_GE(reached, asked - 0.005) << a.dump();
+      if (in_beyond) EXPECT_LT(reached, asked) << a.dump();
+      EXPECT_TRUE(a.contains("arm_ring_clearance_m")) << a.dump();
     }
     recovers += s["action"] == "recover";
   }

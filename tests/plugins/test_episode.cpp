@@ -84,6 +84,32 @@ TEST(Episode, ClothsLoadedIntoTheMachineGoIntoTheDrum) {
   EXPECT_THROW(cached_scene(b.scene.spec), Error);
 }
 
+// A robot's load follows the path it is given: a small towel held mid-sheet and carried 30 cm
+// into the drum ends inside; the same towel carried only to 20 cm in front of the door ends with
+// nothing inside. A path of one point is refused.
+TEST(Episode, AClothCarriedAlongAPathGoesWhereThePathGoes) {
+  const Truth empty = empty_machine(3);
+  const auto& m = *empty.machine;
+  const Eigen::Vector3d O = m.opening_centre_W, out = m.front_normal_W, up = Eigen::Vector3d::UnitZ();
+  const double dt = 0.01;
+  auto line = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b, double seconds, std::vector<Eigen::Vector3d>& path) {
+    const int n = static_cast<int>(seconds / dt);
+    for (int i = path.empty() ? 0 : 1; i <= n; ++i) path.push_back(a + (b - a) * (static_cast<double>(i) / n));
+  };
+  const Eigen::Vector3d above = O + out * 0.15 + up * 0.15, front = O + out * 0.10;
+  std::vector<Eigen::Vector3d> in, stays_out;
+  line(above, front, 0.5, in);
+  line(front, O - out * (m.panel_thickness_m + 0.30) - up * 0.06, 1.5, in);
+  line(above, O + out * 0.20, 0.8, stays_out);
+  const int mid = 31 * 15 + 15;
+  const LoadUpdate a = load_along_path(empty, "small_towel", in, dt, "in", mid);
+  EXPECT_GT(a.inside, 0.9) << "carried 30 cm in by the middle";
+  const LoadUpdate b = load_along_path(empty, "small_towel", stays_out, dt, "out", mid);
+  EXPECT_EQ(b.inside, 0.0) << "never carried through the door";
+  EXPECT_GT(a.simulated_s, 2.0 + 1.9);
+  EXPECT_THROW(load_along_path(empty, "small_towel", {above}, dt, "one"), Error);
+}
+
 // A shirt held by a corner trails most of its length over the lip when it is carried in and
 // lowered to the drum's floor, and that part's weight drags it back out. Rising inside the drum
 // before letting go (the task's `feed`) lifts the part inside off the floor and draws some of the

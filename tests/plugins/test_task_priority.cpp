@@ -2,6 +2,7 @@
 // pseudo-inverse on worked examples, the hierarchy on a 2-joint example, then >= 200 random
 // reachable targets on the simulated Baxter arm, compared with plain damped least squares.
 #include <crease/control/task_priority.hpp>
+#include <crease/control/waypoints.hpp>
 #include <crease/error.hpp>
 #include <gtest/gtest.h>
 
@@ -206,4 +207,45 @@ TEST(TaskPriority, TargetsBeyondReachEndWithAClearResult) {
   EXPECT_TRUE(r2.reason.rfind("unreachable", 0) == 0 || r2.reason.rfind("timeout", 0) == 0) << r2.reason;
   for (const auto& q : r2.trajectory)
     for (int i = 0; i < 7; ++i) ASSERT_LE(q[i], m.joints[static_cast<std::size_t>(i)].upper + 1e-12);
+}
+
+// A task motion that must go as far as the arm can (a load into a drum deeper than the arm
+// reaches): the way-point beyond reach is not refused, the arm goes toward it along the segment
+// and stops within the summed link lengths. (From there, at full stretch, the arm cannot pull
+// straight back: the radial direction is the singular one; the load planner rehearses shallower
+// loads instead of relying on it.)
+TEST(TaskPriority, WaypointsBeyondReachAreTrackedAsFarAsTheArmGoes) {
+  const ArmModel m = right();
+  const TaskPriorityController controller = default_controller();
+  SimulatedArm arm(m, neutral(), 100);
+  const Eigen::Isometry3d start = m.forward(neutral());
+  Eigen::Isometry3d near = start, far = start;
+  near.translation() += Eigen::Vector3d(-0.05, 0.0, 0.05);
+  far.translation() += Eigen::Vector3d(2.0, 0.0, 0.0);  // 2 m out: beyond any Baxter reach
+  ASSERT_TRUE(within_reach(m, near.translation()));
+  ASSERT_FALSE(within_reach(m, far.translation()));
+  const auto t = track_waypoints(arm, {{"near", near}, {"far", far}}, controller);
+  ASSERT_EQ(t.waypoints.size(), 2u);
+  EXPECT_TRUE(t.waypoints[0].reached) << t.waypoints[0].reason;
+  EXPECT_FALSE(t.waypoints[0].clipped);
+  EXPECT_FALSE(t.waypoints[1].reached);
+  EXPECT_TRUE(t.waypoints[1].clipped) << t.waypoints[1].reason;
+  EXPECT_NE(t.waypoints[1].reason.find("beyond reach"), std::string::npos) << t.waypoints[1].reason;
+  EXPECT_FALSE(t.complete);
+  // Toward the far way-point: farther out than the near one, short of the far one by what the
+  // arm cannot reach, and within the summed link lengths from the shoulder.
+  const Eigen::Vector3d stop = t.endpoint[t.waypoints[1].end_index].translation();
+  double dist = 0, max_reach = 0;
+  within_reach(m, stop, &dist, &max_reach);
+  EXPECT_LE(dist, max_reach);
+  EXPECT_GT(stop.x(), near.translation().x() + 0.1) << "it went out toward the far way-point";
+  EXPECT_NEAR(t.waypoints[1].position_error_m, (far.translation() - stop).norm(), 1e-9);
+  // One sample per control period, the joints with them, no jumps (0.25 m/s reference at 100 Hz).
+  ASSERT_EQ(t.endpoint.size(), t.joints.size());
+  EXPECT_DOUBLE_EQ(t.period_s, 0.01);
+  for (std::size_t i = 1; i < t.endpoint.size(); ++i)
+    ASSERT_LT((t.endpoint[i].translation() - t.endpoint[i - 1].translation()).norm(), 0.02) << "sample " << i;
+  EXPECT_EQ(t.waypoints[1].end_index, t.endpoint.size() - 1);
+  EXPECT_GT(t.waypoints[0].end_index, 0u);
+  EXPECT_LT(t.waypoints[0].end_index, t.waypoints[1].end_index);
 }

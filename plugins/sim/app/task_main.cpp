@@ -4,6 +4,8 @@
 // pipeline on it, executes the planned grasp in the world (the judge's physics) and hands the
 // world it leaves behind to the next step. docs/09-load-a-machine.md describes the descriptor.
 #include <cloud_io.hpp>
+#include <crease/control/task_priority.hpp>
+#include <crease/control/waypoints.hpp>
 #include <crease/error.hpp>
 #include <crease/geometry.hpp>
 #include <crease/perception/debug_image.hpp>
@@ -73,6 +75,9 @@ struct Node {
   std::string pipeline;  // pick, recover: the descriptor's pipeline it runs (default: the action's name)
   double depth_m = 0.2;  // load: how far past the front the hand carries the cloth
   double feed_m = 0.0;   // load: how far the hand then rises inside the drum before it lets go
+  // load: "planned", the robot's arm carries the cloth (tracked by the task-priority controller,
+  // as deep as it reaches); "scripted", the cloth's hold is moved along the path, reach unchecked.
+  std::string motion = "planned";
   std::vector<Node> children;  // sequence; repeat: [do]; branch: [then, else?]
   std::string condition;  // repeat: until; branch: if
   int max = 1;
@@ -167,13 +172,16 @@ Node parse_node(crease::yaml::Checker& c, const YAML::Node& n, const Task& t) {
   } else if (n["load"]) {
     c.keys(n, {"load"}, {"load"}, "a load");
     out.action = "load";
-    if (n["load"].IsMap() && c.keys(n["load"], {"depth", "feed"}, {}, "load")) {
+    if (n["load"].IsMap() && c.keys(n["load"], {"depth", "feed", "motion"}, {}, "load")) {
+      out.motion = c.text(n["load"], "motion", false).value_or("planned");
+      if (out.motion != "planned" && out.motion != "scripted")
+        c.add(n["load"]["motion"], "motion", "unknown load motion '" + out.motion + "'; known: planned, scripted");
       out.depth_m = c.real(n["load"], "depth", false).value_or(0.2);
       if (out.depth_m < 0 || out.depth_m > 0.36) c.add(n["load"]["depth"], "depth", "expected 0 to 0.36 m (the drum's depth)");
       out.feed_m = c.real(n["load"], "feed", false).value_or(0.0);
       if (out.feed_m < 0 || out.feed_m > 0.3) c.add(n["load"]["feed"], "feed", "expected 0 to 0.3 m (the rise inside the drum)");
     } else if (!n["load"].IsNull() && !n["load"].IsMap()) {
-      c.add(n["load"], "load", "expected a map (depth, feed)");
+      c.add(n["load"], "load", "expected a map (depth, feed, motion)");
     }
   } else {
     c.keys(n, {"sequence", "repeat", "if", "load", "pick", "recover"}, {}, "a tree node");
@@ -334,7 +342,7 @@ class Episode {
   // of it, its front facing the robot, within the placement error. Without that the arm plans
   // from its door pose toward a machine that may lie 10 cm and 15 deg off what it was designed
   // to reach (the loop's recovery grasps stalled at full elbow extension).
-  void place_door_camera(crease::sim::Truth& m) const {
+  void place_door_camera(crease::sim::Truth& m) {
     if (!task_.pipelines.count("recover") || !m.machine) return;
     const crease::PipelineSpec spec = crease::load_pipeline(task_.pipelines.at("recover"), crease::Registry::instance(), {std::string("/dev/null")});
     if (!spec.robot.loaded) return;  // no robot: the scene's own view
@@ -357,6 +365,8 @@ class Episode {
     X_WB.translation() = m.machine->opening_centre_W - X_WB.linear() * opening_B +
                          Eigen::Vector3d(uniform(-e, e), uniform(-e, e), uniform(-e, e));
     m.X_WC = X_WB * X_BC;
+    robot_ = robot;
+    X_WB_ = X_WB;
   }
 
   json run() {
@@ -466,7 +476,7 @@ class Episode {
       case Node::act:
         if (n.action == "pick") return pick(n.pipeline);
         if (n.action == "recover") return recover(n.pipeline);
-        return load(n.depth_m, n.feed_m);
+        return load(n.depth_m, n.feed_m, n.motion);
     }
     return false;
   }
@@ -619,7 +629,99 @@ class Episode {
     return !u.lifted.empty();
   }
 
-  bool load(double depth, double feed) {
+  // The load planned on the robot's arm, from the door observation pose: the tips above the door
+  // (the cloth hangs clear of the ground, as the scripted load holds it), 10 cm in front of the
+  // opening, `depth` past the front 6 cm under the axis, then `feed` up inside the drum; the hand
+  // level, pointing into the drum. The arm rehearses it on a simulated copy (the controller is
+  // deterministic) and takes the deepest load, in 2 cm steps from `depth`, whose way-points into
+  // the drum it reaches: at full stretch it could not rise for the feed. Way-points still beyond
+  // reach are tracked as far as the arm goes (control::track_waypoints). Returns the jaw tips'
+  // path in the world (one point per control period, from above the door on) and fills `record`
+  // with what the arm reached.
+  std::vector<Eigen::Vector3d> plan_load(const std::string& cloth, double depth, double feed, double* dt, json& record) const {
+    const auto& m = *machine_->machine;
+    const crease::robot::ArmModel& arm = robot_->arm();
+    const double tip = robot_->gripper().finger_length_m;
+    const Eigen::Isometry3d X_BW = X_WB_.inverse();
+    const Eigen::Vector3d O = X_BW * m.opening_centre_W, in = X_BW.linear() * -m.front_normal_W, up = Eigen::Vector3d::UnitZ();
+    Eigen::Vector3d in_level = in - in.dot(up) * up;
+    in_level.normalize();
+    Eigen::Matrix3d R;  // endpoint frame: z = approach (into the drum), y = closing (level), x = y cross z
+    R.col(2) = in_level;
+    R.col(1) = up.cross(in_level).normalized();
+    R.col(0) = R.col(1).cross(R.col(2));
+    auto at = [&](const Eigen::Vector3d& tips) {
+      Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+      X.linear() = R;
+      X.translation() = tips - R.col(2) * tip;
+      return X;
+    };
+    const double ground_B = (X_BW * Eigen::Vector3d(0, 0, m.opening_centre_W.z() + m.cabinet_bottom_m)).z();
+    const double hang = std::max(O.z() + 0.12, ground_B + crease::sim::cloth_kind(cloth).length_m + 0.03);
+    const Eigen::Vector3d above = O - in_level * 0.15 + up * (hang - O.z());
+    const Eigen::Vector3d front = O - in_level * 0.10 + up * 0.01;
+    auto waypoints_at = [&](double d, double rise) {
+      const Eigen::Vector3d deep = O + in_level * (m.panel_thickness_m + d) - up * 0.06;
+      std::vector<std::pair<std::string, Eigen::Isometry3d>> w = {{"above_door", at(above)}, {"front", at(front)}, {"in", at(deep)}};
+      if (rise > 0) w.push_back({"feed", at(deep + up * std::max(0.0, std::min(rise, O.z() + m.drum_radius_m - 0.06 - deep.z())))});
+      return w;
+    };
+    // The arm's links from the elbow on, against the door ring's bore: where a link is past the
+    // ring's outer face, how far it keeps from the bore, less its own radius (the arm is not a
+    // collision body of the cloth world; this is the planner's check).
+    const double link_radius = 0.05;  // Baxter's forearm and wrist with the camera mount, about 10 cm across
+    auto ring_clearance = [&](const crease::control::TrackedMotion& t, std::size_t from) {
+      double c = 1e9;
+      for (std::size_t i = from; i < t.joints.size(); i += 5) {
+        const auto frames = arm.frames(t.joints[i]);
+        for (std::size_t k = static_cast<std::size_t>(arm.elbow_joint); k + 1 < frames.size(); ++k)
+          for (double u = 0; u <= 1.0 + 1e-9; u += 0.1) {
+            const Eigen::Vector3d p = frames[k].translation() + u * (frames[k + 1].translation() - frames[k].translation());
+            const double d = (p - O).dot(in);
+            if (d < -m.lip_depth_m) continue;
+            c = std::min(c, m.opening_radius_m - link_radius - (p - O - d * in).norm());
+          }
+      }
+      return c;
+    };
+    const auto controller = crease::control::default_controller();
+    const crease::robot::Vector q0 = robot_->door_observation_joints();
+    const auto driver = robot_->driver(q0);
+    // Rehearsed (the controller is deterministic) on a simulated copy: the deepest load, then the
+    // highest rise, in 2 cm and 4 cm steps, whose way-points into the drum the arm reaches with its
+    // links clear of the ring's bore. None: the shallowest, tracked as far as it goes.
+    double planned = 0, rise = 0;
+    bool found = false;
+    for (double d = depth; d > -1e-9 && !found; d -= 0.02)
+      for (double r = feed; r > -1e-9 && !found; r -= 0.04) {
+        crease::robot::SimulatedArm rehearsal(arm, q0, 1.0 / driver->period_s());
+        const auto t = crease::control::track_waypoints(rehearsal, waypoints_at(std::max(0.0, d), std::max(0.0, r)), controller);
+        if (std::all_of(t.waypoints.begin() + 1, t.waypoints.end(), [](const auto& w) { return w.reached; }) &&
+            ring_clearance(t, t.waypoints.front().end_index) >= 0) {
+          planned = std::max(0.0, d), rise = std::max(0.0, r), found = true;
+        }
+      }
+    const auto motion = crease::control::track_waypoints(*driver, waypoints_at(planned, rise), controller);
+    *dt = motion.period_s;
+    std::vector<Eigen::Vector3d> path;
+    double depth_reached = -1e9;
+    const std::size_t from = motion.waypoints.front().end_index;
+    for (std::size_t i = from; i < motion.endpoint.size(); ++i) {
+      const Eigen::Vector3d t_B = motion.endpoint[i].translation() + motion.endpoint[i].linear().col(2) * tip;
+      path.push_back(X_WB_ * t_B);
+      depth_reached = std::max(depth_reached, (t_B - O).dot(in) - m.panel_thickness_m);
+    }
+    const double clearance = ring_clearance(motion, from);
+    json wps = json::array();
+    for (const auto& w : motion.waypoints)
+      wps.push_back({{"name", w.name}, {"reached", w.reached}, {"beyond_reach", w.clipped}, {"short_m", w.position_error_m}});
+    record = {{"motion", "planned"}, {"depth_asked_m", depth}, {"depth_planned_m", planned}, {"feed_asked_m", feed},
+              {"feed_planned_m", rise}, {"found", found}, {"depth_reached_m", depth_reached}, {"waypoints", wps},
+              {"arm_ring_clearance_m", clearance}, {"complete", motion.complete}};
+    return path;
+  }
+
+  bool load(double depth, double feed, const std::string& motion) {
     Step s;
     s.index = ++step_count_;
     s.action = "load";
@@ -641,8 +743,19 @@ class Episode {
     for (std::size_t k = 0; k < bb_.holding.size(); ++k) {
       const std::string& cloth = bb_.holding[k];
       const int held = k < bb_.held_nodes.size() ? bb_.held_nodes[k] : -1;
-      const auto u = crease::sim::load_into_machine(*machine_, cloth, depth, seed_ * 7919 + static_cast<std::uint64_t>(++loads_),
-                                                    "load" + std::to_string(s.index), held, feed);
+      json arm_record = {{"motion", "scripted"}, {"depth_asked_m", depth}};
+      const std::string state = "load" + std::to_string(s.index);
+      const std::uint64_t load_seed = seed_ * 7919 + static_cast<std::uint64_t>(++loads_);
+      crease::sim::LoadUpdate u;
+      if (motion == "planned" && robot_) {
+        double dt = 0;
+        const auto path = plan_load(cloth, depth, feed, &dt, arm_record);
+        u = crease::sim::load_along_path(*machine_, cloth, path, dt, state, held);
+      } else {
+        if (motion == "planned")
+          throw crease::Error("load: a planned load needs a robot (the recover pipeline's `robot:`); say `motion: scripted` to move the cloth without one");
+        u = crease::sim::load_into_machine(*machine_, cloth, depth, load_seed, state, held, feed);
+      }
       machine_ = u.scene;
       s.simulated_s += u.simulated_s + 4.0;  // + the carry from the bin to the door (about 1 m at 0.25 m/s)
       char text[160];
@@ -652,7 +765,7 @@ class Episode {
       ++loaded_;
       // Where the bin grasp held it on the sheet: the load's outcome depends on it (docs/09, "What
       // a load motion cannot fix: the hold").
-      nlohmann::json load = {{"cloth", cloth}, {"held_node", held}, {"inside", u.inside}, {"hanging", u.hanging}};
+      nlohmann::json load = {{"cloth", cloth}, {"held_node", held}, {"inside", u.inside}, {"hanging", u.hanging}, {"arm", arm_record}};
       if (held >= 0) {
         const auto at = crease::sim::sheet_point(crease::sim::cloth_kind(cloth), held);
         load["hold_from_edge_m"] = at.from_edge_m;
@@ -764,6 +877,8 @@ class Episode {
   bool quiet_;
   crease::picoflexx::Sensor sensor_;
   std::optional<crease::sim::Truth> bin_, machine_;
+  std::shared_ptr<crease::Robot> robot_;               // the door pipeline's robot (null: none)
+  Eigen::Isometry3d X_WB_ = Eigen::Isometry3d::Identity();  // its base in the machine's world
   std::vector<std::string> clothes_, dropped_;
   int loaded_ = 0, step_count_ = 0, loads_ = 0;
   std::map<std::string, int> views_;  // views rendered so far, per action (noise streams)

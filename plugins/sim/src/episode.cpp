@@ -75,23 +75,37 @@ BinUpdate bin_after_grasp(const Truth& before, const JudgeOutcome& o, const std:
   return u;
 }
 
-LoadUpdate load_into_machine(const Truth& machine, const std::string& cloth, double depth_m, std::uint64_t seed, const std::string& state,
-                             int held_node, double feed_m) {
-  if (!machine.machine) throw Error("load_into_machine: scene " + machine.spec.id() + " has no machine");
-  auto world = World::restore(machine);
-  auto& w = world->impl();
+namespace {
+LoadUpdate finish_load(const Truth& machine, World& world, const std::string& cloth, const std::string& state, double simulated_s) {
   LoadUpdate u;
-  u.simulated_s = carry_cloth_into_drum(w, cloth_kind(cloth, machine.spec.stiffness), depth_m, seed, held_node, feed_m);
+  u.simulated_s = simulated_s;
   Truth t = machine;
   t.spec.state = state;
-  t.cloth_nodes = world->cloth_nodes();
+  t.cloth_nodes = world.cloth_nodes();
   t.cloth_names.push_back(cloth);
-  t.cloth_triangles.push_back(w.cloths.back().triangles);
+  t.cloth_triangles.push_back(world.impl().cloths.back().triangles);
   t.spec.cloths = t.cloth_names;
   u.inside = fraction_inside_drum(*t.machine, t.cloth_nodes.back());
   u.hanging = fraction_hanging_out(*t.machine, t.cloth_nodes.back());
   u.scene = std::move(t);
   return u;
+}
+}  // namespace
+
+LoadUpdate load_into_machine(const Truth& machine, const std::string& cloth, double depth_m, std::uint64_t seed, const std::string& state,
+                             int held_node, double feed_m) {
+  if (!machine.machine) throw Error("load_into_machine: scene " + machine.spec.id() + " has no machine");
+  auto world = World::restore(machine);
+  const double s = carry_cloth_into_drum(world->impl(), cloth_kind(cloth, machine.spec.stiffness), depth_m, seed, held_node, feed_m);
+  return finish_load(machine, *world, cloth, state, s);
+}
+
+LoadUpdate load_along_path(const Truth& machine, const std::string& cloth, const std::vector<Eigen::Vector3d>& tip_path_W, double path_dt_s,
+                           const std::string& state, int held_node) {
+  if (!machine.machine) throw Error("load_along_path: scene " + machine.spec.id() + " has no machine");
+  auto world = World::restore(machine);
+  const double s = carry_cloth_along(world->impl(), cloth_kind(cloth, machine.spec.stiffness), tip_path_W, path_dt_s, held_node);
+  return finish_load(machine, *world, cloth, state, s);
 }
 
 Truth machine_after_push(const Truth& before, const JudgeOutcome& o, const std::string& state) {

@@ -297,4 +297,33 @@ double carry_cloth_into_drum(World::Impl& w, const ClothKind& kind, double depth
   return (held_node >= 0 ? 0.6 : 0.3) + seconds;  // hang, then the carry and the settle (load_into_drum)
 }
 
+double carry_cloth_along(World::Impl& w, const ClothKind& kind, const std::vector<Eigen::Vector3d>& tip_path_W, double path_dt_s,
+                         int held_node) {
+  if (!w.truth.machine) throw Error("carry_cloth_along: the scene has no machine");
+  if (tip_path_W.size() < 2 || !(path_dt_s > 0)) throw Error("carry_cloth_along: need a path of at least two points and a positive period");
+  const MachineGeometry& m = *w.truth.machine;
+  const int rx = static_cast<int>(std::lround(kind.length_m / 0.01)) + 1, ry = static_cast<int>(std::lround(kind.width_m / 0.01)) + 1;
+  const int edge = (ry / 2) * rx;
+  const int held = held_node >= 0 && held_node < rx * ry ? held_node : edge;
+  btScalar node_mass = 0;
+  // Hanging across the machine's front (its x axis), as the scripted load; held anywhere but an
+  // edge the sheet folds over the grasp and takes longer to hang down.
+  btSoftBody* b = hang_cloth(w, kind, held, m.X_WM.linear().col(0), tip_path_W.front(), held == edge ? 0.3 : 0.6, &node_mass);
+  // Carried with the low friction of a gathered cloth sliding over the lip (load_into_drum).
+  b->m_cfg.kDF = btScalar(0.05);
+  const double duration = path_dt_s * static_cast<double>(tip_path_W.size() - 1);
+  for (double t = World::kStep; t <= duration + 1e-9; t += World::kStep) {
+    const double u = t / path_dt_s;
+    const std::size_t k = std::min(tip_path_W.size() - 2, static_cast<std::size_t>(u));
+    const double f = std::min(1.0, u - static_cast<double>(k));
+    pin(b, held, tip_path_W[k] + f * (tip_path_W[k + 1] - tip_path_W[k]));
+    w.step();
+  }
+  b->m_cfg.kDF = btScalar(0.8);
+  release_node(b, held, node_mass);
+  w.set_damping(0.02);
+  for (int s = 0; s < steps_for(2.0); ++s) w.step();
+  return (held == edge ? 0.3 : 0.6) + duration + 2.0;
+}
+
 }  // namespace crease::sim

@@ -107,4 +107,10 @@ bool load_into_drum(World::Impl& w, const ClothKind& kind, const MachineGeometry
 double carry_cloth_into_drum(World::Impl& w, const ClothKind& kind, double depth_m, std::uint64_t seed, int held_node = -1,
                              double feed_m = 0.0);
 
+/// A robot's load: a new cloth of `kind` hangs from `held_node` (-1: the middle of a short edge)
+/// at the path's first point, is carried along `tip_path_W` (the jaw tips, world, one point every
+/// `path_dt_s`) and released at its end, then left to settle. Returns the simulated seconds.
+double carry_cloth_along(World::Impl& w, const ClothKind& kind, const std::vector<Eigen::Vector3d>& tip_path_W, double path_dt_s,
+                         int held_node = -1);
+
 }  // namespace crease::sim

@@ -38,6 +38,12 @@ struct LoadUpdate {
 LoadUpdate load_into_machine(const Truth& machine, const std::string& cloth, double depth_m, std::uint64_t seed,
                              const std::string& state, int held_node = -1, double feed_m = 0.0);
 
+/// A robot's load: as load_into_machine, the cloth carried along `tip_path_W` (the jaw tips in
+/// the world, one point every `path_dt_s`: a planned and tracked arm motion) and released at its
+/// end.
+LoadUpdate load_along_path(const Truth& machine, const std::string& cloth, const std::vector<Eigen::Vector3d>& tip_path_W, double path_dt_s,
+                           const std::string& state, int held_node = -1);
+
 /// The machine after a judged recovery push (JudgeOutcome::cloth_nodes_after, already settled).
 Truth machine_after_push(const Truth& before, const JudgeOutcome& outcome, const std::string& state);
 
