@@ -6,6 +6,9 @@
 # after a slip"). `--pipeline pick_firm=pipelines/tasks/pick.yaml` gives the tree without it.
 # The door step presses the hanging cloth onto the machine front before the jaws close
 # (recover.yaml; the paper's light touch: --pipeline recover=pipelines/tasks/variants/recover_light.yaml).
+# The load is the Baxter's own motion from its door pose, rehearsed for the deepest load it
+# reaches with its forearm clear of the door ring: 12 cm and a 16 cm rise in this cell, not the
+# 36 cm asked (docs/09, "The load on the arm"); `motion: scripted` moves the cloth without the arm.
 #   crease task pipelines/tasks/load_machine.yaml --episodes 10
 crease: 1
 name: load_machine
@@ -27,7 +30,7 @@ tree:
         - if: slipped               # the last pick's cloth slipped out of the jaws
           then: {pick: {pipeline: pick_firm}}
           else: pick                # perceive the bin, plan and execute a grasp and lift
-        - load: {depth: 0.36, feed: 0.24}  # carry it 36 cm into the drum (as deep as it goes), rise 24 cm inside, release
+        - load: {depth: 0.36, feed: 0.24}  # the arm carries it in, up to 36 cm and a 24 cm rise inside (as far as it reaches), releases
         - repeat:
             until: nothing_hangs    # the recovery pipeline finds nothing out of place
             max: 3

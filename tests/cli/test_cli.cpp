@@ -647,15 +647,17 @@ TEST(Cli, LoadingLoopRunsAnEpisodeAndItsFiguresAddUp) {
       // The load is the Baxter's own motion from the door pose, tracked as far as it reaches.
       const auto& a = l["arm"];
       EXPECT_EQ(a["motion"], "planned") << a.dump();
-      const double asked = a["depth_asked_m"].get<double>(), reached = a["depth_reached_m"].get<double>();
+      const double asked = a["depth_asked_m"].get<double>(), planned = a["depth_planned_m"].get<double>();
+      const double reached = a["depth_reached_m"].get<double>();
       EXPECT_GT(reached, 0.05) << "the hand goes into the drum: " << a.dump();
-      EXPECT_LE(reached, asked + 0.005) << a.dump();
-      bool in_reached = false, in_beyond = false;
+      EXPECT_LE(planned, asked + 1e-9) << a.dump();
+      EXPECT_LE(a["feed_planned_m"].get<double>(), a["feed_asked_m"].get<double>() + 1e-9) << a.dump();
+      bool in_reached = false;
       for (const auto& w : a["waypoints"])
-        if (w["name"] == "in") in_reached = w["reached"].get<bool>(), in_beyond = w["beyond_reach"].get<bool>();
-      if (in_reached) EXPECT_GE(reached, asked - 0.005) << a.dump();
-      if (in_beyond) EXPECT_LT(reached, asked) << a.dump();
-      EXPECT_TRUE(a.contains("arm_ring_clearance_m")) << a.dump();
+        if (w["name"] == "in") in_reached = w["reached"].get<bool>();
+      if (in_reached) EXPECT_NEAR(reached, planned, 0.005) << "the tips got as deep as planned: " << a.dump();
+      // A load the planner found keeps the forearm clear of the door ring's bore.
+      if (a["found"].get<bool>()) EXPECT_GE(a["arm_ring_clearance_m"].get<double>(), 0.0) << a.dump();
     }
     recovers += s["action"] == "recover";
   }
@@ -668,6 +670,8 @@ TEST(Cli, LoadingLoopRunsAnEpisodeAndItsFiguresAddUp) {
   const auto s = read_json(dir / "summary.json");
   EXPECT_EQ(s["episodes"], 1);
   EXPECT_EQ(s["results"].size(), 1u);
+  EXPECT_EQ(s["planned_loads"].get<int>(), loads) << "one planned load per cloth loaded";
+  if (loads > 0) EXPECT_GT(s["mean_load_depth_reached_m"].get<double>(), 0.05);
   std::ifstream md(dir / "summary.md");
   const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("5.2 grasps"), std::string::npos) << "the paper's figure beside ours";

@@ -427,6 +427,13 @@ class Episode {
       for (const auto& cloth : machine_->cloth_nodes)
         for (const auto& p : cloth) in_solid += crease::sim::machine_solid_depth(*machine_->machine, p) >= crease::sim::kMachineContactTolerance_m ? 1 : 0;
     e["nodes_in_machine_solid"] = in_solid;
+    // How deep the arm carried each cloth (planned loads): the task asks, the arm's reach decides.
+    json load_depths = json::array();
+    for (const auto& s : steps_)
+      if (s.action == "load" && s.record.contains("loads"))
+        for (const auto& l : s.record["loads"])
+          if (l.contains("arm") && l["arm"].contains("depth_reached_m")) load_depths.push_back(l["arm"]["depth_reached_m"]);
+    e["load_depths_reached_m"] = load_depths;
     e["left_in_bin"] = left_in_bin;
     e["left_in_bin_clothes"] = bin_ ? bin_->cloth_names : std::vector<std::string>{};
     e["dropped"] = dropped_;
@@ -1260,7 +1267,7 @@ void write_summary(const Meta& meta, const json& all, const json& excluded, cons
   sum["first_seed"] = first;
   sum["clothes"] = meta.clothes;
   int complete = 0;
-  std::vector<double> bin_grasps, attempts, grasps, per_cloth, recoveries, sim_s;
+  std::vector<double> bin_grasps, attempts, grasps, per_cloth, recoveries, sim_s, load_depths;
   std::map<std::string, int> failures;
   int single = 0, multi = 0, left = 0, hanging = 0, on_floor = 0, dropped = 0, leaked_episodes = 0;
   for (const auto& e : all) {
@@ -1279,6 +1286,7 @@ void write_summary(const Meta& meta, const json& all, const json& excluded, cons
     on_floor += e.value("on_floor", 0);
     dropped += static_cast<int>(e["dropped"].size());
     for (const auto& [k, v] : e["failures"].items()) failures[k] += v.get<int>();
+    for (const auto& d : e.value("load_depths_reached_m", json::array())) load_depths.push_back(d.get<double>());
   }
   auto mean = [](const std::vector<double>& v) {
     double s = 0;
@@ -1303,6 +1311,8 @@ void write_summary(const Meta& meta, const json& all, const json& excluded, cons
   sum["clothes_dropped"] = dropped;
   sum["episodes_with_cloth_in_machine_solid"] = leaked_episodes;
   sum["mean_simulated_s"] = mean(sim_s);
+  sum["planned_loads"] = static_cast<int>(load_depths.size());
+  sum["mean_load_depth_reached_m"] = mean(load_depths);
   sum["results"] = all;
   std::ofstream(output + "/summary.json") << sum.dump(2) << "\n";
   std::ostringstream md;
@@ -1320,6 +1330,10 @@ void write_summary(const Meta& meta, const json& all, const json& excluded, cons
      << fmt(ci.first) << "-" << fmt(ci.second) << "). Mean bin grasps " << fmt(mean(bin_grasps)) << " (attempts " << fmt(mean(attempts))
      << "), recovery grasps " << fmt(mean(recoveries)) << ", all grasps " << fmt(mean(grasps)) << " (" << fmt(mean(per_cloth))
      << " per cloth). The paper: 5.2 grasps to empty a bin of 4 clothes; 1.8 (small towel) and 3.2 (big towel) to insert a hanging cloth.\n";
+  if (!load_depths.empty())
+    md << "\nLoads: " << load_depths.size() << " planned on the arm, the tips " << fmt(100 * mean(load_depths), 1) << " cm past the front on average ("
+       << fmt(100 * *std::min_element(load_depths.begin(), load_depths.end()), 1) << "-" << fmt(100 * *std::max_element(load_depths.begin(), load_depths.end()), 1)
+       << " cm).\n";
   if (leaked_episodes)
     md << "\nSimulation check: " << leaked_episodes << " episode(s) end with cloth inside the machine's solid parts (a leak of the simulated machine, not a load).\n";
   if (!failures.empty()) {
