@@ -7,15 +7,18 @@
 # The door step presses the hanging cloth onto the machine front before the jaws close
 # (recover.yaml; the paper's light touch: --pipeline recover=pipelines/tasks/variants/recover_light.yaml).
 # The load is the Baxter's own motion from its door pose, rehearsed for the deepest load it
-# reaches with its forearm clear of the door ring: 12 cm and a 16 cm rise in this cell, not the
-# 36 cm asked (docs/09, "The load on the arm"); `motion: scripted` moves the cloth without the arm.
+# reaches with its forearm clear of the door ring, up to the 36 cm asked; `motion: scripted`
+# moves the cloth without the arm. So the cell decides how deep a load goes: the machine stands
+# 0.46 m ahead of the door camera, not 0.56, and the arm loads 22 cm deep with a 16 cm rise
+# (0.56: 12 cm, 8.6 grasps per episode on seeds 341-345 against 6.4 here; 0.40: 28 cm, but the
+# door view no longer covers the door). docs/09, "The load on the arm".
 #   crease task pipelines/tasks/load_machine.yaml --episodes 10
 crease: 1
 name: load_machine
 description: bin -> washing machine, with recovery of hanging clothes
 world:
   bin: {clothes: [towel, small_towel, shirt, jeans]}
-  machine: true
+  machine: {door_distance: 0.46}   # the opening 0.46 m ahead of the door camera (above)
   seed: 1
 pipelines:
   pick: pick.yaml
