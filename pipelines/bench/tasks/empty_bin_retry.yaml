@@ -1,7 +1,8 @@
 # The loading loop's bin step alone: load_machine.yaml's pick tree (the firmer pick right after a
 # slip) on the same bins, each lifted cloth put aside. The bin does not depend on the machine, so
-# its grasps are the loop's bin grasps, seed for seed, in a quarter of the time: use it to compare
-# pick variants (--pipeline pick=... / pick_firm=...) before running the loop.
+# its grasps are the loop's bin grasps, seed for seed, in a quarter of the time (seeds 341 and 342:
+# the same picks, outcome for outcome, as the loop's): compare pick variants here
+# (--pipeline pick=... / pick_firm=...) before running the loop.
 #   crease task pipelines/bench/tasks/empty_bin_retry.yaml --seed 341 --episodes 10
 crease: 1
 name: empty_bin_retry
