@@ -693,7 +693,12 @@ PipelineSpec load_pipeline(const std::string& path, Registry& registry, const Lo
   }
 }
 
-Pipeline::Pipeline(PipelineSpec spec) : spec_(std::move(spec)) {
+Pipeline::Pipeline(PipelineSpec spec) : Pipeline(std::move(spec), nullptr, false) {}
+
+Pipeline::Pipeline(PipelineSpec spec, std::shared_ptr<Source> camera) : Pipeline(std::move(spec), std::move(camera), true) {}
+
+Pipeline::Pipeline(PipelineSpec spec, std::shared_ptr<Source> camera, bool supplied) : spec_(std::move(spec)) {
+  if (supplied && !camera) throw Error("Pipeline: the camera supplied in place of source '" + spec_.source.id + "' is null");
   std::vector<Diagnostic> diags;
   auto fail = [&](const StageSpec& st, const std::string& msg) {
     Diagnostic d;
@@ -716,8 +721,12 @@ Pipeline::Pipeline(PipelineSpec spec) : spec_(std::move(spec)) {
     }
   }
   try {
-    source_ = spec_.source.loaded->create_source();
-    source_->configure(spec_.source.params);
+    if (camera) {
+      source_ = std::move(camera);  // configured by the application
+    } else {
+      source_ = spec_.source.loaded->create_source();
+      source_->configure(spec_.source.params);
+    }
     hardware_.camera = source_->camera();
   } catch (const InputError& e) {
     // The input (a file, a folder, a device) is wrong, not the descriptor: exit 3, not 2.

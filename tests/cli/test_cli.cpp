@@ -798,6 +798,41 @@ TEST(Cli, TaskJobsAndMergedShardsGiveTheFiguresOfOneRun) {
 
 // Suite (c) at a small size: a hanging small towel, at most two pushes (the suite allows six).
 // Every step is a look at the door; the episode is complete exactly when nothing hangs out.
+// In a cell with the machine 0.40 m ahead of the door camera the door registration sees too
+// little of the front under the opening and asks to look again, lower: the arm moves the camera
+// (the task's camera), the door step looks from there and finds the empty machine empty. A file
+// source could not move, and the step would end `look_again` from the same view.
+TEST(Cli, TheArmMovesTheCameraWhenTheDoorStepAsksToLookAgain) {
+  const auto dir = temp_dir("look_near");
+  auto r = run("task " + std::string(CREASE_TEST_FIXTURES) + "/tasks/look_at_empty_door_near.yaml --quiet --output " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto e = read_json(dir / "episode_1" / "episode.json");
+  ASSERT_EQ(e["steps"].size(), 1u) << e.dump();
+  const auto& s = e["steps"][0];
+  EXPECT_EQ(s["status"], "nothing_to_recover") << s.dump();
+  ASSERT_TRUE(s.contains("looks")) << s.dump();
+  EXPECT_GE(s["looks"].get<int>(), 1);
+  EXPECT_FALSE(s.contains("look_refused")) << s.dump();
+  // The look's view is saved beside the first, its camera pitched further down about the same
+  // optical centre (the request's rotation), as the arm put it.
+  const auto scene = dir / "episode_1" / s["folder"].get<std::string>() / "scene";
+  ASSERT_TRUE(fs::exists(scene / "look1" / "cloud.pcd"));
+  auto camera = [](const fs::path& truth) {
+    const auto c = read_json(truth)["camera_optical_frame_in_world"];
+    const auto& q = c["quaternion_xyzw"];
+    const Eigen::Quaterniond R(q[3].get<double>(), q[0].get<double>(), q[1].get<double>(), q[2].get<double>());
+    const Eigen::Vector3d position(c["position"][0].get<double>(), c["position"][1].get<double>(), c["position"][2].get<double>());
+    const Eigen::Vector3d axis = R.toRotationMatrix().col(2);
+    return std::make_pair(position, axis);
+  };
+  const auto [c0, z0] = camera(scene / "truth.json");
+  const auto [c1, z1] = camera(scene / "look1" / "truth.json");
+  EXPECT_LT((c1 - c0).norm(), 1e-6) << "a look turns the camera about its optical centre";
+  const double down0 = std::asin(-z0.z()) * 180 / M_PI, down1 = std::asin(-z1.z()) * 180 / M_PI;
+  EXPECT_GT(down1, down0 + 2.0) << down0 << " -> " << down1 << " deg down";
+  EXPECT_LT(down1, down0 + 31.0);
+}
+
 TEST(Cli, InsertHangingSuiteAtASmallSize) {
   const auto dir = temp_dir("insert_hanging");
   auto r = run("task " + std::string(CREASE_TEST_FIXTURES) + "/tasks/insert_hanging_small.yaml --quiet --output " + dir.string());

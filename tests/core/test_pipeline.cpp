@@ -185,6 +185,58 @@ TEST(Pipeline, LookAgainRunsTheStagesOnTheMovedView) {
     }
 }
 
+namespace {
+// An application's camera (a task's arm-mounted camera): a 4x3 cloud 1 m away that it moves when
+// asked; it counts how often it moved and must not be configured by the pipeline.
+class AppCamera final : public Source {
+ public:
+  void configure(const ParamValues&) override { throw Error("an application's camera is configured by the application"); }
+  bool next(Cloud& c) override {
+    if (read_) return false;
+    read_ = true;
+    c = Cloud();
+    c.origin = "app";
+    c.width = 4;
+    c.height = 3;
+    for (int k = 0; k < 12; ++k) c.points.emplace_back(0.1f * (k % 4), 0.1f * (k / 4), 1.0f);
+    last_ = c;
+    return true;
+  }
+  bool look_again(const Eigen::Isometry3d& X_SN, Cloud& c) override {
+    ++moves;
+    c = last_;
+    for (auto& p : c.points) p = X_SN.inverse().cast<float>() * p;
+    last_ = c;
+    return true;
+  }
+  std::string frame_name() const override { return "app_view"; }
+  int moves = 0;
+
+ private:
+  bool read_ = false;
+  Cloud last_;
+};
+}  // namespace
+
+// The application's camera takes the descriptor source's place: the frames are its own, and it
+// moves when a stage asks to look again although the descriptor's source could not.
+TEST(Pipeline, AnApplicationsCameraTakesTheSourcesPlace) {
+  auto spec = load_pipeline(fixture("looks_again.yaml"), test_registry());
+  spec.source.params.set("movable", false);
+  auto camera = std::make_shared<AppCamera>();
+  Pipeline p(spec, camera);
+  Frame f;
+  ASSERT_TRUE(p.next(f));
+  EXPECT_EQ(f.name, "app_view");
+  p.process(f, "");
+  EXPECT_EQ(f.status, "ok") << f.reason;
+  EXPECT_EQ(f.looks, 2);
+  EXPECT_EQ(camera->moves, 2);
+  EXPECT_FLOAT_EQ(f.get<Cloud>(spec.source.id + ".cloud").points[0].z(), 2.0f);
+  EXPECT_FALSE(p.next(f)) << "the application's camera decides when the stream ends";
+  EXPECT_THROW(Pipeline null_camera(spec, nullptr), Error);
+}
+
 TEST(Pipeline, StageExceptionNamesStage) {
   Pipeline p(load_pipeline(fixture("fails.yaml"), test_registry()));
   Frame f;

@@ -51,6 +51,10 @@ PipelineSpec load_pipeline(const std::string& path, Registry& registry,
 class Pipeline {
  public:
   Pipeline(PipelineSpec spec);
+  /// As above, with the application's own camera in place of the descriptor's source (a task
+  /// whose robot moves the camera when a stage asks to look again). The spec's source entry
+  /// still names the frame keys (`<id>.cloud`, `<id>.scene`); `camera` must not be null.
+  Pipeline(PipelineSpec spec, std::shared_ptr<Source> camera);
   const PipelineSpec& spec() const { return spec_; }
   /// Reads the next frame from the source into `frame` (cleared first); false at the end.
   /// A frame the source cannot read throws InputError; the source has then moved past it, so
@@ -69,6 +73,7 @@ class Pipeline {
   const Hardware& hardware() const { return hardware_; }
 
  private:
+  Pipeline(PipelineSpec spec, std::shared_ptr<Source> camera, bool supplied);
   void process_view(Frame& frame, const std::string& debug_dir);
   void fill_frame(Frame& frame, Cloud&& cloud, const Eigen::Isometry3d& X_moved);
   PipelineSpec spec_;

@@ -303,6 +303,8 @@ struct Step {
   std::string action, pipeline, status, outcome, detail;
   double simulated_s = 0, wall_s = 0;
   std::string dir;
+  int looks = 0;              // how often the arm moved the camera for the step's view (look_again)
+  bool look_refused = false;  // a look the arm could not reach
   json record;
 };
 
@@ -489,12 +491,80 @@ class Episode {
   }
 
   // Renders `scene`, runs the pipeline on it, writes the step's folder. Returns the frame.
+  // The camera of a task's step: the view the task rendered of its own scene and, when a stage
+  // asks to look again (the door registration, when the band under the door is out of view), the
+  // same scene rendered from where the arm moves the camera: the observation pose moved by the
+  // request, if the arm reaches it (rehearsed on a simulated copy). A file source cannot move,
+  // and the step would look three times from the same place (the 0.40 m cell of session 22).
+  class TaskCamera final : public crease::Source {
+   public:
+    TaskCamera(const crease::picoflexx::Sensor& sensor, crease::sim::Truth scene, std::string dir, std::uint64_t noise_seed,
+               std::shared_ptr<const crease::Robot> robot, crease::robot::Vector q_observe)
+        : sensor_(sensor), scene_(std::move(scene)), dir_(std::move(dir)), seed_(noise_seed), robot_(std::move(robot)), q_observe_(std::move(q_observe)) {}
+    void configure(const crease::ParamValues&) override {}
+    bool next(crease::Cloud& cloud) override {
+      if (read_) return false;
+      read_ = true;
+      cloud = read(dir_);
+      return true;
+    }
+    bool look_again(const Eigen::Isometry3d& X_SN, crease::Cloud& cloud) override {
+      const Eigen::Isometry3d X_moved = X_moved_ * X_SN;
+      if (robot_) {  // the arm must get the camera there: the endpoint that puts the camera at the moved view
+        const Eigen::Isometry3d X_EC = robot_->hand_eye();
+        const Eigen::Isometry3d goal = robot_->arm().forward(q_observe_) * X_EC * X_moved * X_EC.inverse();
+        crease::robot::SimulatedArm rehearsal(robot_->arm(), q_observe_, 1.0 / robot_->driver(q_observe_)->period_s());
+        const auto controller = crease::control::default_controller();
+        if (!crease::control::reach(rehearsal, goal, &controller, crease::control::Method::task_priority).reached) {
+          refused_ = true;
+          return false;
+        }
+      }
+      X_moved_ = X_moved;
+      ++looks_;
+      crease::sim::Truth view = scene_;
+      view.X_WC = scene_.X_WC * X_moved_;
+      const std::string dir = dir_ + "/look" + std::to_string(looks_);
+      fs::create_directories(dir);
+      crease::io::write_pcd(dir + "/cloud.pcd", crease::picoflexx::render_truth(sensor_, view, seed_ + 7777u * static_cast<std::uint64_t>(looks_)), true);
+      crease::sim::save_truth(dir, view, {});
+      cloud = read(dir);
+      return true;
+    }
+    std::string frame_name() const override { return "scene"; }
+    std::optional<crease::SceneRef> scene() const override { return crease::SceneRef{"", looks_ ? dir_ + "/look" + std::to_string(looks_) : dir_}; }
+    // The camera of the last view in the world, and how often it moved / was refused.
+    Eigen::Isometry3d X_WC() const { return scene_.X_WC * X_moved_; }
+    int looks() const { return looks_; }
+    bool refused() const { return refused_; }
+
+   private:
+    // As the file source reads a `crease sim` scene folder: the cloud, the camera pose as X_WS.
+    crease::Cloud read(const std::string& dir) const {
+      crease::Cloud c = crease::io::read_cloud(dir + "/cloud.pcd");
+      c.X_WS = scene_.X_WC * X_moved_;
+      return c;
+    }
+    const crease::picoflexx::Sensor& sensor_;
+    crease::sim::Truth scene_;
+    std::string dir_;
+    std::uint64_t seed_;
+    std::shared_ptr<const crease::Robot> robot_;
+    crease::robot::Vector q_observe_;
+    Eigen::Isometry3d X_moved_ = Eigen::Isometry3d::Identity();
+    int looks_ = 0;
+    bool read_ = false, refused_ = false;
+  };
+
   struct Perceived {
     crease::Frame frame;
     crease::PipelineSpec spec;
     std::shared_ptr<crease::Pipeline> pipeline;
-    crease::Cloud cloud;
+    crease::Cloud cloud;  // the last view's
     std::string dir;
+    Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();  // its camera in the world
+    int looks = 0;         // how often the arm moved the camera for it
+    bool look_refused = false;  // a look the arm could not reach
   };
   // `which` is the action (its views draw from that action's noise stream, whatever pipeline
   // runs on them); `pipeline` the descriptor's pipeline to run.
@@ -513,15 +583,31 @@ class Episode {
     crease::io::write_pcd(scene_dir + "/cloud.pcd", p.cloud, true);
     crease::sim::save_truth(scene_dir, scene, {});
     crease::LoadOptions o;
-    o.input_override = scene_dir + "/cloud.pcd";
+    o.input_override = scene_dir + "/cloud.pcd";  // the descriptor's frame keys; the camera below reads it
     p.spec = crease::load_pipeline(task_.pipelines.at(pipeline), crease::Registry::instance(), o);
     // A judge stage would grasp a second time: the task executes the grasp in its own world.
     p.spec.stages.erase(std::remove_if(p.spec.stages.begin(), p.spec.stages.end(),
                                        [](const crease::StageSpec& st) { return st.loaded->info.kind == crease::PluginKind::judge; }),
                         p.spec.stages.end());
-    p.pipeline = std::make_shared<crease::Pipeline>(p.spec);
+    std::shared_ptr<const crease::Robot> robot;
+    crease::robot::Vector q_observe;
+    if (p.spec.robot.loaded) {
+      auto r = p.spec.robot.loaded->create_robot();
+      r->configure(p.spec.robot.params);
+      q_observe = which == "pick" ? r->observation_joints() : r->door_observation_joints();
+      robot = std::move(r);
+    }
+    const std::uint64_t noise = seed_ * 1000 + (which == "pick" ? 0u : 500u) + static_cast<std::uint64_t>(nth);
+    auto camera = std::make_shared<TaskCamera>(sensor_, scene, scene_dir, noise, robot, q_observe);
+    p.pipeline = std::make_shared<crease::Pipeline>(p.spec, camera);
     if (!p.pipeline->next(p.frame)) throw crease::Error("the pipeline read no frame from " + scene_dir);
     p.pipeline->process(p.frame, p.dir);
+    p.X_WC = camera->X_WC();
+    p.looks = camera->looks();
+    p.look_refused = camera->refused();
+    step.looks = p.looks;
+    step.look_refused = p.look_refused;
+    if (p.looks > 0) p.cloud = p.frame.get<crease::Cloud>(p.spec.source.id + ".cloud");
     std::ofstream(p.dir + "/result.json") << crease::frame_result_json(p.frame, p.spec).dump(2) << "\n";
     step.dir = p.dir;
     return p;
@@ -532,8 +618,9 @@ class Episode {
                       crease::sim::JudgeParams& params) const {
     if (p.spec.grasp_key.empty() || !p.frame.has(p.spec.grasp_key)) return false;
     const auto& g = p.frame.get<crease::GraspPose>(p.spec.grasp_key);
-    pose_W.position = scene.X_WC * g.position;
-    pose_W.rotation = scene.X_WC.rotation() * g.rotation;
+    (void)scene;
+    pose_W.position = p.X_WC * g.position;  // the camera of the view the grasp was found in (it may have moved)
+    pose_W.rotation = p.X_WC.rotation() * g.rotation;
     if (const crease::Robot* robot = p.pipeline->hardware().robot) {
       const auto& G = robot->gripper();
       params.gripper.finger_length_m = G.finger_length_m;
@@ -547,7 +634,7 @@ class Episode {
       if (st.loaded->info.kind == crease::PluginKind::planner) {
         const std::string key = st.id + ".tip_path";
         if (!p.frame.has(key)) continue;
-        for (const auto& q : p.frame.get<crease::PoseList>(key).poses) params.tip_path_after_close.push_back(scene.X_WC * q.position);
+        for (const auto& q : p.frame.get<crease::PoseList>(key).poses) params.tip_path_after_close.push_back(p.X_WC * q.position);
         params.path_dt_s = 0.01;
         // The descent ends as the planner planned it: how hard the tips press, how far past.
         if (p.frame.has(st.id + ".execution")) {
@@ -563,7 +650,8 @@ class Episode {
     if (quiet_) return;
     const std::string action = s.pipeline.empty() || s.pipeline == s.action ? s.action : s.action + " (" + s.pipeline + ")";
     std::printf("  [seed %llu] step %2d %-7s %-18s %s\n", static_cast<unsigned long long>(seed_), s.index, action.c_str(),
-                (s.status + (s.outcome.empty() ? "" : "/" + s.outcome)).c_str(), s.detail.c_str());
+                (s.status + (s.outcome.empty() ? "" : "/" + s.outcome)).c_str(),
+                (s.looks > 0 ? "(looked again " + std::to_string(s.looks) + "x) " + s.detail : s.detail).c_str());
     std::fflush(stdout);
   }
 
@@ -571,6 +659,8 @@ class Episode {
     s.record = {{"step", s.index}, {"action", s.action}, {"status", s.status}, {"outcome", s.outcome}, {"detail", s.detail},
                 {"simulated_s", s.simulated_s}, {"folder", fs::path(s.dir).filename().string()}};
     if (!s.pipeline.empty()) s.record["pipeline"] = s.pipeline;
+    if (s.looks > 0) s.record["looks"] = s.looks;
+    if (s.look_refused) s.record["look_refused"] = true;
     if (o) {
       s.record["judge"] = {{"success", o->success}, {"reason", o->reason}, {"anchored_nodes", o->anchored_nodes},
                            {"pinched_layers", o->pinched_layers}, {"slipped", o->slipped}, {"grasped_cloth", o->grasped_cloth},
