@@ -9,16 +9,18 @@
 # The load is the Baxter's own motion from its door pose, rehearsed for the deepest load it
 # reaches with its forearm clear of the door ring, up to the 36 cm asked; `motion: scripted`
 # moves the cloth without the arm. So the cell decides how deep a load goes: the machine stands
-# 0.46 m ahead of the door camera, not 0.56, and the arm loads 22 cm deep with a 16 cm rise
-# (0.56: 12 cm, 8.6 grasps per episode on seeds 341-345 against 6.4 here; 0.40: 28 cm, but the
-# door view no longer covers the door). docs/09, "The load on the arm".
+# 0.40 m ahead of the door camera with its opening 4 cm above the camera's height, and the arm
+# loads 26-30 cm deep with a 16 cm rise. Seeds 341-350: 5.00 grasps per episode (4.30 bin + 0.70
+# door) against 6.30 with the machine 0.46 m ahead and 4 cm below (loads 18-22 cm) and 7.90 at
+# 0.56 m (8-12 cm). 0.40 m and 4 cm below: the door step's grasps go low, into the ring.
+# docs/09, "The load on the arm" and "A nearer, higher machine".
 #   crease task pipelines/tasks/load_machine.yaml --episodes 10
 crease: 1
 name: load_machine
 description: bin -> washing machine, with recovery of hanging clothes
 world:
   bin: {clothes: [towel, small_towel, shirt, jeans]}
-  machine: {door_distance: 0.46}   # the opening 0.46 m ahead of the door camera (above)
+  machine: {door_distance: 0.40, door_below_camera: -0.04}   # the opening 0.40 m ahead of the door camera, 4 cm above it
   seed: 1
 pipelines:
   pick: pick.yaml
