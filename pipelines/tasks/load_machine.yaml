@@ -12,7 +12,7 @@
 # 0.40 m ahead of the door camera with its opening 4 cm above the camera's height, and the arm
 # loads 26-30 cm deep with a 16 cm rise. Seeds 341-350: 5.00 grasps per episode (4.30 bin + 0.70
 # door) against 6.30 with the machine 0.46 m ahead and 4 cm below (loads 18-22 cm) and 7.90 at
-# 0.56 m (8-12 cm); unseen 351-355: 8.40 against 7.80, but 4/5 complete against 2/5. 0.40 m
+# 0.56 m (8-12 cm); unseen 351-360: 7.00 against 7.70, 8/10 complete against 5/10. 0.40 m
 # and 4 cm below: the door step's grasps go low, into the ring.
 # docs/09, "The load on the arm" and "A nearer, higher machine".
 #   crease task pipelines/tasks/load_machine.yaml --episodes 10
