@@ -1,6 +1,7 @@
 # The door step of a task: register the machine, find the cloth left hanging, select (the
-# paper's rule; the misplaced point nearest the camera when the wrinkle pipeline finds no
-# candidate) and plan the Baxter's push toward the perceived drum centre. No judge (see pick.yaml).
+# paper's rule; when the wrinkle pipeline finds no candidate, `over_the_lip`: a flap lying in the
+# door ring's bore grasped from inside the opening, else the misplaced point nearest the camera)
+# and plan the Baxter's push toward the perceived drum centre. No judge (see pick.yaml).
 # One change from the paper's touch: the jaw tips press the hanging cloth onto the machine front
 # before they close (4 cm past the target the camera sees, stopping at 5 N; not 1.5 cm and 2 N).
 # The loop's loads leave flaps lying flat 1-3 cm off the panel, and a light touch closes in front
@@ -28,8 +29,9 @@ stages:
   - id: select
     plugin: farthest_from_drum_centre
   - id: fallback
-    plugin: nearest_to_camera
+    plugin: over_the_lip
+    params: {approach_tilt: 60, jaws: along_lip}
     fallback_for: select
   - id: execute
     plugin: grasp_waypoints
-    params: {task: recovery, press_force: 5.0, depth_below_target: 0.04}
+    params: {task: recovery, press_force: 5.0, depth_below_target: 0.04, push_along_axis: true}

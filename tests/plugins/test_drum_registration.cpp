@@ -769,8 +769,9 @@ std::pair<DoorPlan, DoorPlan> plan_two_door_steps(const sim::Truth& truth, std::
 }  // namespace
 
 // The door step's push over the lower lip (pipelines/tasks/variants/recover_press_low.yaml, the
-// press and `push_below_axis: 0.10`) against crease's push via the axis (recover.yaml), on a scene
-// the loading loop left (tests/fixtures/scenes/shirt_flap_over_lip: seed 344, step 7: the jeans in
+// press and `push_below_axis: 0.10`) against the push via the axis (variants/
+// recover_nearest_fallback.yaml, crease's door step before session 24: press_low's fallback), on a
+// scene the loading loop left (tests/fixtures/scenes/shirt_flap_over_lip: seed 344, step 7: the jeans in
 // the drum, the shirt 92% inside and a flap of it over the lower lip of the door ring; recorded in
 // session 18, before the world kept cloth out of the machine: 15 of the shirt's nodes lay inside
 // the panel, and the first step puts them back out in front of it). Known answers: the push via
@@ -789,7 +790,7 @@ TEST(RecoveryPipeline, APushOverTheLowerLipStaysUnderTheAxisAndTakesTheFlapIn) {
   // The flap is small: 109 points of this view differ from the machine model, the door step's
   // threshold is 100, so another noise draw may see nothing out of place.
   const auto [via_axis, over_lip] =
-      plan_two_door_steps(truth, 344502, "pipelines/tasks/recover.yaml", "pipelines/tasks/variants/recover_press_low.yaml");
+      plan_two_door_steps(truth, 344502, "pipelines/tasks/variants/recover_nearest_fallback.yaml", "pipelines/tasks/variants/recover_press_low.yaml");
   ASSERT_TRUE(via_axis.ok && over_lip.ok);
   const double axis_z = m.opening_centre_W.z();
   EXPECT_NEAR((via_axis.pose_W.position - over_lip.pose_W.position).norm(), 0.0, 1e-9) << "the same grasp, another push";
@@ -843,4 +844,52 @@ TEST(RecoveryPipeline, PressingAHangingFlapPinchesItFaceOnWhereALightTouchSlips)
   EXPECT_TRUE(b.success) << b.reason;
   EXPECT_EQ(b.outside_after, 0.0) << "nothing of it is left outside";
   EXPECT_EQ(sim::fraction_in_machine_solid(*truth.machine, b.cloth_nodes_after[0]), 0.0) << "and none of it went into the machine";
+}
+
+// The door step's fallback when the cloth left out is a flap lying in the door ring's bore
+// (tests/fixtures/scenes/jeans_flap_in_the_bore: the loop's seed 351, step 11, in the 0.40 m cell:
+// the jeans 99% inside, 25 of its nodes on the ring's lower lip, 4-6 cm behind the ring's face).
+// The flap is too small for a wrinkle path, so both descriptors grasp through their fallback.
+// Known answers, as the loop found them: `nearest_to_camera` (recover_nearest_fallback.yaml) takes
+// the flap from the front, along the panel's normal, and a finger lands on the ring's face before
+// the tips reach the cloth: an empty grasp. `over_the_lip` (recover.yaml) takes it from inside
+// the opening, the approach pointing down onto the lip, the jaws closing along it: it pinches
+// the flap and the push takes it in.
+TEST(RecoveryPipeline, AFlapInTheDoorRingsBoreIsGraspedFromInsideTheOpening) {
+  if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
+  const sim::Truth truth = sim::load_truth(std::string(CREASE_SOURCE_DIR) + "/tests/fixtures/scenes/jeans_flap_in_the_bore");
+  ASSERT_TRUE(truth.machine);
+  const auto& m = *truth.machine;
+  // The loop's own view: the third door view of seed 351 (noise seed 351 * 1000 + 500 + 3).
+  const auto [front, lip] =
+      plan_two_door_steps(truth, 351503, "pipelines/tasks/variants/recover_nearest_fallback.yaml", "pipelines/tasks/recover.yaml");
+  ASSERT_TRUE(front.ok && lip.ok);
+  const Eigen::Vector3d a_front = front.pose_W.rotation.col(2), a_lip = lip.pose_W.rotation.col(2);
+  EXPECT_GT(a_front.dot(-m.front_normal_W), 0.9) << "the front grasp approaches along the panel's normal";
+  EXPECT_LT(a_lip.z(), -0.3) << "the lip grasp approaches downward, onto the lower lip";
+  EXPECT_GT(a_lip.dot(-m.front_normal_W), 0.2) << "and into the machine, from in front of the opening";
+  // The target lies on the flap, inside the opening's radius and behind the ring's face.
+  const Eigen::Vector3d t = lip.pose_W.position - m.opening_centre_W;
+  const double depth = t.dot(m.front_normal_W), radial = (t - depth * m.front_normal_W).norm();
+  EXPECT_LT(radial, m.opening_radius_m);
+  EXPECT_GT(depth, 0.0);
+  EXPECT_LT(depth, m.lip_depth_m - 0.02);
+  const auto a = sim::judge_grasp(truth, front.pose_W, front.params);
+  const auto b = sim::judge_grasp(truth, lip.pose_W, lip.params);
+  std::printf("from the front: %s\nover the lip: %d nodes (bite %.2f); inside %.3f -> %.3f at release -> %.3f, outside %.3f -> %.3f: %s\n",
+              a.reason.c_str(), b.anchored_nodes, b.pinch_face_on, b.inside_before, b.inside_at_release, b.inside_after, b.outside_before,
+              b.outside_after, b.reason.c_str());
+  std::printf("lip push: %zu tip samples, last depth %.3f, highest tip z %.3f (axis %.3f)\n", lip.params.tip_path_after_close.size(),
+              lip.last_tip_depth, lip.highest_tip_z, m.opening_centre_W.z());
+  for (std::size_t i = 0; i < lip.params.tip_path_after_close.size(); i += 25) {
+    const auto& q = lip.params.tip_path_after_close[i];
+    std::printf("  tip %zu: %.3f %.3f %.3f\n", i, q.x(), q.y(), q.z());
+  }
+  EXPECT_TRUE(a.collision_before_close) << a.reason;
+  EXPECT_EQ(a.anchored_nodes, 0) << a.reason;
+  EXPECT_FALSE(a.success);
+  EXPECT_GT(b.outside_before, 0.0) << "the fixture's jeans have a flap outside";
+  EXPECT_GT(b.anchored_nodes, 0) << b.reason;
+  EXPECT_TRUE(b.success) << b.reason;
+  EXPECT_LT(b.outside_after, b.outside_before);
 }

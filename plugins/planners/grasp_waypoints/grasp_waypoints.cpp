@@ -62,6 +62,7 @@ struct Params {
   double pregrasp_distance = 0.10, depth_below_target = 0.015, grasp_tolerance = 0.012, via_tolerance = 0.03, min_lift = 0.25,
          lift_height = 0.0, push_standoff = 0.34, joint_limit_band = 0.15, press_force = 2.0, push_below_axis = 0.0;
   std::vector<double> push = {0.0, 0.0, 0.25};
+  bool push_along_axis = false;
 
   template <class A>
   void describe(A& a) {
@@ -94,6 +95,11 @@ struct Params {
            "vertical plane), not along the axis itself: a hold on a flap hanging over the lower lip is not lifted to the "
            "axis first, which draws more of the cloth out over the lip than the push then takes in. The simulated "
            "machine: opening radius 0.15 m, so 0.10 goes in 5 cm over the lower lip");
+    a.boolean("push_along_axis", push_along_axis,
+              "recovery with a drum frame: after backing off, the hand turns its approach to the drum axis for the push, as a "
+              "load enters; false keeps the grasp's orientation. A grasp from inside the opening (over_the_lip, pointing down "
+              "onto the lip) pushes 9 cm deep with its own orientation and the cloth slides back out; level, the arm reaches "
+              "the drum centre");
     a.real("joint_limit_band", joint_limit_band, "rad", 0.0, 1.0, "shaded in the plot (match the controller file)");
   }
 };
@@ -148,6 +154,7 @@ class GraspWaypoints final : public crease::Stage {
     band_ = p.joint_limit_band;
     standoff_ = p.push_standoff;
     push_below_axis_ = p.push_below_axis;
+    push_along_axis_ = p.push_along_axis;
   }
 
   void process(crease::StageContext& ctx) override {
@@ -268,8 +275,26 @@ class GraspWaypoints final : public crease::Stage {
       const Eigen::Vector3d c_B = X_BC * drum->origin() + down * push_below_axis_;
       waypoints.pop_back();
       waypoints.push_back({"back_off", pose(p_ee - a * 0.05)});
-      waypoints.push_back({"to_opening", pose(c_B - z_B * standoff_ - a * tip_)});
-      waypoints.push_back({"push", pose(c_B - a * tip_)});
+      // The push's hand: the grasp's, or turned so the tips point along the axis (the jaws'
+      // closing axis kept as near the grasp's as that allows).
+      Eigen::Isometry3d X_push = pose(Eigen::Vector3d::Zero());
+      Eigen::Vector3d a_push = a;
+      if (push_along_axis_) {
+        a_push = z_B.normalized();
+        Eigen::Vector3d y = R_ee.col(1) - R_ee.col(1).dot(a_push) * a_push;
+        if (y.norm() < 1e-3) y = R_ee.col(0) - R_ee.col(0).dot(a_push) * a_push;
+        y.normalize();
+        X_push.linear().col(0) = y.cross(a_push);
+        X_push.linear().col(1) = y;
+        X_push.linear().col(2) = a_push;
+      }
+      auto push_pose = [&](const Eigen::Vector3d& tip) {
+        Eigen::Isometry3d X = X_push;
+        X.translation() = tip - a_push * tip_;
+        return X;
+      };
+      waypoints.push_back({"to_opening", push_pose(c_B - z_B * standoff_)});
+      waypoints.push_back({"push", push_pose(c_B)});
     }
 
     Attempt out;
@@ -365,6 +390,7 @@ class GraspWaypoints final : public crease::Stage {
   int max_candidates_ = 8;
   std::vector<double> push_;
   double push_below_axis_ = 0;
+  bool push_along_axis_ = false;
 };
 
 CREASE_PLUGIN(GraspWaypoints)

@@ -44,6 +44,19 @@ Transform drum_frame(const machine::MachineModel& m, const Eigen::Isometry3d& X_
   return make_transform(X, "drum");
 }
 
+// The door opening's edge on the front face (the model's opening centre and radius), camera frame.
+Polygon opening_edge(const machine::MachineModel& m, const Eigen::Isometry3d& X_CM) {
+  const Eigen::Vector3d n = (X_CM.linear() * m.front.normal).normalized();
+  const Eigen::Vector3d u = n.unitOrthogonal(), v = n.cross(u), o = X_CM * m.opening_centre;
+  Polygon edge;
+  constexpr int kVertices = 48;
+  for (int k = 0; k < kVertices; ++k) {
+    const double t = 2 * M_PI * k / kVertices;
+    edge.vertices.push_back(o + m.opening_radius_m * (std::cos(t) * u + std::sin(t) * v));
+  }
+  return edge;
+}
+
 // Model points projected into the image (pinhole fitted to the cloud) over the depth image.
 void draw_model(cv::Mat& img, const Pinhole& K, const machine::MachineModel& m, const Eigen::Isometry3d& X_CM, const cv::Scalar& colour) {
   for (std::size_t i = 0; i < m.points.size(); i += 3) {
@@ -165,6 +178,7 @@ class DrumRegistration final : public Stage {
              port<ScalarField>("difference", "difference map: scene minus model height on the front plane (m); NaN where not compared"),
              port<Transform>("X_CM", "the machine model M in the camera frame"),
              port<Transform>("drum", "drum frame in the camera: origin = drum centre, z = drum axis into the drum"),
+             port<Polygon>("opening", "the door opening's edge on the machine front (the model's opening radius), camera frame"),
              port<Report>("registration", "mode (cold, warm, known_pose), fitness, rmse_m, fell_back, times of features, global step, ICP, difference map")},
             crease::param_specs<Params>()};
   }
@@ -310,6 +324,7 @@ class DrumRegistration final : public Stage {
     ctx.output("difference", std::move(difference));
     ctx.output("X_CM", make_transform(reg.X_CM, "machine"));
     ctx.output("drum", drum);
+    ctx.output("opening", opening_edge(model, reg.X_CM));
     ctx.output("registration", std::move(rep));
     if (d.misplaced_count >= min_points_) return;
     const std::string nothing = "no cloth out of place: " + std::to_string(d.misplaced_count) + " points lie more than " +

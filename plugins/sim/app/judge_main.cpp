@@ -38,7 +38,7 @@ const char* kUsageText =
     "usage: crease judge --scene DIR --grasp GRASP.json [--pinch-model M] [--frame camera|world]\n"
     "       crease judge --validate [--scenes N] [--seed S] [--cloth K] [--per-class K]\n"
     "                    [--pinch-model force_limited|kinematic|both] [--bite MIN,FULL] [--press N]\n"
-    "                    [--jobs N]\n"
+    "                    [--depth M] [--jobs N]\n"
     "                    [--output DIR]\n"
     "Judging: DIR is a `crease sim` scene folder (truth.json + cloth_<i>.ply). GRASP.json holds a\n"
     "grasp as in result.json's `grasp` (position, orientation_xyzw; camera optical frame unless\n"
@@ -51,7 +51,8 @@ const char* kUsageText =
     "--bite MIN,FULL overrides the force-limited pinch's calibration (the bite, in face-on 1 cm\n"
     "cells, where the pads start to clamp and where they take the whole squeeze; default the\n"
     "grasp_judge plugin's) to see how the verdicts move with it. --press N: the force-limited\n"
-    "descent stops at N newtons on the jaw tips (default 2; a planner's press_force).\n";
+    "descent stops at N newtons on the jaw tips (default 2; a planner's press_force). --depth M:\n"
+    "the tips aim M metres past the target (default 0.015; a planner's depth_below_target).\n";
 
 struct UsageError : Error {
   using Error::Error;
@@ -61,9 +62,11 @@ struct UsageError : Error {
 struct Overrides {
   std::pair<double, double> bite{0, 0};  // {0, 0}: the default
   double press_N = 0;                    // 0: the default descent force limit
+  double depth_m = -1;                   // < 0: the default depth past the target
   void apply(JudgeParams& p) const {
     if (bite.second > 0) std::tie(p.bite_min, p.bite_full) = bite;
     if (press_N > 0) p.descent_force_limit_N = press_N;
+    if (depth_m >= 0) p.depth_below_target_m = depth_m;
   }
 };
 
@@ -328,6 +331,17 @@ int run(int argc, char** argv) {
       }
       if (used != v.size() || !(overrides.press_N > 0) || !std::isfinite(overrides.press_N))
         throw UsageError("--press needs a force in N above 0, got '" + v + "'");
+    }
+    else if (a == "--depth") {
+      const std::string v = value();
+      std::size_t used = 0;
+      try {
+        overrides.depth_m = std::stod(v, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != v.size() || !(overrides.depth_m >= 0 && overrides.depth_m <= 0.2))
+        throw UsageError("--depth needs a distance in m from 0 to 0.2, got '" + v + "'");
     }
     else throw UsageError("unknown option '" + a + "'");
   }

@@ -1,0 +1,126 @@
+// Selector `over_the_lip` (recovery fallback): cloth left lying in the door ring's bore, on its
+// lip behind the ring's face, is grasped from inside the opening, the approach pointing
+// radially out from the drum axis (down onto the lower lip), the jaws closing across the lip.
+// From the front (along the panel's normal) the open jaws straddle the flap, and one finger
+// lands on the ring's face, short of the cloth lying 4-6 cm deeper (docs/09, "Over the lip").
+// When no misplaced cloth lies in the bore, the point nearest the camera is grasped from the
+// front, as `nearest_to_camera` does (`otherwise: nearest_to_camera`), or nothing is.
+#include "common/region_pose.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+using namespace crease;
+
+namespace {
+struct Params : selectors::RegionParams {
+  double lip_band = 0.03, face_margin = 0.005, min_radius_fraction = 0.5, approach_tilt = 60;
+  int min_points = 10;
+  std::string otherwise = "nearest_to_camera", jaws = "along_lip";
+  template <class A>
+  void describe(A& a) {
+    RegionParams::describe(a);
+    a.real("lip_band", lip_band, "m", 0.005, 0.2,
+           "the ring's face is measured on the machine points this far outside the opening's edge (its height above the front)");
+    a.real("face_margin", face_margin, "m", 0.0, 0.05, "cloth counts as in the bore this far behind the ring's face or more");
+    a.real("min_radius_fraction", min_radius_fraction, "", 0.0, 1.0,
+           "cloth nearer the drum axis than this fraction of the opening's radius is not on the lip (no radial direction)");
+    a.real("approach_tilt", approach_tilt, "deg", 0.0, 80.0,
+           "the approach turned this far from radially out toward the machine (0: straight down onto the lower lip; the "
+           "arm's wrist then has to be inside the opening)");
+    a.text("jaws", jaws, {"along_lip", "across_lip"},
+           "along_lip: the jaws close along the lip (tangentially), gathering the flap between them; across_lip: they close "
+           "across it, one finger nearer the machine");
+    a.integer("min_points", min_points, 1, 100000, "fewer misplaced points in the bore are not a flap to grasp");
+    a.text("otherwise", otherwise, {"nearest_to_camera", "nothing"},
+           "no cloth in the bore: grasp the misplaced point nearest the camera from the front, or end the frame");
+  }
+};
+}  // namespace
+
+class OverTheLip final : public Stage {
+ public:
+  static PluginInfo info() {
+    auto inputs = selectors::region_inputs();
+    inputs.push_back(port<Polygon>("opening", "the door opening's edge on the machine front (drum_registration), camera frame"));
+    return {"over_the_lip", PluginKind::selector,
+            "Recovery fallback: cloth lying in the door ring's bore is grasped from inside the opening (approach radially out "
+            "from the axis, jaws closing along it); otherwise the point nearest the camera, from the front",
+            inputs, selectors::grasp_outputs(), param_specs<Params>()};
+  }
+  void configure(const ParamValues& p) override { p_ = read_params<Params>(p); }
+  void process(StageContext& ctx) override {
+    const auto r = selectors::region_view(ctx, "over_the_lip");
+    const Cloud& c = r.cloud;
+    const auto& edge = ctx.input<Polygon>("opening").vertices;
+    if (edge.size() < 3) throw Error("over_the_lip: the opening polygon has " + std::to_string(edge.size()) + " vertices; needs 3 or more");
+    Eigen::Vector3d o = Eigen::Vector3d::Zero();
+    for (const auto& v : edge) o += v;
+    o /= static_cast<double>(edge.size());
+    double radius = 0;
+    for (const auto& v : edge) radius += (v - o).norm();
+    radius /= static_cast<double>(edge.size());
+    const Eigen::Vector3d n = r.plane.normal.normalized();  // toward the camera
+    auto radial = [&](const Eigen::Vector3d& p) {
+      const Eigen::Vector3d d = p - o;
+      return Eigen::Vector3d(d - d.dot(n) * n);
+    };
+    // The ring's face: machine points (not cloth) just outside the opening's edge, their height
+    // above the front. Without them (the ring unseen), any cloth inside the edge counts.
+    std::vector<double> face;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      if (!c.valid(i) || r.cloth[i]) continue;
+      const Eigen::Vector3d p = c.points[i].cast<double>();
+      const double rr = radial(p).norm();
+      if (rr >= radius && rr <= radius + p_.lip_band) face.push_back(r.plane.signed_distance(p));
+    }
+    double face_height = std::numeric_limits<double>::infinity();
+    if (face.size() >= 20) {
+      const auto at = face.begin() + static_cast<std::ptrdiff_t>(face.size() * 9 / 10);
+      std::nth_element(face.begin(), at, face.end());
+      face_height = *at;
+    }
+    std::vector<std::size_t> bore;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      if (!r.in_region(i) || !c.valid(i)) continue;
+      const Eigen::Vector3d p = c.points[i].cast<double>();
+      const double rr = radial(p).norm();
+      if (rr > radius || rr < p_.min_radius_fraction * radius || r.height[i] > face_height - p_.face_margin) continue;
+      bore.push_back(i);
+      mean += p;
+    }
+    if (bore.size() >= static_cast<std::size_t>(p_.min_points)) {
+      mean /= static_cast<double>(bore.size());
+      // The flap's middle: the bore point nearest its centroid (an edge point is a sliver).
+      const std::size_t target = *std::min_element(bore.begin(), bore.end(), [&](std::size_t a, std::size_t b) {
+        return (c.points[a].cast<double>() - mean).squaredNorm() < (c.points[b].cast<double>() - mean).squaredNorm();
+      });
+      const Eigen::Vector3d p = c.points[target].cast<double>();
+      const Eigen::Vector3d out = radial(p).normalized();
+      const double tilt = p_.approach_tilt * M_PI / 180.0;
+      const Eigen::Vector3d approach = std::cos(tilt) * out - std::sin(tilt) * n;
+      const Eigen::Vector3d along = n.cross(out);  // tangential
+      GraspPose g = GraspPose::from_axes(p, approach, p_.jaws == "across_lip" ? along : Eigen::Vector3d(approach.cross(along)));
+      g.height_above_floor_m = r.height[target];
+      g.score = static_cast<double>(bore.size());
+      selectors::draw_choice(ctx, c, g);
+      ctx.output("grasp", g);
+      return;
+    }
+    if (p_.otherwise == "nothing")
+      return ctx.end_frame("nothing_to_grasp", std::to_string(bore.size()) + " misplaced points lie in the door ring's bore (" +
+                                                   std::to_string(p_.min_points) + " needed) and otherwise is nothing");
+    std::size_t best = c.size();
+    for (std::size_t i = 0; i < c.size(); ++i)
+      if (r.in_region(i) && c.valid(i) && (best == c.size() || c.points[i].norm() < c.points[best].norm())) best = i;
+    if (best == c.size()) return ctx.end_frame("nothing_to_grasp", "no cloth region");
+    GraspPose g = selectors::region_pose(c, r.plane, r.height, r.cloth, best, p_.neighbourhood_radius);
+    selectors::draw_choice(ctx, c, g);
+    ctx.output("grasp", g);
+  }
+
+ private:
+  Params p_;
+};
+CREASE_PLUGIN(OverTheLip)
