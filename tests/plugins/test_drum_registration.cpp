@@ -893,3 +893,135 @@ TEST(RecoveryPipeline, AFlapInTheDoorRingsBoreIsGraspedFromInsideTheOpening) {
   EXPECT_TRUE(b.success) << b.reason;
   EXPECT_LT(b.outside_after, b.outside_before);
 }
+
+namespace {
+// A synthetic door front for `over_the_lip` alone (no registration): the camera looks along +z
+// at the machine front 0.40 m ahead (normal toward the camera), the door opening 0.15 m in
+// radius centred on the optical axis; the ring's face stands 7 cm proud out to 0.165 m. Cloth:
+// `flap` points in the bore on the lower lip (image down = +y), 2 cm above the front; `sheet`
+// points hanging outside the ring, 8 cm in front of the panel.
+struct DoorFront {
+  Frame frame;
+  StageBinding binding;
+};
+DoorFront door_front(int flap, int sheet) {
+  const double R = 0.15, front_z = 0.40;
+  Cloud c;
+  std::vector<float> height;
+  std::vector<std::uint8_t> cloth;
+  auto add = [&](double x, double y, double h, bool is_cloth) {
+    c.points.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(front_z - h));
+    height.push_back(is_cloth ? static_cast<float>(h) : std::numeric_limits<float>::quiet_NaN());
+    cloth.push_back(is_cloth ? 1 : 0);
+  };
+  for (int k = 0; k < 720; ++k) {  // the ring's face and the panel around it
+    const double t = 2 * M_PI * k / 720;
+    for (double r : {0.152, 0.158, 0.164}) add(r * std::cos(t), r * std::sin(t), 0.07, false);
+    for (double r : {0.19, 0.22, 0.26}) add(r * std::cos(t), r * std::sin(t), 0.0, false);
+  }
+  for (int k = 0; k < flap; ++k) {  // around the bottom of the bore (+y), 3-4.5 cm wide
+    const double t = M_PI / 2 + 0.15 * (k % 10 - 4.5) / 4.5, r = 0.13 + 0.0015 * (k / 10 % 10);
+    add(r * std::cos(t), r * std::sin(t), 0.02, true);
+  }
+  for (int k = 0; k < sheet; ++k) add(-0.05 + 0.01 * (k % 10), 0.20 + 0.01 * (k / 10 % 5), 0.08 + 0.0001 * k, true);
+  c.width = static_cast<std::uint32_t>(c.points.size());
+  c.height = 1;
+  DoorFront d;
+  Plane front;
+  front.normal = -Eigen::Vector3d::UnitZ();
+  front.offset = front_z;
+  Polygon edge;
+  for (int k = 0; k < 48; ++k) edge.vertices.emplace_back(R * std::cos(2 * M_PI * k / 48), R * std::sin(2 * M_PI * k / 48), front_z);
+  ScalarField h;
+  h.values = height;
+  PointMask m;
+  m.values = cloth;
+  d.frame.put("cloud", c);
+  d.frame.put("plane", front);
+  d.frame.put("height", h);
+  d.frame.put("cloth", m);
+  d.frame.put("opening", edge);
+  d.binding.stage_id = "fallback";
+  d.binding.plugin = "over_the_lip";
+  d.binding.inputs = {{"cloud", {"cloud", PortType::cloud}},       {"plane", {"plane", PortType::plane}},
+                      {"height", {"height", PortType::scalar_field}}, {"cloth", {"cloth", PortType::point_mask}},
+                      {"opening", {"opening", PortType::polygon}}};
+  d.binding.outputs = {{"grasp", {"fallback.grasp", PortType::grasp}}};
+  return d;
+}
+std::shared_ptr<Stage> over_the_lip(Registry& registry, const std::map<std::string, ParamValue>& set = {}) {
+  const auto& plugin = registry.load("over_the_lip");
+  auto stage = plugin.create_stage();
+  ParamValues p = ParamValues::defaults(plugin.info.params);
+  for (const auto& [k, v] : set) p.set(k, v);
+  stage->configure(p);
+  return stage;
+}
+void process(Stage& stage, DoorFront& d) {
+  StageContext ctx(d.frame, d.binding, "");
+  stage.process(ctx);
+}
+}  // namespace
+
+// Known answers on the synthetic front: a flap in the bore is grasped there, the approach 60 deg
+// from straight down toward the machine and the jaws closing along the lip; a sheet hanging
+// outside the ring alone is grasped at its point nearest the camera, from the front (or not at
+// all, `otherwise: nothing`); a flap under min_points is not a flap; a degenerate opening is an
+// error that says what is wrong.
+TEST(OverTheLip, AFlapInTheBoreIsGraspedFromInsideTheOpeningElseTheNearestPoint) {
+  Registry registry({CREASE_PLUGIN_DIR});
+  auto stage = over_the_lip(registry);
+  {
+    auto d = door_front(100, 0);
+    process(*stage, d);
+    ASSERT_FALSE(d.frame.ended) << d.frame.reason;
+    const auto& g = d.frame.get<GraspPose>("fallback.grasp");
+    const Eigen::Vector2d radial(g.position.x(), g.position.y());
+    EXPECT_LT(radial.norm(), 0.15) << "on the flap, inside the opening";
+    EXPECT_GT(g.position.y(), 0.12) << "on the lower lip";
+    EXPECT_NEAR(g.height_above_floor_m, 0.02, 1e-6);
+    const Eigen::Vector3d a = g.rotation.col(2), closing = g.rotation.col(0);
+    EXPECT_NEAR(a.y(), std::cos(60 * M_PI / 180), 0.02) << "down onto the lip";
+    EXPECT_NEAR(a.z(), std::sin(60 * M_PI / 180), 0.02) << "and into the machine";
+    EXPECT_GT(std::abs(closing.x()), 0.98) << "the jaws close along the lip";
+  }
+  {
+    auto d = door_front(100, 50);  // the flap first: the sheet is the paper's rule's to take
+    process(*stage, d);
+    ASSERT_FALSE(d.frame.ended);
+    EXPECT_GT(d.frame.get<GraspPose>("fallback.grasp").position.z(), 0.37) << "the flap, not the sheet";
+  }
+  for (const int flap : {0, 5}) {
+    auto d = door_front(flap, 50);
+    process(*stage, d);
+    ASSERT_FALSE(d.frame.ended) << d.frame.reason;
+    const auto& g = d.frame.get<GraspPose>("fallback.grasp");
+    const Cloud& c = d.frame.get<Cloud>("cloud");
+    const auto& cloth = d.frame.get<PointMask>("cloth").values;
+    double nearest = 1e9;
+    for (std::size_t i = 0; i < c.size(); ++i)
+      if (cloth[i] && c.points[i].z() < 0.35) nearest = std::min(nearest, static_cast<double>(c.points[i].norm()));
+    EXPECT_NEAR(g.position.norm(), nearest, 1e-6) << flap << " flap points: the sheet's point nearest the camera";
+    EXPECT_GT(g.rotation.col(2).z(), 0.999) << "approached along the front's normal";
+  }
+  {
+    auto nothing = over_the_lip(registry, {{"otherwise", std::string("nothing")}});
+    auto d = door_front(0, 50);
+    process(*nothing, d);
+    EXPECT_TRUE(d.frame.ended);
+    EXPECT_EQ(d.frame.status, "nothing_to_grasp");
+    EXPECT_NE(d.frame.reason.find("bore"), std::string::npos) << d.frame.reason;
+  }
+  {
+    auto d = door_front(100, 0);
+    Polygon two;
+    two.vertices = {Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX()};
+    d.frame.put("opening", two);
+    try {
+      process(*stage, d);
+      ADD_FAILURE() << "a two-vertex opening was accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("2 vertices"), std::string::npos) << e.what();
+    }
+  }
+}
