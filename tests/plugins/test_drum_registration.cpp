@@ -881,10 +881,6 @@ TEST(RecoveryPipeline, AFlapInTheDoorRingsBoreIsGraspedFromInsideTheOpening) {
               b.outside_after, b.reason.c_str());
   std::printf("lip push: %zu tip samples, last depth %.3f, highest tip z %.3f (axis %.3f)\n", lip.params.tip_path_after_close.size(),
               lip.last_tip_depth, lip.highest_tip_z, m.opening_centre_W.z());
-  for (std::size_t i = 0; i < lip.params.tip_path_after_close.size(); i += 25) {
-    const auto& q = lip.params.tip_path_after_close[i];
-    std::printf("  tip %zu: %.3f %.3f %.3f\n", i, q.x(), q.y(), q.z());
-  }
   EXPECT_TRUE(a.collision_before_close) << a.reason;
   EXPECT_EQ(a.anchored_nodes, 0) << a.reason;
   EXPECT_FALSE(a.success);
@@ -963,11 +959,11 @@ void process(Stage& stage, DoorFront& d) {
 }
 }  // namespace
 
-// Known answers on the synthetic front: a flap in the bore is grasped there, the approach 60 deg
-// from straight down toward the machine and the jaws closing along the lip; a sheet hanging
-// outside the ring alone is grasped at its point nearest the camera, from the front (or not at
-// all, `otherwise: nothing`); a flap under min_points is not a flap; a degenerate opening is an
-// error that says what is wrong.
+// Known answers on the synthetic front: a flap alone in the bore is grasped there, the approach
+// 60 deg from straight down toward the machine and the jaws closing along the lip; a sheet
+// hanging outside the ring is grasped first, at its point nearest the camera, from the front,
+// whatever lies in the bore (with `otherwise: nothing`, never: the flap is, or nothing); a flap
+// under min_points is not a flap; a degenerate opening is an error that says what is wrong.
 TEST(OverTheLip, AFlapInTheBoreIsGraspedFromInsideTheOpeningElseTheNearestPoint) {
   Registry registry({CREASE_PLUGIN_DIR});
   auto stage = over_the_lip(registry);
@@ -985,13 +981,7 @@ TEST(OverTheLip, AFlapInTheBoreIsGraspedFromInsideTheOpeningElseTheNearestPoint)
     EXPECT_NEAR(a.z(), std::sin(60 * M_PI / 180), 0.02) << "and into the machine";
     EXPECT_GT(std::abs(closing.x()), 0.98) << "the jaws close along the lip";
   }
-  {
-    auto d = door_front(100, 50);  // the flap first: the sheet is the paper's rule's to take
-    process(*stage, d);
-    ASSERT_FALSE(d.frame.ended);
-    EXPECT_GT(d.frame.get<GraspPose>("fallback.grasp").position.z(), 0.37) << "the flap, not the sheet";
-  }
-  for (const int flap : {0, 5}) {
+  for (const int flap : {0, 5, 100}) {  // a sheet out of the bore comes first, whatever lies in it
     auto d = door_front(flap, 50);
     process(*stage, d);
     ASSERT_FALSE(d.frame.ended) << d.frame.reason;
@@ -1005,12 +995,16 @@ TEST(OverTheLip, AFlapInTheBoreIsGraspedFromInsideTheOpeningElseTheNearestPoint)
     EXPECT_GT(g.rotation.col(2).z(), 0.999) << "approached along the front's normal";
   }
   {
-    auto nothing = over_the_lip(registry, {{"otherwise", std::string("nothing")}});
+    auto only_bore = over_the_lip(registry, {{"otherwise", std::string("nothing")}});
     auto d = door_front(0, 50);
-    process(*nothing, d);
+    process(*only_bore, d);
     EXPECT_TRUE(d.frame.ended);
     EXPECT_EQ(d.frame.status, "nothing_to_grasp");
     EXPECT_NE(d.frame.reason.find("bore"), std::string::npos) << d.frame.reason;
+    auto both = door_front(100, 50);
+    process(*only_bore, both);
+    ASSERT_FALSE(both.frame.ended) << both.frame.reason;
+    EXPECT_GT(both.frame.get<GraspPose>("fallback.grasp").position.z(), 0.37) << "only the bore: the flap, not the sheet";
   }
   {
     auto d = door_front(100, 0);

@@ -1,10 +1,11 @@
 // Selector `over_the_lip` (recovery fallback): cloth left lying in the door ring's bore, on its
-// lip behind the ring's face, is grasped from inside the opening, the approach pointing
-// radially out from the drum axis (down onto the lower lip), the jaws closing across the lip.
+// lip behind the ring's face, is grasped from inside the opening, the approach tilted from
+// radially out (down onto the lower lip) toward the machine, the jaws closing along the lip.
 // From the front (along the panel's normal) the open jaws straddle the flap, and one finger
-// lands on the ring's face, short of the cloth lying 4-6 cm deeper (docs/09, "Over the lip").
-// When no misplaced cloth lies in the bore, the point nearest the camera is grasped from the
-// front, as `nearest_to_camera` does (`otherwise: nearest_to_camera`), or nothing is.
+// lands on the ring's face, short of the cloth lying 4-6 cm deeper (docs/05, section 6).
+// Cloth out of place elsewhere (in front of the ring's face, outside the ring) comes first: its
+// point nearest the camera is grasped from the front, as `nearest_to_camera` does; with none,
+// the bore flap; with neither, nothing (or only the bore, `otherwise: nothing`).
 #include "common/region_pose.hpp"
 
 #include <algorithm>
@@ -31,9 +32,11 @@ struct Params : selectors::RegionParams {
     a.text("jaws", jaws, {"along_lip", "across_lip"},
            "along_lip: the jaws close along the lip (tangentially), gathering the flap between them; across_lip: they close "
            "across it, one finger nearer the machine");
-    a.integer("min_points", min_points, 1, 100000, "fewer misplaced points in the bore are not a flap to grasp");
+    a.integer("min_points", min_points, 1, 100000,
+              "fewer misplaced points in the bore are not a flap to grasp, fewer outside it not a part to grasp first");
     a.text("otherwise", otherwise, {"nearest_to_camera", "nothing"},
-           "no cloth in the bore: grasp the misplaced point nearest the camera from the front, or end the frame");
+           "nearest_to_camera: cloth out of place outside the bore (at least min_points) is grasped first, at its point "
+           "nearest the camera, from the front; nothing: only a bore flap is grasped, else the frame ends");
   }
 };
 }  // namespace
@@ -44,8 +47,9 @@ class OverTheLip final : public Stage {
     auto inputs = selectors::region_inputs();
     inputs.push_back(port<Polygon>("opening", "the door opening's edge on the machine front (drum_registration), camera frame"));
     return {"over_the_lip", PluginKind::selector,
-            "Recovery fallback: cloth lying in the door ring's bore is grasped from inside the opening (approach radially out "
-            "from the axis, jaws closing along it); otherwise the point nearest the camera, from the front",
+            "Recovery fallback: cloth out of place outside the door ring's bore is grasped at its point nearest the camera, "
+            "from the front; with none, a flap lying in the bore is grasped from inside the opening (approach tilted down "
+            "onto the lip, jaws closing along it)",
             inputs, selectors::grasp_outputs(), param_specs<Params>()};
   }
   void configure(const ParamValues& p) override { p_ = read_params<Params>(p); }
@@ -80,17 +84,33 @@ class OverTheLip final : public Stage {
       std::nth_element(face.begin(), at, face.end());
       face_height = *at;
     }
-    std::vector<std::size_t> bore;
+    std::vector<std::size_t> bore, elsewhere;
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (std::size_t i = 0; i < c.size(); ++i) {
       if (!r.in_region(i) || !c.valid(i)) continue;
       const Eigen::Vector3d p = c.points[i].cast<double>();
       const double rr = radial(p).norm();
-      if (rr > radius || rr < p_.min_radius_fraction * radius || r.height[i] > face_height - p_.face_margin) continue;
+      if (rr > radius || r.height[i] > face_height - p_.face_margin) {
+        elsewhere.push_back(i);
+        continue;
+      }
+      if (rr < p_.min_radius_fraction * radius) continue;  // near the axis: not on the lip
       bore.push_back(i);
       mean += p;
     }
-    if (bore.size() >= static_cast<std::size_t>(p_.min_points)) {
+    const std::size_t enough = static_cast<std::size_t>(p_.min_points);
+    // Cloth standing out of the bore is reached from the front without touching the ring (and
+    // pulling it drags what lies in the bore along): it comes first.
+    if (p_.otherwise == "nearest_to_camera" && elsewhere.size() >= enough) {
+      const std::size_t best = *std::min_element(elsewhere.begin(), elsewhere.end(), [&](std::size_t a, std::size_t b) {
+        return c.points[a].squaredNorm() < c.points[b].squaredNorm();
+      });
+      GraspPose g = selectors::region_pose(c, r.plane, r.height, r.cloth, best, p_.neighbourhood_radius);
+      selectors::draw_choice(ctx, c, g);
+      ctx.output("grasp", g);
+      return;
+    }
+    if (bore.size() >= enough) {
       mean /= static_cast<double>(bore.size());
       // The flap's middle: the bore point nearest its centroid (an edge point is a sliver).
       const std::size_t target = *std::min_element(bore.begin(), bore.end(), [&](std::size_t a, std::size_t b) {
@@ -111,6 +131,7 @@ class OverTheLip final : public Stage {
     if (p_.otherwise == "nothing")
       return ctx.end_frame("nothing_to_grasp", std::to_string(bore.size()) + " misplaced points lie in the door ring's bore (" +
                                                    std::to_string(p_.min_points) + " needed) and otherwise is nothing");
+    // A few points, in the bore and elsewhere: the nearest of them all.
     std::size_t best = c.size();
     for (std::size_t i = 0; i < c.size(); ++i)
       if (r.in_region(i) && c.valid(i) && (best == c.size() || c.points[i].norm() < c.points[best].norm())) best = i;
