@@ -358,6 +358,9 @@ TEST(Cli, JudgeAnyGraspOnASavedScene) {
   r = run("judge --press -1 --validate");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.out.find("--press needs a force in N above 0, got '-1'"), std::string::npos) << r.out;
+  r = run("judge --depth 0.3 --validate");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("--depth needs a distance in m from 0 to 0.2, got '0.3'"), std::string::npos) << r.out;
 }
 
 namespace {

@@ -13,6 +13,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -287,6 +288,19 @@ int run(int argc, char** argv) {
     if (used != v.size() || v.empty() || x < 0) throw UsageError(opt + " needs a non-negative whole number, got '" + v + "'");
     return x;
   };
+  // A number in (lo, hi] (or [lo, hi] with lo_inclusive).
+  auto real = [](const std::string& opt, const std::string& v, double lo, bool lo_inclusive, double hi, const std::string& what) {
+    std::size_t used = 0;
+    double x = std::numeric_limits<double>::quiet_NaN();
+    try {
+      x = std::stod(v, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != v.size() || !std::isfinite(x) || x > hi || x < lo || (!lo_inclusive && x == lo))
+      throw UsageError(opt + " needs " + what + ", got '" + v + "'");
+    return x;
+  };
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -321,28 +335,8 @@ int run(int argc, char** argv) {
           !std::isfinite(bite.second))
         throw UsageError("--bite needs MIN,FULL with 0 <= MIN < FULL (face-on cells), got '" + v + "'");
     }
-    else if (a == "--press") {
-      const std::string v = value();
-      std::size_t used = 0;
-      try {
-        overrides.press_N = std::stod(v, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used != v.size() || !(overrides.press_N > 0) || !std::isfinite(overrides.press_N))
-        throw UsageError("--press needs a force in N above 0, got '" + v + "'");
-    }
-    else if (a == "--depth") {
-      const std::string v = value();
-      std::size_t used = 0;
-      try {
-        overrides.depth_m = std::stod(v, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used != v.size() || !(overrides.depth_m >= 0 && overrides.depth_m <= 0.2))
-        throw UsageError("--depth needs a distance in m from 0 to 0.2, got '" + v + "'");
-    }
+    else if (a == "--press") overrides.press_N = real(a, value(), 0, false, 1e6, "a force in N above 0");
+    else if (a == "--depth") overrides.depth_m = real(a, value(), 0, true, 0.2, "a distance in m from 0 to 0.2");
     else throw UsageError("unknown option '" + a + "'");
   }
   if (do_validate) return validate(scenes, seed, cloth, per_class, model, overrides, jobs, output);
