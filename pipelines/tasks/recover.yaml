@@ -1,7 +1,11 @@
 # The door step of a task: register the machine, find the cloth left hanging, select (the
-# paper's rule; when the wrinkle pipeline finds no candidate, `over_the_lip`: a flap lying in the
-# door ring's bore grasped from inside the opening, else the misplaced point nearest the camera)
-# and plan the Baxter's push toward the perceived drum centre. No judge (see pick.yaml).
+# paper's rule; when the wrinkle pipeline finds no candidate, `over_the_lip`: cloth standing out
+# of the door ring's bore at its point nearest the camera, else a flap lying in the bore grasped
+# from inside the opening) and plan the Baxter's push toward the perceived drum centre, the hand
+# turned to the drum axis for it. No judge (see pick.yaml). over_the_lip since session 24: on
+# seeds 341-360, 5.85 grasps against 6.00 with the nearest-point fallback
+# (variants/recover_nearest_fallback.yaml), 17/20 episodes complete against 16/20, fewer grasps on
+# 1 seed, more on none (docs/09, "Over the lip").
 # One change from the paper's touch: the jaw tips press the hanging cloth onto the machine front
 # before they close (4 cm past the target the camera sees, stopping at 5 N; not 1.5 cm and 2 N).
 # The loop's loads leave flaps lying flat 1-3 cm off the panel, and a light touch closes in front
