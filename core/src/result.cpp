@@ -1,6 +1,8 @@
 #include <crease/geometry.hpp>
 #include <crease/result.hpp>
 
+#include <cmath>
+
 namespace crease {
 
 namespace {
@@ -17,7 +19,9 @@ nlohmann::json grasp_to_json(const GraspPose& g) {
           {"score", g.score},
           {"spline_id", g.spline_id},
           {"height_above_floor_m", g.height_above_floor_m},
-          {"depth_below_top_m", g.depth_below_top_m}};
+          {"depth_below_top_m", g.depth_below_top_m},
+          // null when not measured (JSON has no NaN)
+          {"crest_curvature_per_m", std::isfinite(g.crest_curvature_per_m) ? nlohmann::json(g.crest_curvature_per_m) : nlohmann::json()}};
 }
 
 nlohmann::json transform_to_json(const Transform& t) {

@@ -129,6 +129,8 @@ TEST(BinPicking, SingleRidgeGivesOnePathAlongIt) {
                                                    << std::acos(std::min(1.0, cosang)) * 180 / M_PI << " deg";
     EXPECT_LT(distance_to_segment(g.position, a, b, pl), 0.01) << "angle " << angle;
     EXPECT_NEAR(g.rotation.determinant(), 1.0, 1e-9);
+    // A 4 cm crest 1.2 cm wide falls away across the jaws: far above the crest check's 40/m.
+    EXPECT_GT(g.crest_curvature_per_m, 60.0) << "angle " << angle;
   }
 }
 
@@ -162,6 +164,49 @@ TEST(BinPicking, JawsThatWouldHitTheWallAreAvoided) {
   };
   EXPECT_EQ(grasp_x("bin_picking.yaml"), 0.0) << "the default pipeline must leave the ridge against the wall";
   EXPECT_EQ(grasp_x("baselines/paper_as_published.yaml"), 1.0) << "the paper's rule alone takes the highest ridge";
+}
+
+// Known answers on hand-made candidates (no walls given): with min_crest_curvature 40/m the
+// candidates whose cloth curves down across the jaws by 40/m or more come first, by height, then
+// the flatter ones and the unmeasured (NaN), by height; at 0 (the default) the paper's rule alone
+// ranks by height.
+TEST(BinPicking, FlatTargetsRankAfterCrestsWithTheCrestCheck) {
+  GraspPose high_flat, mid_crest, unmeasured, low_crest;
+  high_flat.height_above_floor_m = 0.08, high_flat.crest_curvature_per_m = 20;
+  unmeasured.height_above_floor_m = 0.07;
+  mid_crest.height_above_floor_m = 0.06, mid_crest.crest_curvature_per_m = 80;
+  low_crest.height_above_floor_m = 0.03, low_crest.crest_curvature_per_m = 40;
+  PoseList poses;
+  poses.poses = {low_crest, unmeasured, high_flat, mid_crest};
+  auto ranked_heights = [&](const std::map<std::string, ParamValue>& set) {
+    const auto& plugin = registry().load("highest_above_floor");
+    auto stage = plugin.create_stage();
+    ParamValues p = ParamValues::defaults(plugin.info.params);
+    for (const auto& [k, v] : set) p.set(k, v);
+    stage->configure(p);
+    Frame frame;
+    Cloud cloud;
+    cloud.points = {Eigen::Vector3f(0, 0, 0.6f)};
+    cloud.width = 1, cloud.height = 1;
+    frame.put("cloud", cloud);
+    frame.put("poses", poses);
+    StageBinding b;
+    b.stage_id = "select";
+    b.plugin = "highest_above_floor";
+    b.inputs = {{"cloud", {"cloud", PortType::cloud}},
+                {"poses", {"poses", PortType::pose_list}},
+                {"plane", {"", PortType::plane}},  // optional, not connected: no wall check
+                {"contour", {"", PortType::polygon}}};
+    b.outputs = {{"grasp", {"select.grasp", PortType::grasp}}, {"ranked", {"select.ranked", PortType::pose_list}}};
+    StageContext ctx(frame, b, "");
+    stage->process(ctx);
+    std::vector<double> h;
+    for (const auto& g : frame.get<PoseList>("select.ranked").poses) h.push_back(g.height_above_floor_m);
+    EXPECT_EQ(frame.get<GraspPose>("select.grasp").height_above_floor_m, h.front()) << "the chosen one is ranked first";
+    return h;
+  };
+  EXPECT_EQ(ranked_heights({{"min_crest_curvature", 40.0}}), (std::vector<double>{0.06, 0.03, 0.08, 0.07}));
+  EXPECT_EQ(ranked_heights({}), (std::vector<double>{0.08, 0.07, 0.06, 0.03})) << "off by default: the paper's rule";
 }
 
 // Known answer: two high ridges off-centre and a lower one through the middle of the cloth. The

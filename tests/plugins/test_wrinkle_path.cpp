@@ -154,3 +154,26 @@ TEST(Crest, DirectionOfARidgeWhateverTheHintAndNoneOnADomeAFlatOrAValley) {
   const auto sparse = std::vector<std::pair<Eigen::Vector3d, float>>(ridge.begin(), ridge.begin() + 11);
   EXPECT_FALSE(wrinkle::crest_direction(sparse, floor, sparse.front().first, hint, 0.025, 15.0)) << "11 points cannot fix 6 coefficients";
 }
+
+// Known answers: on an exact quadric h = 0.01 + 0.2 u - 30 u^2 + 10 uv + 25 v^2 (1/m), the
+// Hessian in the (u, v) basis is [[-60, 10], [10, 50]]; turned 90 deg (first axis = v), the
+// curvature along the first axis is v's, 50; the sign of the off-diagonal follows the basis
+// (v, -u). Fewer than 12 points fix no quadric.
+TEST(HeightHessian, ExactOnAQuadricInTheBasisOfTheFirstAxis) {
+  Plane floor;
+  floor.normal = Eigen::Vector3d::UnitZ();
+  floor.offset = 0;
+  const auto quadric = height_field([](double x, double y) { return 0.01 + 0.2 * x - 30 * x * x + 10 * x * y + 25 * y * y; });
+  const auto H = wrinkle::height_hessian(quadric, floor, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), 0.025);
+  ASSERT_TRUE(H);
+  EXPECT_NEAR((*H)(0, 0), -60, 0.5);
+  EXPECT_NEAR((*H)(0, 1), 10, 0.5);
+  EXPECT_NEAR((*H)(1, 1), 50, 0.5);
+  const auto turned = wrinkle::height_hessian(quadric, floor, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 2, 0.3), 0.025);
+  ASSERT_TRUE(turned) << "a first axis out of the plane is projected on it";
+  EXPECT_NEAR((*turned)(0, 0), 50, 0.5);
+  EXPECT_NEAR((*turned)(0, 1), -10, 0.5);
+  EXPECT_NEAR((*turned)(1, 1), -60, 0.5);
+  const auto sparse = std::vector<std::pair<Eigen::Vector3d, float>>(quadric.begin(), quadric.begin() + 11);
+  EXPECT_FALSE(wrinkle::height_hessian(sparse, floor, sparse.front().first, Eigen::Vector3d::UnitX(), 0.025));
+}

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -147,6 +148,11 @@ struct GraspPose {
   int spline_id = -1;
   double height_above_floor_m = 0.0;
   double depth_below_top_m = 0.0;  // how far the target lies below the local cloth top
+  /// How sharply the cloth's top curves down on both sides of the target along the closing
+  /// axis (1/m, minus the height field's second derivative there; NaN when not measured). Pads
+  /// closing across a crest pinch its flanks face-on; on a flat or sloping patch they pinch the
+  /// sheet edge-on, and it slips.
+  double crest_curvature_per_m = std::numeric_limits<double>::quiet_NaN();
   Eigen::Vector3d closing_axis() const { return rotation.col(0); }
   Eigen::Vector3d sliding_axis() const { return rotation.col(1); }
   Eigen::Vector3d approach_axis() const { return rotation.col(2); }

@@ -104,10 +104,9 @@ Spline fit_spline(const std::vector<Eigen::Vector3d>& points, int degree, int id
 
 // A quadratic fit by least squares (Eigen's QR) rather than PCL's principal curvatures: those are
 // of the surface normals over a neighbourhood, noisier at the PicoFlexx's 1.6 mm than heights.
-std::optional<Eigen::Vector3d> crest_direction(const std::vector<std::pair<Eigen::Vector3d, float>>& pts, const Plane& pl,
-                                               const Eigen::Vector3d& q, const Eigen::Vector3d& hint, double radius,
-                                               double min_curvature) {
-  const Eigen::Vector3d e1 = (hint - hint.dot(pl.normal) * pl.normal).normalized();
+std::optional<Eigen::Matrix2d> height_hessian(const std::vector<std::pair<Eigen::Vector3d, float>>& pts, const Plane& pl,
+                                              const Eigen::Vector3d& q, const Eigen::Vector3d& first_axis, double radius) {
+  const Eigen::Vector3d e1 = (first_axis - first_axis.dot(pl.normal) * pl.normal).normalized();
   const Eigen::Vector3d e2 = pl.normal.cross(e1);
   std::vector<Eigen::Matrix<double, 6, 1>> rows;
   std::vector<double> hs;
@@ -131,7 +130,17 @@ std::optional<Eigen::Vector3d> crest_direction(const std::vector<std::pair<Eigen
   const Eigen::VectorXd k = A.colPivHouseholderQr().solve(b);
   Eigen::Matrix2d H;
   H << 2 * k(0), k(1), k(1), 2 * k(2);
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(H);  // eigenvalues ascending
+  return H;
+}
+
+std::optional<Eigen::Vector3d> crest_direction(const std::vector<std::pair<Eigen::Vector3d, float>>& pts, const Plane& pl,
+                                               const Eigen::Vector3d& q, const Eigen::Vector3d& hint, double radius,
+                                               double min_curvature) {
+  const auto H = height_hessian(pts, pl, q, hint, radius);
+  if (!H) return std::nullopt;
+  const Eigen::Vector3d e1 = (hint - hint.dot(pl.normal) * pl.normal).normalized();
+  const Eigen::Vector3d e2 = pl.normal.cross(e1);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(*H);  // eigenvalues ascending
   const double across = es.eigenvalues()(0), along = es.eigenvalues()(1);
   // A crest: curving down across it, and at least twice as much as along it (a dome, a flat
   // patch or a valley has no crest direction).

@@ -32,12 +32,19 @@ std::vector<std::vector<int>> build_paths(const Graph& g, const PathRules& rules
 /// the points; the degree drops to points-1 when there are too few points.
 Spline fit_spline(const std::vector<Eigen::Vector3d>& points, int degree, int id);
 
+/// The Hessian of the cloth's height field at `q` (a point on `plane`): h = a u^2 + b uv + c v^2 +
+/// d u + e v + f fitted by least squares to the `points` (projected on the plane, with their
+/// height above it) within `radius` of q, in the basis (u along `first_axis` projected on the
+/// plane, v = normal x u). Its (0,0) entry is the curvature along first_axis (negative: the
+/// height falls away on both sides). nullopt with fewer than 12 points.
+std::optional<Eigen::Matrix2d> height_hessian(const std::vector<std::pair<Eigen::Vector3d, float>>& points, const Plane& plane,
+                                              const Eigen::Vector3d& q, const Eigen::Vector3d& first_axis, double radius);
+
 /// The direction of the local ridge crest at `q` (a point on `plane`), when the cloth's height
-/// field has one there: h = a u^2 + b uv + c v^2 + d u + e v + f is fitted to the `points`
-/// (projected on the plane, with their height above it) within `radius` of q, and the Hessian's
-/// eigenvectors are the principal curvature directions. A crest curves down across it by at
-/// least `min_curvature` (1/m) and at least twice as much as along it; a dome, a flat patch, a
-/// valley, or fewer than 12 points give none. The direction is in the plane, on the side of `hint`.
+/// field has one there: the eigenvectors of its height_hessian within `radius` are the principal
+/// curvature directions. A crest curves down across it by at least `min_curvature` (1/m) and at
+/// least twice as much as along it; a dome, a flat patch, a valley, or fewer than 12 points give
+/// none. The direction is in the plane, on the side of `hint`.
 std::optional<Eigen::Vector3d> crest_direction(const std::vector<std::pair<Eigen::Vector3d, float>>& points, const Plane& plane,
                                                const Eigen::Vector3d& q, const Eigen::Vector3d& hint, double radius,
                                                double min_curvature);

@@ -37,7 +37,9 @@ struct Params {
            "sliding axis: the spline's tangent (the paper), or along the local ridge crest where the cloth's height field "
            "has one (its principal curvature directions within ridge_radius; the jaws then close across the crest), the "
            "tangent elsewhere");
-    a.real("ridge_radius", ridge_radius, "m", 0.005, 0.1, "sliding ridge: radius (in the plane) of the height-field fit");
+    a.real("ridge_radius", ridge_radius, "m", 0.005, 0.1,
+           "radius (in the plane) of the height-field fit (the crest for sliding ridge; every frame's crest curvature across "
+           "its jaws)");
     a.real("ridge_min_curvature", ridge_min_curvature, "1/m", 0.0, 1000.0,
            "sliding ridge: a crest needs a downward curvature across it of at least this (15/m: 1 cm of drop at 3.7 cm "
            "to the side), and at least twice the curvature along it (a dome or a flat patch keeps the tangent)");
@@ -55,7 +57,7 @@ class SplineFrames final : public Stage {
              port<SplineSet>("splines", "wrinkle splines"),
              port<ScalarField>("height", "height above the floor of every kept point (for the depth below the local top)"),
              port<PointMask>("inside", "the segmented cloth region (for the PLY and the local top)", true)},
-            {port<PoseList>("poses", "candidate grasp frames, with spline id, height above floor, depth below the local top")},
+            {port<PoseList>("poses", "candidate grasp frames, with spline id, height above floor, depth below the local top, crest curvature across the jaws")},
             crease::param_specs<Params>()};
   }
   void configure(const ParamValues& p) override { p_ = crease::read_params<Params>(p); }
@@ -96,6 +98,7 @@ class SplineFrames final : public Stage {
         for (const auto& [p, h] : top_pts)
           if ((p - q).squaredNorm() < r2) top = std::max(top, h);
         g.depth_below_top_m = top - g.height_above_floor_m;
+        if (const auto H = wrinkle::height_hessian(top_pts, pl, q, g.closing_axis(), p_.ridge_radius)) g.crest_curvature_per_m = -(*H)(0, 0);
         g.score = g.height_above_floor_m;
         out.poses.push_back(g);
       }

@@ -9,7 +9,7 @@ using namespace crease;
 
 namespace {
 struct Params {
-  double min_height = 0.01, jaw_reach = 0.045, wall_clearance = 0.03;
+  double min_height = 0.01, jaw_reach = 0.045, wall_clearance = 0.03, min_crest_curvature = 0.0;
   bool avoid_walls = true;
   template <class A>
   void describe(A& a) {
@@ -20,6 +20,10 @@ struct Params {
     a.real("jaw_reach", jaw_reach, "m", 0.0, 0.3, "half the open jaws' outer width along the closing axis (70 mm gap + 10 mm fingers)");
     a.real("wall_clearance", wall_clearance, "m", 0.0, 0.2,
            "the open jaws keep this far inside the rim contour (its outer edge: a 2 cm wall top plus 1 cm)");
+    a.real("min_crest_curvature", min_crest_curvature, "1/m", 0.0, 1000.0,
+           "beyond the paper: candidates whose cloth curves down across the jaws by less than this (the pose's "
+           "crest_curvature; unmeasured counts as flat) rank after those that curve more, each group by height: the pads "
+           "pinch a flat or sloping patch edge-on and it slips (docs/09, \"Flat targets\"). 0: off, the paper's rule");
   }
 };
 }  // namespace
@@ -63,16 +67,20 @@ class HighestAboveFloor final : public Stage {
       }
       return true;
     };
-    // Ranked: the candidates clear of the walls by height, then (the paper's rule alone) the others.
+    // Ranked: the candidates clear of the walls (crests first, then flatter ones) by height, then
+    // (the paper's rule alone) the others.
+    auto crest = [&](const GraspPose& g) { return p_.min_crest_curvature <= 0 || g.crest_curvature_per_m >= p_.min_crest_curvature; };
     PoseList ranked;
-    std::vector<GraspPose> against_walls;
+    std::vector<GraspPose> flat, against_walls;
     for (const auto& g : poses) {
       if (g.height_above_floor_m < p_.min_height) continue;
-      (clear_of_walls(g) ? ranked.poses : against_walls).push_back(g);
+      (!clear_of_walls(g) ? against_walls : crest(g) ? ranked.poses : flat).push_back(g);
     }
     auto higher = [](const GraspPose& a, const GraspPose& b) { return a.height_above_floor_m > b.height_above_floor_m; };
     std::stable_sort(ranked.poses.begin(), ranked.poses.end(), higher);
+    std::stable_sort(flat.begin(), flat.end(), higher);
     std::stable_sort(against_walls.begin(), against_walls.end(), higher);
+    ranked.poses.insert(ranked.poses.end(), flat.begin(), flat.end());
     ranked.poses.insert(ranked.poses.end(), against_walls.begin(), against_walls.end());
     if (ranked.poses.empty()) return ctx.end_frame("nothing_to_grasp", "no candidate lies at least min_height above the floor");
     for (auto& r : ranked.poses) r.score = r.height_above_floor_m;
