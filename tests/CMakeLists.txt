@@ -87,6 +87,8 @@ add_executable(crease_recovery_tests plugins/test_drum_registration.cpp)
 target_link_libraries(crease_recovery_tests PRIVATE crease::core crease_machine crease_sim crease_picoflexx crease_cloud_io GTest::gtest_main)
 target_compile_definitions(crease_recovery_tests PRIVATE CREASE_BUILD_DIR="${PROJECT_BINARY_DIR}"
   CREASE_PLUGIN_DIR="${CREASE_PLUGIN_OUTPUT_DIR}" CREASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The selectors' shared header-only checks (common/ring_check.hpp) are tested on their own too.
+target_include_directories(crease_recovery_tests PRIVATE ${PROJECT_SOURCE_DIR}/plugins/selectors)
 add_dependencies(crease_recovery_tests crease_sim_machine_model crease)
 gtest_discover_tests(crease_recovery_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 

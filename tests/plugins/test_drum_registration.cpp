@@ -3,6 +3,7 @@
 // whose truth is known. Scene counts: CREASE_RECOVERY_EMPTY (empty machines, default 8) and
 // CREASE_RECOVERY_HANGING (with a hanging cloth, default 2; each costs 10-70 s to generate).
 #include <cloud_io.hpp>
+#include <common/ring_check.hpp>
 #include <crease/error.hpp>
 #include <crease/machine/registration.hpp>
 #include <crease/picoflexx/simulated.hpp>
@@ -961,7 +962,8 @@ void process(Stage& stage, DoorFront& d) {
 
 // Known answers on the synthetic front: a flap alone in the bore is grasped there, the approach
 // 60 deg from straight down toward the machine and the jaws closing along the lip; a sheet
-// hanging outside the ring is grasped first, at its point nearest the camera, from the front,
+// hanging outside the ring is grasped first, from the front, at its point nearest the camera
+// (without the ring check; with it, the nearest point whose jaws stay off the ring),
 // whatever lies in the bore (with `otherwise: nothing`, never: the flap is, or nothing); a flap
 // under min_points is not a flap; a degenerate opening is an error that says what is wrong.
 TEST(OverTheLip, AFlapInTheBoreIsGraspedFromInsideTheOpeningElseTheNearestPoint) {
@@ -981,10 +983,16 @@ TEST(OverTheLip, AFlapInTheBoreIsGraspedFromInsideTheOpeningElseTheNearestPoint)
     EXPECT_NEAR(a.z(), std::sin(60 * M_PI / 180), 0.02) << "and into the machine";
     EXPECT_GT(std::abs(closing.x()), 0.98) << "the jaws close along the lip";
   }
-  for (const int flap : {0, 5, 100}) {  // a sheet out of the bore comes first, whatever lies in it
-    auto d = door_front(flap, 50);
-    process(*stage, d);
+  // A sheet out of the bore comes first, whatever lies in it. Its nearest point lies 0.20 m off the
+  // axis, where jaws closing down the sheet put a finger over the ring's face: without the ring
+  // check that point; with it (the default), a point of the sheet whose jaws stay off the ring.
+  auto paper = over_the_lip(registry, {{"avoid_ring", false}});
+  for (const int flap : {0, 5, 100}) {
+    auto d = door_front(flap, 50), checked = d;
+    process(*paper, d);
+    process(*stage, checked);
     ASSERT_FALSE(d.frame.ended) << d.frame.reason;
+    ASSERT_FALSE(checked.frame.ended) << checked.frame.reason;
     const auto& g = d.frame.get<GraspPose>("fallback.grasp");
     const Cloud& c = d.frame.get<Cloud>("cloud");
     const auto& cloth = d.frame.get<PointMask>("cloth").values;
@@ -993,6 +1001,12 @@ TEST(OverTheLip, AFlapInTheBoreIsGraspedFromInsideTheOpeningElseTheNearestPoint)
       if (cloth[i] && c.points[i].z() < 0.35) nearest = std::min(nearest, static_cast<double>(c.points[i].norm()));
     EXPECT_NEAR(g.position.norm(), nearest, 1e-6) << flap << " flap points: the sheet's point nearest the camera";
     EXPECT_GT(g.rotation.col(2).z(), 0.999) << "approached along the front's normal";
+    const auto& h = checked.frame.get<GraspPose>("fallback.grasp");
+    const auto ring = selectors::door_ring(d.frame.get<Polygon>("opening"), -Eigen::Vector3d::UnitZ());
+    EXPECT_TRUE(selectors::lands_on_ring(ring, g, selectors::RingParams())) << flap;
+    EXPECT_FALSE(selectors::lands_on_ring(ring, h, selectors::RingParams())) << flap;
+    EXPECT_LT(h.position.z(), 0.35) << flap << " flap points: on the sheet";
+    EXPECT_GT(h.rotation.col(2).z(), 0.999);
   }
   {
     auto only_bore = over_the_lip(registry, {{"otherwise", std::string("nothing")}});
@@ -1018,4 +1032,197 @@ TEST(OverTheLip, AFlapInTheBoreIsGraspedFromInsideTheOpeningElseTheNearestPoint)
       EXPECT_NE(std::string(e.what()).find("2 vertices"), std::string::npos) << e.what();
     }
   }
+}
+
+// The door ring check (plugins/selectors/common/ring_check.hpp), on the synthetic front of
+// `door_front` (the opening 0.15 m in radius, the ring's face out to 0.165 m). Known answers: a
+// grasp from the front 0.21 m off the axis with the jaws closing radially puts the inner finger
+// 0.165-0.175 m off it, over the ring's face; closing tangentially, or 0.25 m off the axis, or deep
+// in the bore, it does not; from 0.12 m the outer finger does; a grasp from inside the opening
+// with the jaws along the lip (over_the_lip's) does not, nor one approached more than 45 deg off
+// the front's normal.
+TEST(DoorRing, OpenJawsOverTheRingsFaceLandOnIt) {
+  Polygon edge;
+  for (int k = 0; k < 48; ++k) edge.vertices.emplace_back(0.15 * std::cos(2 * M_PI * k / 48), 0.15 * std::sin(2 * M_PI * k / 48), 0.40);
+  const auto ring = selectors::door_ring(edge, -Eigen::Vector3d::UnitZ());  // the camera at the origin, looking along +z
+  EXPECT_NEAR(ring.radius, 0.15, 1e-9);
+  EXPECT_NEAR(ring.normal.z(), -1.0, 1e-9) << "turned toward the camera";
+  const selectors::RingParams p;
+  auto front = [](double y, const Eigen::Vector3d& closing) {
+    return GraspPose::from_axes(Eigen::Vector3d(0, y, 0.35), Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitZ().cross(closing));
+  };
+  const GraspPose radial_on_ring = front(0.21, Eigen::Vector3d::UnitY());
+  ASSERT_GT(std::abs(radial_on_ring.closing_axis().y()), 0.999) << "the helper builds the closing axis asked for";
+  EXPECT_TRUE(selectors::lands_on_ring(ring, radial_on_ring, p));
+  EXPECT_FALSE(selectors::lands_on_ring(ring, front(0.21, Eigen::Vector3d::UnitX()), p)) << "closing along the ring";
+  EXPECT_FALSE(selectors::lands_on_ring(ring, front(0.25, Eigen::Vector3d::UnitY()), p)) << "clear of the ring outside";
+  EXPECT_FALSE(selectors::lands_on_ring(ring, front(0.08, Eigen::Vector3d::UnitY()), p)) << "deep in the bore";
+  EXPECT_TRUE(selectors::lands_on_ring(ring, front(0.12, Eigen::Vector3d::UnitY()), p)) << "the outer finger on the ring from inside";
+  const double tilt = 60 * M_PI / 180;
+  const Eigen::Vector3d lip_approach(0, std::cos(tilt), std::sin(tilt));
+  const GraspPose along_lip = GraspPose::from_axes(Eigen::Vector3d(0, 0.12, 0.38), lip_approach, lip_approach.cross(Eigen::Vector3d::UnitX()));
+  ASSERT_GT(std::abs(along_lip.closing_axis().x()), 0.999);
+  EXPECT_FALSE(selectors::lands_on_ring(ring, along_lip, p)) << "from inside the opening, the jaws along the lip";
+  EXPECT_FALSE(selectors::lands_on_ring(ring, GraspPose::from_axes(Eigen::Vector3d(0, 0.21, 0.35), Eigen::Vector3d(0, 0.8, 0.6),
+                                                                   Eigen::Vector3d::UnitX()), p))
+      << "approached more than 45 deg off the front's normal: not a descent onto the ring's face";
+  Polygon line;
+  line.vertices = {Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), Eigen::Vector3d(2, 0, 0)};
+  EXPECT_THROW(selectors::door_ring(line, Eigen::Vector3d::UnitZ()), Error);
+}
+
+// The ring check in both recovery selectors. `farthest_from_drum_centre` (hand-made candidates):
+// the paper's rule takes the farthest, here one whose jaws close radially over the ring's face;
+// with the check it ranks last and the farthest clear one is taken; when every candidate lands
+// on the ring the frame ends nothing_to_grasp, saying so, for the fallback. `over_the_lip` (the
+// synthetic front with a sheet hanging from just outside the ring, steeply, so that its top row
+// is nearest the camera and the jaws close down the sheet): without the check it takes the top
+// row, its inner finger over the ring's face; with it, the nearest point whose jaws stay off the
+// ring, a few cm down the same sheet.
+TEST(DoorRing, TheRecoverySelectorsKeepTheOpenJawsOffTheRing) {
+  Registry registry({CREASE_PLUGIN_DIR});
+  Polygon edge;
+  for (int k = 0; k < 48; ++k) edge.vertices.emplace_back(0.15 * std::cos(2 * M_PI * k / 48), 0.15 * std::sin(2 * M_PI * k / 48), 0.40);
+  const selectors::DoorRing ring = selectors::door_ring(edge, -Eigen::Vector3d::UnitZ());
+  const selectors::RingParams rp;
+  auto candidate = [](double x, double y, const Eigen::Vector3d& closing) {
+    GraspPose g = GraspPose::from_axes(Eigen::Vector3d(x, y, 0.35), Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitZ().cross(closing));
+    g.height_above_floor_m = 0.05;
+    return g;
+  };
+  const GraspPose on_ring = candidate(0, 0.21, Eigen::Vector3d::UnitY()), clear = candidate(0.20, 0, Eigen::Vector3d::UnitY()),
+                  near = candidate(0.05, 0.02, Eigen::Vector3d::UnitX());
+  ASSERT_TRUE(selectors::lands_on_ring(ring, on_ring, rp));
+  ASSERT_FALSE(selectors::lands_on_ring(ring, clear, rp));
+  ASSERT_FALSE(selectors::lands_on_ring(ring, near, rp));
+  auto select = [&](const std::vector<GraspPose>& candidates, const std::map<std::string, ParamValue>& set, bool bind_opening) {
+    const auto& plugin = registry.load("farthest_from_drum_centre");
+    auto stage = plugin.create_stage();
+    ParamValues p = ParamValues::defaults(plugin.info.params);
+    for (const auto& [k, v] : set) p.set(k, v);
+    stage->configure(p);
+    auto f = std::make_unique<Frame>();
+    Cloud cloud;
+    cloud.points = {Eigen::Vector3f(0, 0, 0.4f)};
+    cloud.width = 1, cloud.height = 1;
+    PoseList poses;
+    poses.poses = candidates;
+    Transform drum;  // the drum centre 0.22 m behind the opening, its z axis into the drum
+    drum.X.translation() = Eigen::Vector3d(0, 0, 0.62);
+    f->put("cloud", cloud);
+    f->put("poses", poses);
+    f->put("drum", drum);
+    f->put("opening", edge);
+    StageBinding b;
+    b.stage_id = "select";
+    b.plugin = "farthest_from_drum_centre";
+    b.inputs = {{"cloud", {"cloud", PortType::cloud}},
+                {"poses", {"poses", PortType::pose_list}},
+                {"drum", {"drum", PortType::transform}},
+                {"opening", {bind_opening ? "opening" : "", PortType::polygon}}};
+    b.outputs = {{"grasp", {"select.grasp", PortType::grasp}}, {"ranked", {"select.ranked", PortType::pose_list}}};
+    StageContext ctx(*f, b, "");
+    stage->process(ctx);
+    return f;
+  };
+  auto ranked_y = [](const Frame& f) {
+    std::vector<double> y;
+    for (const auto& g : f.get<PoseList>("select.ranked").poses) y.push_back(g.position.y());
+    return y;
+  };
+  const std::vector<GraspPose> three = {near, on_ring, clear};
+  {
+    auto f = select(three, {}, true);
+    ASSERT_FALSE(f->ended) << f->reason;
+    EXPECT_NEAR(f->get<GraspPose>("select.grasp").position.x(), 0.20, 1e-12) << "the farthest clear candidate";
+    EXPECT_EQ(ranked_y(*f), (std::vector<double>{0.0, 0.02, 0.21})) << "the one on the ring ranks last";
+  }
+  for (const bool bind : {true, false}) {  // the paper's rule: the check off, or no opening to check against
+    auto f = select(three, bind ? std::map<std::string, ParamValue>{{"avoid_ring", false}} : std::map<std::string, ParamValue>{}, bind);
+    ASSERT_FALSE(f->ended) << f->reason;
+    EXPECT_NEAR(f->get<GraspPose>("select.grasp").position.y(), 0.21, 1e-12) << "the farthest, on the ring";
+  }
+  {
+    auto f = select({on_ring}, {}, true);
+    EXPECT_TRUE(f->ended);
+    EXPECT_EQ(f->status, "nothing_to_grasp");
+    EXPECT_NE(f->reason.find("door ring"), std::string::npos) << f->reason;
+  }
+
+  // over_the_lip: a sheet 10 cm wide hanging from 0.19 m off the axis down to 0.30 m, its top 6 cm
+  // in front of the panel, falling 5 mm per cm: its top row is nearest the camera, and the jaws
+  // close down the sheet (its rows are wider than the 1 cm of height a neighbourhood keeps).
+  auto d = door_front(0, 0);
+  {
+    Cloud c = d.frame.get<Cloud>("cloud");
+    auto height = d.frame.get<ScalarField>("height");
+    auto cloth = d.frame.get<PointMask>("cloth");
+    for (int i = 0; i <= 10; ++i)
+      for (int j = 0; j <= 22; ++j) {
+        const double x = -0.05 + 0.01 * i, y = 0.19 + 0.005 * j, h = 0.06 - 0.5 * (y - 0.19);
+        c.points.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(0.40 - h));
+        height.values.push_back(static_cast<float>(h));
+        cloth.values.push_back(1);
+      }
+    c.width = static_cast<std::uint32_t>(c.points.size());
+    d.frame.put("cloud", c);
+    d.frame.put("height", height);
+    d.frame.put("cloth", cloth);
+  }
+  auto grasp_of = [&](const std::map<std::string, ParamValue>& set) {
+    auto copy = d;
+    auto stage = over_the_lip(registry, set);
+    process(*stage, copy);
+    EXPECT_FALSE(copy.frame.ended) << copy.frame.reason;
+    return copy.frame.get<GraspPose>("fallback.grasp");
+  };
+  const GraspPose without = grasp_of({{"avoid_ring", false}}), with = grasp_of({});
+  EXPECT_NEAR(without.position.y(), 0.19, 1e-6) << "the sheet's top row, nearest the camera";
+  EXPECT_GT(std::abs(without.closing_axis().y()), 0.9) << "the jaws close down the sheet";
+  EXPECT_TRUE(selectors::lands_on_ring(ring, without, rp)) << "its inner finger over the ring's face";
+  EXPECT_FALSE(selectors::lands_on_ring(ring, with, rp));
+  EXPECT_GT(with.position.y(), 0.19) << "lower on the sheet";
+  EXPECT_LT(with.position.y(), 0.26) << "but not far down it";
+  EXPECT_GT(with.rotation.col(2).z(), 0.999) << "still from the front";
+}
+
+// The door ring check on a scene the loading loop left (tests/fixtures/scenes/towel_under_the_ring:
+// seed 354 in the 0.46 m cell of session 23, step 14: the towel 59% inside and 30% out, a sheet of
+// it hanging down the panel from the ring's lower side). No wrinkle path: the fallback grasps.
+// Known answers, as the loop found them: without the ring check (variants/recover_no_ring_check.yaml)
+// the sheet's point nearest the camera, at the ring's outer edge, the jaws closing down the sheet,
+// one finger on the ring's face: "finger collision with door_ring before closing", three times in
+// a row in the loop; with it (recover.yaml) a point a little lower on the same sheet, both fingers
+// on the cloth, and the push takes the towel in.
+TEST(RecoveryPipeline, TheRingCheckTakesTheSheetUnderTheRingBelowIt) {
+  if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
+  const sim::Truth truth = sim::load_truth(std::string(CREASE_SOURCE_DIR) + "/tests/fixtures/scenes/towel_under_the_ring");
+  ASSERT_TRUE(truth.machine);
+  const auto& m = *truth.machine;
+  // The loop's own view: the fifth door view of seed 354 (noise seed 354 * 1000 + 500 + 5).
+  const auto [unchecked, checked] =
+      plan_two_door_steps(truth, 354505, "pipelines/tasks/variants/recover_no_ring_check.yaml", "pipelines/tasks/recover.yaml");
+  ASSERT_TRUE(unchecked.ok && checked.ok);
+  auto radial = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3d d = p - m.opening_centre_W;
+    return (d - d.dot(m.front_normal_W) * m.front_normal_W).norm();
+  };
+  EXPECT_GT(unchecked.pose_W.rotation.col(2).dot(-m.front_normal_W), 0.9) << "from the front";
+  EXPECT_GT(checked.pose_W.rotation.col(2).dot(-m.front_normal_W), 0.9) << "from the front";
+  EXPECT_GT(radial(checked.pose_W.position), radial(unchecked.pose_W.position)) << "farther out from the ring";
+  EXPECT_LT(radial(checked.pose_W.position) - radial(unchecked.pose_W.position), 0.08) << "on the same sheet, a little lower";
+  const auto a = sim::judge_grasp(truth, unchecked.pose_W, unchecked.params);
+  const auto b = sim::judge_grasp(truth, checked.pose_W, checked.params);
+  const Eigen::Vector3d at_C = truth.X_WC.inverse() * unchecked.pose_W.position;  // the loop's result.json gives it so
+  std::printf("without the ring check: %s, at (%.4f %.4f %.4f) in the camera\nwith it: %d nodes (bite %.2f); outside %.3f -> %.3f: %s\n",
+              a.reason.c_str(), at_C.x(), at_C.y(), at_C.z(), b.anchored_nodes,
+              b.pinch_face_on, b.outside_before, b.outside_after, b.reason.c_str());
+  EXPECT_TRUE(a.collision_before_close) << a.reason;
+  EXPECT_EQ(a.collision_with, "door_ring") << a.reason;
+  EXPECT_FALSE(a.success);
+  EXPECT_GT(b.outside_before, 0.1) << "the fixture's shirt hangs out";
+  EXPECT_FALSE(b.collision_before_close) << b.reason;
+  EXPECT_GT(b.anchored_nodes, 0) << b.reason;
+  EXPECT_TRUE(b.success) << b.reason;
+  EXPECT_LT(b.outside_after, b.outside_before);
 }

@@ -20,5 +20,6 @@ stages:
   - include: ../../common/wrinkle_grasps.yaml
   - id: select
     plugin: farthest_from_drum_centre
+    params: {avoid_ring: false}   # as published: no door ring check
   - id: judge
     plugin: grasp_judge

@@ -22,6 +22,7 @@ stages:
   - include: ../../common/wrinkle_grasps.yaml
   - id: select
     plugin: farthest_from_drum_centre
+    params: {avoid_ring: false}   # as published: no door ring check
   - id: execute
     plugin: grasp_waypoints
     params: {task: recovery}

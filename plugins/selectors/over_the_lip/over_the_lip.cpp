@@ -5,8 +5,11 @@
 // lands on the ring's face, short of the cloth lying 4-6 cm deeper (docs/05, section 6).
 // Cloth out of place elsewhere (in front of the ring's face, outside the ring) comes first: its
 // point nearest the camera is grasped from the front, as `nearest_to_camera` does; with none,
-// the bore flap; with neither, nothing (or only the bore, `otherwise: nothing`).
+// the bore flap; with neither, nothing (or only the bore, `otherwise: nothing`). With the ring
+// check (common/ring_check.hpp), the point grasped from the front is the nearest whose open jaws
+// stay off the door ring's face: a sheet hanging from the lower lip is taken a little below it.
 #include "common/region_pose.hpp"
+#include "common/ring_check.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -14,13 +17,14 @@
 using namespace crease;
 
 namespace {
-struct Params : selectors::RegionParams {
+struct Params : selectors::RegionParams, selectors::RingParams {
   double lip_band = 0.03, face_margin = 0.005, min_radius_fraction = 0.5, approach_tilt = 60;
   int min_points = 10;
   std::string otherwise = "nearest_to_camera", jaws = "along_lip";
   template <class A>
   void describe(A& a) {
     RegionParams::describe(a);
+    RingParams::describe(a);
     a.real("lip_band", lip_band, "m", 0.005, 0.2,
            "the ring's face is measured on the machine points this far outside the opening's edge (its height above the front)");
     a.real("face_margin", face_margin, "m", 0.0, 0.05, "cloth counts as in the bore this far behind the ring's face or more");
@@ -102,10 +106,28 @@ class OverTheLip final : public Stage {
     // Cloth standing out of the bore is reached from the front without touching the ring (and
     // pulling it drags what lies in the bore along): it comes first.
     if (p_.otherwise == "nearest_to_camera" && elsewhere.size() >= enough) {
-      const std::size_t best = *std::min_element(elsewhere.begin(), elsewhere.end(), [&](std::size_t a, std::size_t b) {
+      std::sort(elsewhere.begin(), elsewhere.end(), [&](std::size_t a, std::size_t b) {
         return c.points[a].squaredNorm() < c.points[b].squaredNorm();
       });
-      GraspPose g = selectors::region_pose(c, r.plane, r.height, r.cloth, best, p_.neighbourhood_radius);
+      GraspPose g = selectors::region_pose(c, r.plane, r.height, r.cloth, elsewhere.front(), p_.neighbourhood_radius);
+      if (p_.avoid_ring) {
+        // The nearest point whose open jaws stay off the ring. Points farther from the ring's face
+        // than the jaws reach are clear whichever way they close; the others are tried in order,
+        // a bounded number of them (each pose is a pass over the cloud); none clear: the nearest.
+        const selectors::DoorRing ring = selectors::door_ring(ctx.input<Polygon>("opening"), n);
+        const double reach = p_.jaw_reach + p_.pad_width / 2 + p_.ring_margin;
+        int tried = 0;
+        for (const std::size_t i : elsewhere) {
+          const double rr = ring.radial(c.points[i].cast<double>());
+          const bool far = rr > ring.radius + p_.ring_wall + reach || rr < ring.radius - reach;
+          if (!far && ++tried > 300) break;
+          GraspPose cand = selectors::region_pose(c, r.plane, r.height, r.cloth, i, p_.neighbourhood_radius);
+          if (far || !selectors::lands_on_ring(ring, cand, p_)) {
+            g = cand;
+            break;
+          }
+        }
+      }
       selectors::draw_choice(ctx, c, g);
       ctx.output("grasp", g);
       return;
