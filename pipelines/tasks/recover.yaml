@@ -14,6 +14,10 @@
 # friction (docs/09, "The lip was ice"), and the two have not been compared on the frictional lip,
 # where loads leave far less out (door grasps 0.40 per episode on 341-350).
 # variants/recover_light.yaml is the light touch, for comparisons.
+# The door ring check (session 26; both selectors' `avoid_ring`, on by default): a candidate
+# whose open jaws would land on the door ring's face ranks last, and with nothing else the
+# fallback stands in; the fallback's front grasp takes the nearest point whose jaws stay off the
+# ring (docs/05, section 7). variants/recover_no_ring_check.yaml is the door step without it.
 crease: 1
 name: task_recover
 description: washing-machine recovery, planned for the Baxter (a task's recover step)

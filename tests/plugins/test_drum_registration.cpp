@@ -97,6 +97,29 @@ TEST(MachineModel, SidecarRoundTripAndStrictErrors) {
   EXPECT_EQ(back.points.size(), m.points.size());
   EXPECT_LT((back.drum_centre - m.drum_centre).norm(), 1e-6);
   EXPECT_LT((back.X_WM->translation() - m.X_WM->translation()).norm(), 1e-6);
+  // The reflectance (crease model fused it from the captures' intensity) round-trips, rounded to
+  // the PCD's 16-bit intensity; the albedos of the simulated machine show in it (ring 0.25, drum
+  // 0.45, panel 0.7: about 450 units per unit albedo at this sensor's gain); without it, none.
+  ASSERT_EQ(m.reflectance.size(), m.points.size());
+  ASSERT_EQ(back.reflectance.size(), m.points.size());
+  std::size_t off = 0;
+  for (std::size_t i = 0; i < m.points.size(); ++i) off += std::abs(back.reflectance[i] - m.reflectance[i]) > 0.5f;
+  EXPECT_EQ(off, 0u);
+  {
+    std::vector<float> seen;
+    for (const float r : m.reflectance)
+      if (r > 0) seen.push_back(r);
+    ASSERT_GT(seen.size(), m.points.size() / 2);
+    std::sort(seen.begin(), seen.end());
+    EXPECT_NEAR(seen[seen.size() / 10], 450 * 0.25, 40) << "the ring and the drum, darkest";
+    EXPECT_NEAR(seen[seen.size() * 9 / 10], 450 * 0.7, 40) << "the panel, brightest";
+  }
+  {
+    machine::MachineModel plain = m;
+    plain.reflectance.clear();
+    machine::save_model((dir / "plain.pcd").string(), plain);
+    EXPECT_TRUE(machine::load_model((dir / "plain.pcd").string()).reflectance.empty());
+  }
   // A sidecar with an unknown key and a bad list: both reported, with file and key.
   {
     std::ofstream f(dir / "m.yaml");
@@ -1225,4 +1248,103 @@ TEST(RecoveryPipeline, TheRingCheckTakesTheSheetUnderTheRingBelowIt) {
   EXPECT_GT(b.anchored_nodes, 0) << b.reason;
   EXPECT_TRUE(b.success) << b.reason;
   EXPECT_LT(b.outside_after, b.outside_before);
+}
+
+namespace {
+// Misplaced points of `d` and how many lie within 1 cm of a true cloth node out of the machine
+// (in front of the panel, outside the door ring's tube: the loop's "hanging out"), camera frame.
+std::pair<std::size_t, std::size_t> misplaced_near_cloth_out(const sim::Truth& t, const Cloud& c, const machine::Difference& d) {
+  const auto& m = *t.machine;
+  std::vector<Eigen::Vector3d> out;
+  for (const auto& nodes : t.cloth_nodes)
+    for (const auto& p : nodes) {
+      const Eigen::Vector3d r = p - m.opening_centre_W;
+      const double y = r.dot(m.front_normal_W), radial = (r - y * m.front_normal_W).norm();
+      if (y > 0.005 && (radial > m.opening_radius_m + m.door_ring_wall_m || y > m.lip_depth_m + 0.005)) out.push_back(t.X_WC.inverse() * p);
+    }
+  std::size_t near = 0;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if (!d.misplaced[i]) continue;
+    double best = 1e9;
+    for (const auto& q : out) best = std::min(best, (q - c.points[i].cast<double>()).norm());
+    near += best < 0.01;
+  }
+  return {d.misplaced_count, near};
+}
+}  // namespace
+
+// The difference map's view check (machine/registration.hpp; variants/recover_view_check.yaml) on
+// a scene the loading loop left (tests/fixtures/scenes/jeans_flat_under_the_ring: seed 341 in the
+// 0.36 m cell, step 8: the jeans 85% inside and 7% out, hanging down the door ring's outer side and
+// lying on the panel under its lower lip), aligned at the true pose. Known answers, as the loop
+// found them: by the height difference nothing lies 15 mm in front of the model (the door step
+// said nothing hangs, and the episode ended with the jeans out); the view check (2 cm nearer along
+// the ray, or 35% off the model's reflectance: the jeans' albedo 0.3 on the panel's 0.7) flags the
+// drape, as many points as the door step needs to act (80), and what it flags lies on the cloth
+// out. On empty machines (seeds the model was not built from) it flags nothing.
+TEST(DrumRegistration, TheViewCheckSeesAClothLyingFlatUnderTheRing) {
+  if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
+  const auto model = sim_model();
+  ASSERT_FALSE(model.reflectance.empty()) << "crease model fuses the captures' intensity into the model";
+  machine::Registrar reg(model, registration_params());
+  ASSERT_TRUE(reg.has_reflectance());
+  const sim::Truth t = sim::load_truth(std::string(CREASE_SOURCE_DIR) + "/tests/fixtures/scenes/jeans_flat_under_the_ring");
+  ASSERT_TRUE(t.machine);
+  const Cloud c = render(t, 341502);  // the loop's second door view of seed 341
+  machine::DifferenceParams depth_only, with_reflectance;  // the parameters of variants/recover_view_check.yaml
+  with_reflectance.view_threshold_m = 0.02;
+  with_reflectance.reflectance_contrast = 0.35;
+  const auto a = reg.difference(c, truth_X_CM(t), depth_only);
+  const auto b = reg.difference(c, truth_X_CM(t), with_reflectance);
+  const auto [na, na_near] = misplaced_near_cloth_out(t, c, a);
+  const auto [nb, nb_near] = misplaced_near_cloth_out(t, c, b);
+  std::printf("depth only: %zu misplaced (%zu on the cloth out); with the view check: %zu (%zu on it; %zu compared, %zu by the view)\n", na,
+              na_near, nb, nb_near, b.view_compared, b.view_misplaced);
+  EXPECT_LT(na, 80u) << "depth alone does not see it (the door step's min_points)";
+  EXPECT_EQ(a.view_compared, 0u) << "off by default";
+  EXPECT_GT(b.view_compared, 1000u);
+  EXPECT_GE(b.view_misplaced, 80u);
+  EXPECT_GE(static_cast<double>(nb_near), 0.9 * static_cast<double>(nb)) << "and what it flags lies on the cloth";
+  for (std::uint64_t seed : {2000u, 2001u, 2002u}) {
+    sim::SceneSpec spec;
+    spec.kind = sim::SceneKind::drum_empty;
+    spec.seed = seed;
+    const auto e = sim::cached_scene(spec);
+    const Cloud ce = render(*e, seed);
+    const auto de = reg.difference(ce, truth_X_CM(*e), with_reflectance);
+    std::printf("%s: %zu compared, %zu by the view\n", spec.id().c_str(), de.view_compared, de.view_misplaced);
+    EXPECT_GT(de.view_compared, 1000u);
+    EXPECT_EQ(de.view_misplaced, 0u) << spec.id();
+  }
+}
+
+// The view check's intensity half needs a model with reflectance: a model without one is refused
+// when the stage is configured, saying what is missing and how to get it; the range half alone
+// (view_threshold) takes any model.
+TEST(DrumRegistration, TheReflectanceCheckRefusesAModelWithoutReflectance) {
+  if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
+  machine::MachineModel plain = sim_model();
+  plain.reflectance.clear();
+  const fs::path dir = fs::temp_directory_path() / ("crease_plain_model_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  machine::save_model((dir / "plain.pcd").string(), plain);
+  Registry registry({CREASE_PLUGIN_DIR});
+  auto configure = [&](double contrast, double view) {
+    const fs::path f = dir / "door.yaml";
+    std::ofstream(f) << "crease: 1\nname: door\nsource:\n  plugin: picoflexx\n  params: {scene: drum_empty, seed: 1, frames: 1}\n"
+                     << "stages:\n  - id: segment\n    plugin: drum_registration\n    params: {model: " << (dir / "plain.pcd").string()
+                     << ", reflectance_contrast: " << contrast << ", view_threshold: " << view << "}\n";
+    Pipeline pipeline(load_pipeline(f.string(), registry, LoadOptions{}));  // stages are configured here
+  };
+  try {
+    configure(0.35, 0.02);
+    ADD_FAILURE() << "a model without reflectance was accepted for the reflectance check";
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("no reflectance"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("plain.pcd"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("crease model"), std::string::npos) << msg;
+  }
+  EXPECT_NO_THROW(configure(0.0, 0.02));
+  fs::remove_all(dir);
 }

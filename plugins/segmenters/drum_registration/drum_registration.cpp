@@ -98,6 +98,9 @@ struct Params {
   double inside_margin = machine::DifferenceParams().inside_margin_m;
   long long min_component_points = machine::DifferenceParams().min_component_points;
   double max_distance = machine::DifferenceParams().max_distance_m;
+  double view_threshold = machine::DifferenceParams().view_threshold_m;
+  double reflectance_contrast = machine::DifferenceParams().reflectance_contrast;
+  long long view_min_points = machine::DifferenceParams().view_min_points;
   long long icp_max_points = machine::RegistrationParams().icp_max_points;
   long long min_points = 80;
   double watch_below = 0.15;
@@ -143,6 +146,15 @@ struct Params {
     a.real("inside_margin", inside_margin, "m", 0.0, 0.5,
            "points deeper than this behind the front are inside the drum: not misplaced");
     a.integer("min_component_points", min_component_points, 1, 100000, "smaller blobs of differing pixels are noise");
+    a.real("view_threshold", view_threshold, "m", 0.0, 0.5,
+           "beyond the paper, the view check: the aligned model as the camera sees it; on the front outside the door "
+           "opening, a point this much nearer the camera than the model's surface along its ray is misplaced (cloth "
+           "hanging down the door ring's outer side, within the height of the ring's column on the front plane). 0 = off");
+    a.real("reflectance_contrast", reflectance_contrast, "", 0.0, 0.9,
+           "view check: a point on the model's surface whose intensity is off the model's reflectance there by more than "
+           "this fraction (darker or brighter, after one gain per view) is misplaced (cloth lying flat on the panel); needs "
+           "a model with reflectance (crease model from captures with intensity) and a cloud with intensity. 0 = off");
+    a.integer("view_min_points", view_min_points, 1, 100000, "view check: smaller blobs are not cloth");
     a.real("max_distance", max_distance, "m", 0.01, 5.0,
            "difference map: points farther than this from every model point are unmodelled, not compared");
     a.integer("icp_max_points", icp_max_points, 100, 1000000,
@@ -215,6 +227,9 @@ class DrumRegistration final : public Stage {
     diff_.inside_margin_m = params.inside_margin;
     diff_.min_component_points = static_cast<int>(params.min_component_points);
     diff_.max_distance_m = params.max_distance;
+    diff_.view_threshold_m = params.view_threshold;
+    diff_.reflectance_contrast = params.reflectance_contrast;
+    diff_.view_min_points = static_cast<int>(params.view_min_points);
     min_points_ = static_cast<std::size_t>(params.min_points);
     watch_below_ = params.watch_below;
     min_watch_coverage_ = params.min_watch_coverage;
@@ -223,6 +238,10 @@ class DrumRegistration final : public Stage {
     registrar_ = std::make_unique<machine::Registrar>(machine::load_model(machine::find_model(params.model)), r);
     if (start_ == "known_pose" && !registrar_->model().X_WM)
       throw Error("start: known_pose needs the model's pose in the world (X_WM in " + machine::sidecar_path(params.model) + ")");
+    if (diff_.reflectance_contrast > 0 && !registrar_->has_reflectance())
+      throw Error("reflectance_contrast: the machine model '" + registrar_->model().path +
+                  "' has no reflectance (its intensity field is empty or zero); rebuild it with `crease model` from captures that "
+                  "carry intensity, or set reflectance_contrast: 0");
   }
 
   void process(StageContext& ctx) override {
@@ -291,6 +310,10 @@ class DrumRegistration final : public Stage {
     machine::Difference d = registrar_->difference(c, reg.X_CM, diff_);
     rep.set("difference_ms", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count());
     rep.set("misplaced_points", static_cast<double>(d.misplaced_count));
+    if (diff_.view_threshold_m > 0 || diff_.reflectance_contrast > 0) {
+      rep.set("view_compared", static_cast<double>(d.view_compared));
+      rep.set("view_points", static_cast<double>(d.view_misplaced));
+    }
     ScalarField height, difference;
     height.unit = difference.unit = "m";
     height.values.assign(c.size(), std::numeric_limits<float>::quiet_NaN());

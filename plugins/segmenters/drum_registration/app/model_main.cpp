@@ -9,6 +9,7 @@
 //   --front-plane, --opening-centre, --opening-radius, --drum-centre and --drum-axis; without
 //   them only the points are written, and drum_registration refuses the model until a
 //   <model>.yaml is written by hand (docs/05-recover-a-hanging-cloth.md).
+// - Captures that carry intensity also give the model its reflectance (machine/model.hpp).
 #include <cloud_io.hpp>
 #include <crease/error.hpp>
 #include <crease/machine/registration.hpp>
@@ -104,6 +105,12 @@ int run(int argc, char** argv) {
   const auto captures = expand(inputs);
   machine::MachineModel model;
   std::vector<Eigen::Vector3f> fused;
+  std::vector<machine::ReflectanceSample> samples;  // for the model's reflectance, from captures with intensity
+  auto sample = [&](const Cloud& c, std::size_t i, const Eigen::Isometry3d& X_MC) {
+    if (c.intensity.size() != c.size() || !(c.intensity[i] > 0)) return;
+    const Eigen::Vector3d p = c.points[i].cast<double>();
+    samples.push_back({(X_MC * p).cast<float>(), (X_MC.linear() * p.normalized()).cast<float>(), static_cast<float>(c.intensity[i] * p.squaredNorm())});
+  };
   const bool datasets = fs::is_directory(captures.front());
   if (datasets) {
     std::optional<sim::MachineGeometry> geom;
@@ -117,7 +124,7 @@ int run(int argc, char** argv) {
       const Cloud c = io::read_cloud((dir / "cloud.pcd").string());
       const Eigen::Isometry3d X_MC = t.machine->X_WM.inverse() * t.X_WC;
       for (std::size_t i = 0; i < c.size(); ++i)
-        if (c.valid(i)) fused.push_back((X_MC * c.points[i].cast<double>()).cast<float>());
+        if (c.valid(i)) fused.push_back((X_MC * c.points[i].cast<double>()).cast<float>()), sample(c, i, X_MC);
       std::cerr << "  " << dir.filename().string() << ": " << c.count_valid() << " points\n";
     }
     const Eigen::Isometry3d X_MW = geom->X_WM.inverse();
@@ -131,7 +138,7 @@ int run(int argc, char** argv) {
   } else {
     const Cloud first = io::read_cloud(captures.front().string());
     for (std::size_t i = 0; i < first.size(); ++i)
-      if (first.valid(i)) fused.push_back(first.points[i]);
+      if (first.valid(i)) fused.push_back(first.points[i]), sample(first, i, Eigen::Isometry3d::Identity());
     if (captures.size() > 1) {
       machine::MachineModel ref;
       ref.points = fused;
@@ -144,7 +151,7 @@ int run(int argc, char** argv) {
         auto r = reg.cold(c);
         if (!r.ok) throw InputError("crease model: '" + captures[k].string() + "' does not register onto the first capture: " + r.reason);
         for (std::size_t i = 0; i < c.size(); ++i)
-          if (c.valid(i)) fused.push_back((r.X_CM.inverse() * c.points[i].cast<double>()).cast<float>());
+          if (c.valid(i)) fused.push_back((r.X_CM.inverse() * c.points[i].cast<double>()).cast<float>()), sample(c, i, r.X_CM.inverse());
         std::cerr << "  " << captures[k].filename().string() << ": registered, fitness " << r.fitness << "\n";
       }
     }
@@ -162,6 +169,8 @@ int run(int argc, char** argv) {
     }
   }
   model.points = machine::voxel_downsample(fused, voxel);
+  // The reflectance: each model point's median over the captured points nearest to it.
+  if (!samples.empty()) model.reflectance = machine::fuse_reflectance(model.points, samples, 0.02, voxel);
   model.path = output;
   machine::save_model(output, model);
   if (!datasets && geometry.size() != 5) {

@@ -9,6 +9,8 @@
 #include <pcl/point_types.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -145,13 +147,49 @@ std::vector<Eigen::Vector3f> estimate_normals(const std::vector<Eigen::Vector3f>
   return normals;
 }
 
+std::vector<float> fuse_reflectance(const std::vector<Eigen::Vector3f>& model_points, const std::vector<ReflectanceSample>& samples,
+                                    double normal_radius_m, double max_distance_m) {
+  std::vector<float> out(model_points.size(), 0.f);
+  if (model_points.empty() || samples.empty()) return out;
+  const auto normals = estimate_normals(model_points, normal_radius_m, Eigen::Vector3f::Zero());
+  PointsAdaptor ad{model_points};
+  Tree tree(3, ad, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+  tree.buildIndex();
+  std::vector<std::vector<float>> values(model_points.size());
+  const float max2 = static_cast<float>(max_distance_m * max_distance_m);
+  const float min_cos = static_cast<float>(std::cos(70.0 * M_PI / 180.0));
+  for (const auto& s : samples) {
+    std::uint32_t idx = 0;
+    float d2 = 0;
+    nanoflann::KNNResultSet<float, std::uint32_t> rs(1);
+    rs.init(&idx, &d2);
+    tree.findNeighbors(rs, s.point_M.data(), nanoflann::SearchParams());
+    if (d2 > max2 || !normals[idx].allFinite() || !(s.intensity_r2 > 0)) continue;
+    const float cosine = std::abs(normals[idx].dot(s.ray_M));
+    if (cosine < min_cos) continue;
+    values[idx].push_back(s.intensity_r2 / cosine);
+  }
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    auto& v = values[i];
+    if (v.empty()) continue;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    out[i] = v[v.size() / 2];
+  }
+  return out;
+}
+
 MachineModel load_model(const std::string& path, bool geometry_required) {
   MachineModel m;
   m.path = path;
   if (path.empty()) throw InputError("machine model: no path given");
   const Cloud c = io::read_cloud(path);  // throws InputError naming the path
+  const bool has_reflectance =
+      c.intensity.size() == c.size() && std::any_of(c.intensity.begin(), c.intensity.end(), [](float v) { return v > 0; });
   for (std::size_t i = 0; i < c.size(); ++i)
-    if (c.valid(i) && c.points[i].allFinite()) m.points.push_back(c.points[i]);
+    if (c.valid(i) && c.points[i].allFinite()) {
+      m.points.push_back(c.points[i]);
+      if (has_reflectance) m.reflectance.push_back(std::isfinite(c.intensity[i]) ? c.intensity[i] : 0.f);
+    }
   if (m.points.size() < 500)
     throw InputError("machine model '" + path + "' has " + std::to_string(m.points.size()) +
                      " valid points; a model of the machine front needs at least 500");
@@ -242,6 +280,12 @@ MachineModel load_model(const std::string& path, bool geometry_required) {
 void save_model(const std::string& path, const MachineModel& model) {
   Cloud c;
   c.points = model.points;
+  if (!model.reflectance.empty()) {
+    if (model.reflectance.size() != model.points.size())
+      throw Error("machine model: " + std::to_string(model.reflectance.size()) + " reflectance values for " +
+                  std::to_string(model.points.size()) + " points");
+    c.intensity = model.reflectance;  // the PCD's intensity field (unsigned 16 bit: rounded)
+  }
   c.width = static_cast<std::uint32_t>(c.points.size());
   c.height = 1;
   c.frame_id = "machine";

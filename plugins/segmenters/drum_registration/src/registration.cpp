@@ -95,6 +95,7 @@ struct Registrar::Impl {
   RegistrationParams p;
   // ICP target: the model at full resolution with normals, in a nanoflann tree (built once).
   std::vector<Eigen::Vector3f> icp_points, icp_normals;
+  std::vector<float> icp_reflectance;  // per ICP point: the mean of the model points' nearest to it (empty: none)
   PointsAdaptor icp_adaptor;
   std::unique_ptr<Tree> icp_tree;
   // Global-step target: downsampled model with normals and FPFH (built once).
@@ -577,6 +578,25 @@ Registrar::Registrar(const MachineModel& model, const RegistrationParams& params
   I.icp_adaptor.pts = &I.icp_points;
   I.icp_tree = std::make_unique<Tree>(3, I.icp_adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
   I.icp_tree->buildIndex();
+  // The model's reflectance carried onto the ICP points (the difference map's reflectance check).
+  if (!model.reflectance.empty()) {
+    if (model.reflectance.size() != model.points.size())
+      throw InputError("machine model '" + model.path + "': " + std::to_string(model.reflectance.size()) + " reflectance values for " +
+                       std::to_string(model.points.size()) + " points");
+    std::vector<double> sum(I.icp_points.size(), 0.0);
+    std::vector<int> count(I.icp_points.size(), 0);
+    for (std::size_t i = 0; i < model.points.size(); ++i) {
+      if (!(model.reflectance[i] > 0)) continue;
+      float d2 = 0;
+      const std::uint32_t idx = I.nearest(model.points[i], d2);
+      if (d2 > 1e-4f) continue;  // 1 cm
+      sum[idx] += model.reflectance[i];
+      ++count[idx];
+    }
+    I.icp_reflectance.assign(I.icp_points.size(), 0.f);
+    for (std::size_t k = 0; k < sum.size(); ++k)
+      if (count[k] > 0) I.icp_reflectance[k] = static_cast<float>(sum[k] / count[k]);
+  }
   // Template target: the model's class maps on its front plane.
   {
     Eigen::Vector3d u, v;
@@ -620,6 +640,7 @@ Registrar::Registrar(const MachineModel& model, const RegistrationParams& params
 
 Registrar::~Registrar() = default;
 const MachineModel& Registrar::model() const { return impl_->model; }
+bool Registrar::has_reflectance() const { return !impl_->icp_reflectance.empty(); }
 const RegistrationParams& Registrar::params() const { return impl_->p; }
 
 namespace {
@@ -906,7 +927,141 @@ Difference Registrar::difference(const Cloud& cloud, const Eigen::Isometry3d& X_
       ++d.misplaced_count;
     }
   }
+  if (p.view_threshold_m > 0 || (p.reflectance_contrast > 0 && !I.icp_reflectance.empty())) view_check(cloud, X_CM, p, d);
   return d;
+}
+
+// The view check: the aligned model seen from the camera, pixel by pixel, against the scene. The
+// paper's difference map measures heights along the front's normal, so cloth that hangs down the
+// outer side of the door ring, or lies flat on the panel, sits within the height of the ring's
+// column or the threshold and is not seen. Here each model point is put in the scene pixel whose
+// ray it lies on (the scene's own rays: the lens's distortion is in them), the nearest along the
+// ray kept: the surface the camera would see there without cloth. On the front outside the door
+// opening, a scene point nearer the camera than that surface by view_threshold is misplaced; one
+// on it, whose intensity is off the model's reflectance there (times |cos| of the incidence over
+// range^2, one gain per view: the median) by more than reflectance_contrast, darker or brighter,
+// too. Pixels on a range step of the model's view (the ring's silhouette, where a millimetre of
+// registration error is centimetres along the ray) and grazing views are left out.
+// Blobs of at least view_min_points count.
+void Registrar::view_check(const Cloud& cloud, const Eigen::Isometry3d& X_CM, const DifferenceParams& p, Difference& d) const {
+  const auto& I = *impl_;
+  const MachineModel& model = I.model;
+  const std::size_t n = cloud.size();
+  const int W = static_cast<int>(cloud.width), H = static_cast<int>(std::max<std::uint32_t>(1, cloud.height));
+  // The scene's rays as points (x/z, y/z, 0) in a tree.
+  std::vector<Eigen::Vector3f> rays;
+  std::vector<std::size_t> ray_pixel;
+  for (std::size_t i = 0; i < n; ++i)
+    if (cloud.valid(i) && cloud.points[i].z() > 0.05f) {
+      rays.emplace_back(cloud.points[i].x() / cloud.points[i].z(), cloud.points[i].y() / cloud.points[i].z(), 0.f);
+      ray_pixel.push_back(i);
+    }
+  if (rays.size() < 100) return;
+  PointsAdaptor ad{&rays};
+  Tree tree(3, ad, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+  tree.buildIndex();
+  // A pixel's angular size: the median gap to the next valid pixel's ray along a row.
+  std::vector<float> gaps;
+  for (std::size_t k = 0; k + 1 < rays.size(); k += 37)
+    if (ray_pixel[k + 1] == ray_pixel[k] + 1) gaps.push_back((rays[k + 1] - rays[k]).norm());
+  if (gaps.empty()) return;
+  std::nth_element(gaps.begin(), gaps.begin() + static_cast<std::ptrdiff_t>(gaps.size() / 2), gaps.end());
+  const float gap = gaps[gaps.size() / 2];
+  // The model's view: per pixel the nearest model point along its ray (index into the ICP
+  // points). Each point covers the pixels within its own spacing around its ray, so that the
+  // view has no holes between the points.
+  const float spacing = static_cast<float>(std::max(0.003, I.p.icp_voxel_m * 0.5));
+  const float inf = std::numeric_limits<float>::infinity();
+  std::vector<float> model_range(n, inf);
+  std::vector<std::int32_t> model_point(n, -1);
+  std::vector<std::pair<std::uint32_t, float>> hits;
+  nanoflann::SearchParams sp;
+  sp.sorted = false;
+  for (std::size_t k = 0; k < I.icp_points.size(); ++k) {
+    const Eigen::Vector3f q = (X_CM * I.icp_points[k].cast<double>()).cast<float>();
+    if (q.z() <= 0.05f) continue;
+    const Eigen::Vector3f r(q.x() / q.z(), q.y() / q.z(), 0.f);
+    const float range = q.norm(), radius = std::max(0.75f * gap, 0.75f * spacing / q.z());
+    hits.clear();
+    tree.radiusSearch(r.data(), radius * radius, hits, sp);
+    for (const auto& [idx, d2] : hits) {
+      const std::size_t px = ray_pixel[idx];
+      if (range < model_range[px]) model_range[px] = range, model_point[px] = static_cast<std::int32_t>(k);
+    }
+  }
+  auto at = [&](int r, int c) { return static_cast<std::size_t>(r) * cloud.width + static_cast<std::size_t>(c); };
+  // A range step to a neighbour in the model's view (the ring's silhouette), or the model unseen
+  // there. Steps in the scene are the cloth's own edges and folds: not left out.
+  auto silhouette = [&](std::size_t i) {
+    const int r = static_cast<int>(i / cloud.width), c = static_cast<int>(i % cloud.width);
+    const float zm = model_range[i];
+    for (int dr = -1; dr <= 1; ++dr)
+      for (int dc = -1; dc <= 1; ++dc) {
+        const int rr = r + dr, cc = c + dc;
+        if (rr < 0 || cc < 0 || rr >= H || cc >= W) return true;
+        const std::size_t j = at(rr, cc);
+        if (!(model_range[j] < inf) || std::abs(model_range[j] - zm) > 0.01f) return true;
+      }
+    return false;
+  };
+  const Eigen::Vector3d o = X_CM * model.opening_centre, nC = d.front_C.normal;
+  const bool use_intensity = p.reflectance_contrast > 0 && !I.icp_reflectance.empty() && cloud.intensity.size() == n;
+  std::vector<std::size_t> on_surface, nearer;
+  std::vector<double> ratio;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!cloud.valid(i) || d.misplaced[i] || model_point[i] < 0) continue;
+    const Eigen::Vector3d q = cloud.points[i].cast<double>();
+    if (d.front_C.signed_distance(q) <= -p.inside_margin_m) continue;  // inside the drum
+    const Eigen::Vector3d rel = q - o;
+    if ((rel - rel.dot(nC) * nC).norm() < model.opening_radius_m) continue;  // in the opening: cloth there is not out
+    const auto k = static_cast<std::size_t>(model_point[i]);
+    const Eigen::Vector3d normal = X_CM.linear() * I.icp_normals[k].cast<double>();
+    const double cosine = std::abs(normal.dot(q.normalized()));
+    if (silhouette(i)) continue;
+    if (cosine < std::cos(70.0 * M_PI / 180.0)) continue;
+    ++d.view_compared;
+    const double ahead = model_range[i] - q.norm();
+    if (p.view_threshold_m > 0 && ahead > p.view_threshold_m) {
+      nearer.push_back(i);
+    } else if (use_intensity && std::abs(ahead) < p.threshold_m && I.icp_reflectance[k] > 0 && cloud.intensity[i] > 0 &&
+               normal.dot(nC) > std::cos(20.0 * M_PI / 180.0)) {  // faces parallel to the front only: on edges and walls the
+                                                                      // model's smoothed normal predicts the shading badly
+      on_surface.push_back(i);
+      ratio.push_back(cloud.intensity[i] * q.squaredNorm() / (I.icp_reflectance[k] * cosine));
+    }
+  }
+  cv::Mat mask(H, W, CV_8U, cv::Scalar(0));
+  for (const std::size_t i : nearer) mask.at<uchar>(static_cast<int>(i / cloud.width), static_cast<int>(i % cloud.width)) = 1;
+  if (on_surface.size() >= 100) {
+    std::vector<double> sorted = ratio;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+    const double gain = sorted[sorted.size() / 2];
+    const double low = 1.0 - p.reflectance_contrast, high = 1.0 / low;
+    if (gain > 0)
+      for (std::size_t k = 0; k < on_surface.size(); ++k) {
+        const double r = ratio[k] / gain;
+        if (r < low || r > high) mask.at<uchar>(static_cast<int>(on_surface[k] / cloud.width), static_cast<int>(on_surface[k] % cloud.width)) = 1;
+      }
+  }
+  // Blobs: the flagged pixels joined across the gaps the left-out pixels leave (a 5 x 5 closing),
+  // each counting its flagged pixels only.
+  cv::Mat joined;
+  cv::morphologyEx(mask, joined, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
+  cv::Mat labels;
+  const int nl = cv::connectedComponents(joined, labels, 8, CV_32S);
+  std::vector<int> flagged(static_cast<std::size_t>(nl), 0);
+  for (std::size_t i = 0; i < n; ++i)
+    if (mask.at<uchar>(static_cast<int>(i / cloud.width), static_cast<int>(i % cloud.width)))
+      ++flagged[static_cast<std::size_t>(labels.at<int>(static_cast<int>(i / cloud.width), static_cast<int>(i % cloud.width)))];
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!mask.at<uchar>(static_cast<int>(i / cloud.width), static_cast<int>(i % cloud.width))) continue;
+    const int l = labels.at<int>(static_cast<int>(i / cloud.width), static_cast<int>(i % cloud.width));
+    if (l > 0 && flagged[static_cast<std::size_t>(l)] >= p.view_min_points) {
+      d.misplaced[i] = 1;
+      ++d.misplaced_count;
+      ++d.view_misplaced;
+    }
+  }
 }
 
 std::pair<double, double> pose_error(const MachineModel& model, const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {

@@ -13,6 +13,12 @@
 //
 // A user-supplied PCD/PLY without a sidecar is accepted when the geometry is given otherwise
 // (the drum_registration parameters); `crease model` writes both files.
+//
+// The model's `intensity` field, when not all zero, is each point's reflectance as the
+// captures saw it (intensity x range^2 / |cos| of the incidence angle, the amplitude's falloff
+// undone; `crease model` fuses it from captures that carry intensity): what the machine's own
+// surface returns, so a cloth lying flat on it, within the depth threshold, still shows by its
+// albedo (drum_registration's `reflectance_contrast`).
 #include <crease/types.hpp>
 #include <optional>
 #include <string>
@@ -23,6 +29,7 @@ namespace crease::machine {
 struct MachineModel {
   std::vector<Eigen::Vector3f> points;   // M frame, m
   std::vector<Eigen::Vector3f> normals;  // unit, facing out of the machine (toward the viewer)
+  std::vector<float> reflectance;        // per point (see above); empty when the captures carried no intensity
   Plane front;                           // in M, normal out of the machine
   Eigen::Vector3d opening_centre = Eigen::Vector3d::Zero();
   double opening_radius_m = 0.15;
@@ -46,12 +53,26 @@ std::string sidecar_path(const std::string& model_path);
 MachineModel load_model(const std::string& path, bool geometry_required = true);
 bool has_sidecar(const std::string& model_path);
 
-/// Writes the points as binary PCD (x y z normal_x normal_y normal_z) and the sidecar.
+/// Writes the points (the reflectance, when there is one, as the intensity field) as binary PCD,
+/// and the sidecar.
 void save_model(const std::string& path, const MachineModel& model);
 
 /// Normals for `points` by PCA over a radius neighbourhood, oriented toward `viewpoint`.
 std::vector<Eigen::Vector3f> estimate_normals(const std::vector<Eigen::Vector3f>& points, double radius_m,
                                               const Eigen::Vector3f& viewpoint);
+
+/// One captured point for the model's reflectance: where it lies (M), the unit ray from the
+/// capture's camera to it (M), and its intensity times its squared range.
+struct ReflectanceSample {
+  Eigen::Vector3f point_M = Eigen::Vector3f::Zero(), ray_M = Eigen::Vector3f::UnitZ();
+  float intensity_r2 = 0;
+};
+/// Per model point, the median over the samples nearest to it (within `max_distance_m`) of
+/// intensity x range^2 / |cos| of the angle between the ray and the model's normal there (normals
+/// over `normal_radius_m`); samples seen at more than 70 deg from the normal are left out (their
+/// amplitude is mostly the edge's). 0 where no sample is left.
+std::vector<float> fuse_reflectance(const std::vector<Eigen::Vector3f>& model_points, const std::vector<ReflectanceSample>& samples,
+                                    double normal_radius_m, double max_distance_m);
 
 /// Voxel-grid downsampling (PCL VoxelGrid): one centroid per occupied cell.
 std::vector<Eigen::Vector3f> voxel_downsample(const std::vector<Eigen::Vector3f>& points, double voxel_m);

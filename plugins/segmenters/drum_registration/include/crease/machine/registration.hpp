@@ -120,8 +120,11 @@ class Registrar {
   const RegistrationParams& params() const;
   /// The difference map of `cloud` against the model aligned at X_CM (see difference_map).
   Difference difference(const Cloud& cloud, const Eigen::Isometry3d& X_CM, const DifferenceParams& params) const;
+  /// Whether the model carries a reflectance (for the difference map's reflectance check).
+  bool has_reflectance() const;
 
  private:
+  void view_check(const Cloud& cloud, const Eigen::Isometry3d& X_CM, const DifferenceParams& params, Difference& d) const;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
@@ -133,12 +136,23 @@ struct DifferenceParams {
   double inside_margin_m = 0.01; // points deeper than this behind the front plane are inside the drum: not misplaced
   int min_component_points = 30; // smaller image blobs of differing points are noise
   double max_distance_m = 0.3;   // a point farther than this from every model point is not compared (unmodelled)
+  /// The view check (Registrar::difference, beyond the paper): the aligned model as the camera
+  /// sees it, pixel by pixel. On the front outside the door opening, a point this much nearer the
+  /// camera than the model's surface along its ray is misplaced (0 = off) ...
+  double view_threshold_m = 0.0;
+  /// ... and one on that surface whose intensity is off the model's reflectance by more than this
+  /// fraction (darker: under 1 - c times; brighter: over 1 / (1 - c)); needs a model with
+  /// reflectance and a cloud with intensity. 0 = off.
+  double reflectance_contrast = 0.0;
+  int view_min_points = 80;  // smaller blobs of such points are not cloth
 };
 
 struct Difference {
   std::vector<float> difference;        // per cloud point: scene height - model height on the front plane (m); NaN = not compared
   std::vector<std::uint8_t> misplaced;  // per cloud point
   std::size_t misplaced_count = 0;
+  std::size_t view_compared = 0;   // points the view check compared (0: it did not run)
+  std::size_t view_misplaced = 0;  // of the misplaced, those only the view check found
   Plane front_C;                        // the aligned model's front plane, camera frame, normal toward the camera
 };
 
