@@ -9,19 +9,20 @@
 # The load is the Baxter's own motion from its door pose, rehearsed for the deepest load it
 # reaches with its forearm clear of the door ring, up to the 36 cm asked; `motion: scripted`
 # moves the cloth without the arm. So the cell decides how deep a load goes: the machine stands
-# 0.40 m ahead of the door camera with its opening 4 cm above the camera's height, and the arm
-# loads 26-30 cm deep with a 16 cm rise. Seeds 341-350: 5.00 grasps per episode (4.30 bin + 0.70
-# door) against 6.30 with the machine 0.46 m ahead and 4 cm below (loads 18-22 cm) and 7.90 at
-# 0.56 m (8-12 cm); unseen 351-360: 7.00 against 7.70, 8/10 complete against 5/10. 0.40 m
-# and 4 cm below: the door step's grasps go low, into the ring.
-# docs/09, "The load on the arm" and "A nearer, higher machine".
+# 0.36 m ahead of the door camera with its opening 4 cm above the camera's height (since session
+# 26; load_machine_040.yaml is the 0.40 m cell before it), and the arm loads 30-34 cm deep. Seeds
+# 341-360, the same code: 5.20 grasps per episode (4.60 bin + 0.60 door) against 5.85 at 0.40 m
+# (26-30 cm), fewer on 8 seeds, more on 3, 16/20 complete against 17/20 (every incomplete episode
+# in either cell: a drape the door view does not see); with the door ring check, 5.05.
+# docs/09, "The load on the arm", "A nearer, higher machine", "A nearer machine still" and "The
+# door ring check and the nearer machine on 20 seeds".
 #   crease task pipelines/tasks/load_machine.yaml --episodes 10
 crease: 1
 name: load_machine
 description: bin -> washing machine, with recovery of hanging clothes
 world:
   bin: {clothes: [towel, small_towel, shirt, jeans]}
-  machine: {door_distance: 0.40, door_below_camera: -0.04}   # the opening 0.40 m ahead of the door camera, 4 cm above it
+  machine: {door_distance: 0.36, door_below_camera: -0.04}   # the opening 0.36 m ahead of the door camera, 4 cm above it
   seed: 1
 pipelines:
   pick: pick.yaml

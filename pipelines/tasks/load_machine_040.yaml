@@ -1,15 +1,15 @@
-# The loading loop of load_machine.yaml in a nearer cell: the machine 0.36 m ahead of the door
-# camera, not 0.40 m, so the arm's loads reach 32 cm past the front instead of 26-30 cm (session
-# 23: only a deeper load leaves less hanging out). Everything else is load_machine.yaml's. Measured
-# on seeds 341-350 against the 0.40 m cell in docs/09 ("A nearer machine still"); not the default
-# until unseen seeds say so.
-#   crease task pipelines/tasks/load_machine_036.yaml --seed 341 --episodes 10
+# The loading loop of load_machine.yaml in the cell it had until session 26: the machine 0.40 m
+# ahead of the door camera, not 0.36 m, so the arm's loads reach 26-30 cm past the front instead of
+# 30-34 cm. Everything else is load_machine.yaml's. Seeds 341-360 (docs/09, "The door ring check
+# and the nearer machine on 20 seeds"): 5.85 grasps per episode against 5.20 at 0.36 m (before the
+# ring check), 17/20 complete against 16/20.
+#   crease task pipelines/tasks/load_machine_040.yaml --seed 341 --episodes 10
 crease: 1
-name: load_machine_036
-description: bin -> washing machine, with recovery of hanging clothes; the machine 4 cm nearer (0.36 m)
+name: load_machine_040
+description: bin -> washing machine, with recovery of hanging clothes; the machine 0.40 m ahead (the cell until session 26)
 world:
   bin: {clothes: [towel, small_towel, shirt, jeans]}
-  machine: {door_distance: 0.36, door_below_camera: -0.04}   # the opening 0.36 m ahead of the door camera, 4 cm above it
+  machine: {door_distance: 0.40, door_below_camera: -0.04}   # the opening 0.40 m ahead of the door camera, 4 cm above it
   seed: 1
 pipelines:
   pick: pick.yaml
