@@ -1318,6 +1318,49 @@ TEST(DrumRegistration, TheViewCheckSeesAClothLyingFlatUnderTheRing) {
   }
 }
 
+// A drape whose tip curls off the front is one blob for both tests: the view check counts the
+// height test's pixels in the blobs it joins (tests/fixtures/scenes/jeans_tongue_under_the_ring:
+// seed 350 in the 0.36 m cell, step 10, the jeans 5% out as a tongue under the door ring's lower
+// lip; the scene's other clothes, all inside the drum, left out). Known answers, as the loop found
+// them: by height 45 points lie 15 mm in front of the model (here, the jeans alone in one noise
+// draw: 32), too few for the door step (80), and the episode ended with the jeans out. The view
+// flags the tongue's flat part above its tip, a blob too small alone (53, under 80); joined with
+// the tip, the two are as many as the door step needs, and they lie on the cloth out.
+TEST(DrumRegistration, TheViewCheckJoinsTheHeightTestsPixelsToItsBlobs) {
+  if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
+  const auto model = sim_model();
+  machine::Registrar reg(model, registration_params());
+  const sim::Truth t = sim::load_truth(std::string(CREASE_SOURCE_DIR) + "/tests/fixtures/scenes/jeans_tongue_under_the_ring");
+  ASSERT_TRUE(t.machine);
+  ASSERT_EQ(t.cloth_nodes.size(), 1u);
+  const Cloud c = render(t, 350503);  // the loop's third door view of seed 350
+  machine::DifferenceParams depth_only, view;  // the parameters of variants/recover_view_check.yaml
+  view.view_threshold_m = 0.02;
+  view.reflectance_contrast = 0.35;
+  const auto a = reg.difference(c, truth_X_CM(t), depth_only);
+  const auto b = reg.difference(c, truth_X_CM(t), view);
+  const auto [na, na_near] = misplaced_near_cloth_out(t, c, a);
+  const auto [nb, nb_near] = misplaced_near_cloth_out(t, c, b);
+  std::printf("depth only: %zu misplaced (%zu on the cloth out); with the view check: %zu (%zu on it, %zu by the view)\n", na, na_near, nb,
+              nb_near, b.view_misplaced);
+  EXPECT_GT(na, 20u) << "the tongue's tip stands off the front";
+  EXPECT_LT(na, 80u) << "depth alone flags too few for the door step (min_points)";
+  EXPECT_GT(b.view_misplaced, 0u);
+  EXPECT_LT(b.view_misplaced, 80u) << "the view's own blob is under view_min_points: only joined with the tip does it count";
+  EXPECT_GE(nb, 80u);
+  EXPECT_GE(static_cast<double>(nb_near), 0.9 * static_cast<double>(nb)) << "and what it flags lies on the cloth";
+  // The view check's verdicts, pixel by pixel, for its debug image (view_check.png).
+  ASSERT_EQ(b.view_class.size(), c.size());
+  std::size_t by_view = 0, by_height = 0;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    by_view += b.view_class[i] == static_cast<std::uint8_t>(machine::ViewClass::misplaced_view);
+    by_height += b.view_class[i] == static_cast<std::uint8_t>(machine::ViewClass::flagged_height);
+  }
+  EXPECT_EQ(by_view, b.view_misplaced);
+  EXPECT_EQ(by_height + by_view, nb);
+  EXPECT_TRUE(a.view_class.empty()) << "the check is off by default";
+}
+
 // The view check's intensity half needs a model with reflectance: a model without one is refused
 // when the stage is configured, saying what is missing and how to get it; the range half alone
 // (view_threshold) takes any model.

@@ -333,6 +333,7 @@ class DrumRegistration final : public Stage {
         cv::line(img, vis::to_pixel(*K, oc), vis::to_pixel(*K, dc), {255, 0, 255}, 2);
       }
       vis::save_png(ctx.debug_path("misplaced.png"), img);
+      if (!d.view_class.empty()) vis::save_png(ctx.debug_path("view_check.png"), view_check_image(c, d.view_class));
     }
     std::optional<Look> look;
     if (d.misplaced_count < min_points_ && watch_below_ > 0 && K) {
@@ -363,6 +364,20 @@ class DrumRegistration final : public Stage {
   }
 
  private:
+  // The view check's verdicts over the depth image: left out on the model's silhouette blue,
+  // agreeing grey, nearer than the model orange, off its reflectance yellow, flagged by the
+  // height test red, misplaced by the view magenta; uncompared pixels keep the depth.
+  static cv::Mat view_check_image(const Cloud& c, const std::vector<std::uint8_t>& cls) {
+    constexpr int scale = 3;
+    cv::Mat img = vis::depth_image(c, scale);
+    const cv::Vec3b colours[] = {{0, 0, 0}, {255, 90, 40}, {150, 150, 150}, {0, 140, 255}, {0, 230, 255}, {30, 30, 220}, {230, 40, 230}};
+    for (std::size_t i = 0; i < cls.size() && i < c.size(); ++i) {
+      if (cls[i] == 0 || cls[i] >= sizeof colours / sizeof colours[0]) continue;
+      const int r = static_cast<int>(i / c.width) * scale, col = static_cast<int>(i % c.width) * scale;
+      img(cv::Rect(col, r, scale, scale)).setTo(cv::Scalar(colours[cls[i]][0], colours[cls[i]][1], colours[cls[i]][2]));
+    }
+    return img;
+  }
   struct Look {
     Eigen::Isometry3d X_SN;  // the camera pitched down about its optical centre
     double coverage = 0, pitch_deg = 0;

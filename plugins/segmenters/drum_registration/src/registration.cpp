@@ -942,7 +942,7 @@ Difference Registrar::difference(const Cloud& cloud, const Eigen::Isometry3d& X_
 // range^2, one gain per view: the median) by more than reflectance_contrast, darker or brighter,
 // too. Pixels on a range step of the model's view (the ring's silhouette, where a millimetre of
 // registration error is centimetres along the ray) and grazing views are left out.
-// Blobs of at least view_min_points count.
+// Blobs of at least view_min_points (with the height test's pixels they touch) count.
 void Registrar::view_check(const Cloud& cloud, const Eigen::Isometry3d& X_CM, const DifferenceParams& p, Difference& d) const {
   const auto& I = *impl_;
   const MachineModel& model = I.model;
@@ -1008,7 +1008,10 @@ void Registrar::view_check(const Cloud& cloud, const Eigen::Isometry3d& X_CM, co
   const bool use_intensity = p.reflectance_contrast > 0 && !I.icp_reflectance.empty() && cloud.intensity.size() == n;
   std::vector<std::size_t> on_surface, nearer;
   std::vector<double> ratio;
+  auto& cls = d.view_class;
+  cls.assign(n, static_cast<std::uint8_t>(ViewClass::not_compared));
   for (std::size_t i = 0; i < n; ++i) {
+    if (d.misplaced[i]) cls[i] = static_cast<std::uint8_t>(ViewClass::flagged_height);
     if (!cloud.valid(i) || d.misplaced[i] || model_point[i] < 0) continue;
     const Eigen::Vector3d q = cloud.points[i].cast<double>();
     if (d.front_C.signed_distance(q) <= -p.inside_margin_m) continue;  // inside the drum
@@ -1017,12 +1020,17 @@ void Registrar::view_check(const Cloud& cloud, const Eigen::Isometry3d& X_CM, co
     const auto k = static_cast<std::size_t>(model_point[i]);
     const Eigen::Vector3d normal = X_CM.linear() * I.icp_normals[k].cast<double>();
     const double cosine = std::abs(normal.dot(q.normalized()));
-    if (silhouette(i)) continue;
+    if (silhouette(i)) {
+      cls[i] = static_cast<std::uint8_t>(ViewClass::silhouette);
+      continue;
+    }
     if (cosine < std::cos(70.0 * M_PI / 180.0)) continue;
     ++d.view_compared;
+    cls[i] = static_cast<std::uint8_t>(ViewClass::agrees);
     const double ahead = model_range[i] - q.norm();
     if (p.view_threshold_m > 0 && ahead > p.view_threshold_m) {
       nearer.push_back(i);
+      cls[i] = static_cast<std::uint8_t>(ViewClass::nearer);
     } else if (use_intensity && std::abs(ahead) < p.threshold_m && I.icp_reflectance[k] > 0 && cloud.intensity[i] > 0 &&
                normal.dot(nC) > std::cos(20.0 * M_PI / 180.0)) {  // faces parallel to the front only: on edges and walls the
                                                                       // model's smoothed normal predicts the shading badly
@@ -1040,18 +1048,26 @@ void Registrar::view_check(const Cloud& cloud, const Eigen::Isometry3d& X_CM, co
     if (gain > 0)
       for (std::size_t k = 0; k < on_surface.size(); ++k) {
         const double r = ratio[k] / gain;
-        if (r < low || r > high) mask.at<uchar>(static_cast<int>(on_surface[k] / cloud.width), static_cast<int>(on_surface[k] % cloud.width)) = 1;
+        if (r < low || r > high) {
+          mask.at<uchar>(static_cast<int>(on_surface[k] / cloud.width), static_cast<int>(on_surface[k] % cloud.width)) = 1;
+          cls[on_surface[k]] = static_cast<std::uint8_t>(ViewClass::reflectance);
+        }
       }
   }
-  // Blobs: the flagged pixels joined across the gaps the left-out pixels leave (a 5 x 5 closing),
-  // each counting its flagged pixels only.
+  // Blobs: the flagged pixels and the ones the height test flagged, joined across the gaps the
+  // left-out pixels leave (a 5 x 5 closing), each counting its flagged pixels only. The height
+  // test's pixels count too: a drape lying on the front, curled off it at its tip, is one blob
+  // (seed 350 of the 0.36 m cell: 45 pixels by height at the tip, 51 by the view above it).
+  cv::Mat both = mask.clone();
+  for (std::size_t i = 0; i < n; ++i)
+    if (d.misplaced[i]) both.at<uchar>(static_cast<int>(i / cloud.width), static_cast<int>(i % cloud.width)) = 1;
   cv::Mat joined;
-  cv::morphologyEx(mask, joined, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
+  cv::morphologyEx(both, joined, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
   cv::Mat labels;
   const int nl = cv::connectedComponents(joined, labels, 8, CV_32S);
   std::vector<int> flagged(static_cast<std::size_t>(nl), 0);
   for (std::size_t i = 0; i < n; ++i)
-    if (mask.at<uchar>(static_cast<int>(i / cloud.width), static_cast<int>(i % cloud.width)))
+    if (both.at<uchar>(static_cast<int>(i / cloud.width), static_cast<int>(i % cloud.width)))
       ++flagged[static_cast<std::size_t>(labels.at<int>(static_cast<int>(i / cloud.width), static_cast<int>(i % cloud.width)))];
   for (std::size_t i = 0; i < n; ++i) {
     if (!mask.at<uchar>(static_cast<int>(i / cloud.width), static_cast<int>(i % cloud.width))) continue;
@@ -1060,6 +1076,7 @@ void Registrar::view_check(const Cloud& cloud, const Eigen::Isometry3d& X_CM, co
       d.misplaced[i] = 1;
       ++d.misplaced_count;
       ++d.view_misplaced;
+      cls[i] = static_cast<std::uint8_t>(ViewClass::misplaced_view);
     }
   }
 }

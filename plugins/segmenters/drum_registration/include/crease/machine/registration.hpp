@@ -147,12 +147,25 @@ struct DifferenceParams {
   int view_min_points = 80;  // smaller blobs of such points are not cloth
 };
 
+/// The view check's verdict on a pixel (Difference::view_class), for its debug image.
+enum class ViewClass : std::uint8_t {
+  not_compared = 0,  // invalid, no model along the ray, inside the drum or the opening, grazing
+  silhouette,        // on a range step of the model's view: left out
+  agrees,            // compared, on the model's surface (or behind it)
+  nearer,            // nearer than the model's surface by view_threshold
+  reflectance,       // on the surface, its intensity off the model's reflectance
+  flagged_height,    // the height test flagged it already
+  misplaced_view,    // nearer or reflectance, in a blob big enough: misplaced
+};
+
 struct Difference {
   std::vector<float> difference;        // per cloud point: scene height - model height on the front plane (m); NaN = not compared
   std::vector<std::uint8_t> misplaced;  // per cloud point
   std::size_t misplaced_count = 0;
   std::size_t view_compared = 0;   // points the view check compared (0: it did not run)
   std::size_t view_misplaced = 0;  // of the misplaced, those only the view check found
+  /// Per cloud point, what the view check made of it (empty when it did not run): a ViewClass.
+  std::vector<std::uint8_t> view_class;
   Plane front_C;                        // the aligned model's front plane, camera frame, normal toward the camera
 };
 
