@@ -1271,6 +1271,37 @@ std::pair<std::size_t, std::size_t> misplaced_near_cloth_out(const sim::Truth& t
   }
   return {d.misplaced_count, near};
 }
+
+// The view check as variants/recover_view_check.yaml sets it.
+machine::DifferenceParams view_check_params() {
+  machine::DifferenceParams view;
+  view.view_threshold_m = 0.02;
+  view.reflectance_contrast = 0.35;
+  return view;
+}
+
+// A saved loop scene rendered as the loop's door view and compared with the model at the true
+// pose, by height alone and with the view check as variants/recover_view_check.yaml sets it.
+struct ViewCase {
+  sim::Truth truth;
+  Cloud cloud;
+  machine::Difference by_height, with_view;
+  std::size_t by_height_near = 0, with_view_near = 0;  // of the misplaced, those on the cloth out
+};
+ViewCase view_case(const machine::Registrar& reg, const std::string& fixture, std::uint64_t noise_seed) {
+  ViewCase v;
+  v.truth = sim::load_truth(std::string(CREASE_SOURCE_DIR) + "/tests/fixtures/scenes/" + fixture);
+  if (!v.truth.machine) throw Error(fixture + ": not a machine scene");
+  v.cloud = render(v.truth, noise_seed);
+  v.by_height = reg.difference(v.cloud, truth_X_CM(v.truth), machine::DifferenceParams{});
+  v.with_view = reg.difference(v.cloud, truth_X_CM(v.truth), view_check_params());
+  v.by_height_near = misplaced_near_cloth_out(v.truth, v.cloud, v.by_height).second;
+  v.with_view_near = misplaced_near_cloth_out(v.truth, v.cloud, v.with_view).second;
+  std::printf("%s: by height %zu misplaced (%zu on the cloth out); with the view check %zu (%zu on it; %zu compared, %zu by the view)\n",
+              fixture.c_str(), v.by_height.misplaced_count, v.by_height_near, v.with_view.misplaced_count, v.with_view_near,
+              v.with_view.view_compared, v.with_view.view_misplaced);
+  return v;
+}
 }  // namespace
 
 // The difference map's view check (machine/registration.hpp; variants/recover_view_check.yaml) on
@@ -1288,18 +1319,10 @@ TEST(DrumRegistration, TheViewCheckSeesAClothLyingFlatUnderTheRing) {
   ASSERT_FALSE(model.reflectance.empty()) << "crease model fuses the captures' intensity into the model";
   machine::Registrar reg(model, registration_params());
   ASSERT_TRUE(reg.has_reflectance());
-  const sim::Truth t = sim::load_truth(std::string(CREASE_SOURCE_DIR) + "/tests/fixtures/scenes/jeans_flat_under_the_ring");
-  ASSERT_TRUE(t.machine);
-  const Cloud c = render(t, 341502);  // the loop's second door view of seed 341
-  machine::DifferenceParams depth_only, with_reflectance;  // the parameters of variants/recover_view_check.yaml
-  with_reflectance.view_threshold_m = 0.02;
-  with_reflectance.reflectance_contrast = 0.35;
-  const auto a = reg.difference(c, truth_X_CM(t), depth_only);
-  const auto b = reg.difference(c, truth_X_CM(t), with_reflectance);
-  const auto [na, na_near] = misplaced_near_cloth_out(t, c, a);
-  const auto [nb, nb_near] = misplaced_near_cloth_out(t, c, b);
-  std::printf("depth only: %zu misplaced (%zu on the cloth out); with the view check: %zu (%zu on it; %zu compared, %zu by the view)\n", na,
-              na_near, nb, nb_near, b.view_compared, b.view_misplaced);
+  const auto v = view_case(reg, "jeans_flat_under_the_ring", 341502);  // the loop's second door view of seed 341
+  const auto& a = v.by_height;
+  const auto& b = v.with_view;
+  const std::size_t na = a.misplaced_count, nb = b.misplaced_count, nb_near = v.with_view_near;
   EXPECT_LT(na, 80u) << "depth alone does not see it (the door step's min_points)";
   EXPECT_EQ(a.view_compared, 0u) << "off by default";
   EXPECT_GT(b.view_compared, 1000u);
@@ -1311,7 +1334,7 @@ TEST(DrumRegistration, TheViewCheckSeesAClothLyingFlatUnderTheRing) {
     spec.seed = seed;
     const auto e = sim::cached_scene(spec);
     const Cloud ce = render(*e, seed);
-    const auto de = reg.difference(ce, truth_X_CM(*e), with_reflectance);
+    const auto de = reg.difference(ce, truth_X_CM(*e), view_check_params());
     std::printf("%s: %zu compared, %zu by the view\n", spec.id().c_str(), de.view_compared, de.view_misplaced);
     EXPECT_GT(de.view_compared, 1000u);
     EXPECT_EQ(de.view_misplaced, 0u) << spec.id();
@@ -1330,19 +1353,12 @@ TEST(DrumRegistration, TheViewCheckJoinsTheHeightTestsPixelsToItsBlobs) {
   if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
   const auto model = sim_model();
   machine::Registrar reg(model, registration_params());
-  const sim::Truth t = sim::load_truth(std::string(CREASE_SOURCE_DIR) + "/tests/fixtures/scenes/jeans_tongue_under_the_ring");
-  ASSERT_TRUE(t.machine);
-  ASSERT_EQ(t.cloth_nodes.size(), 1u);
-  const Cloud c = render(t, 350503);  // the loop's third door view of seed 350
-  machine::DifferenceParams depth_only, view;  // the parameters of variants/recover_view_check.yaml
-  view.view_threshold_m = 0.02;
-  view.reflectance_contrast = 0.35;
-  const auto a = reg.difference(c, truth_X_CM(t), depth_only);
-  const auto b = reg.difference(c, truth_X_CM(t), view);
-  const auto [na, na_near] = misplaced_near_cloth_out(t, c, a);
-  const auto [nb, nb_near] = misplaced_near_cloth_out(t, c, b);
-  std::printf("depth only: %zu misplaced (%zu on the cloth out); with the view check: %zu (%zu on it, %zu by the view)\n", na, na_near, nb,
-              nb_near, b.view_misplaced);
+  const auto v = view_case(reg, "jeans_tongue_under_the_ring", 350503);  // the loop's third door view of seed 350
+  ASSERT_EQ(v.truth.cloth_nodes.size(), 1u);
+  const Cloud& c = v.cloud;
+  const auto& a = v.by_height;
+  const auto& b = v.with_view;
+  const std::size_t na = a.misplaced_count, nb = b.misplaced_count, nb_near = v.with_view_near;
   EXPECT_GT(na, 20u) << "the tongue's tip stands off the front";
   EXPECT_LT(na, 80u) << "depth alone flags too few for the door step (min_points)";
   EXPECT_GT(b.view_misplaced, 0u);
