@@ -5,7 +5,7 @@
 # tips go down among the walls of the low wave that just slipped out (docs/09, "A firmer pick
 # after a slip"). `--pipeline pick_firm=pipelines/tasks/pick.yaml` gives the tree without it.
 # The door step presses the hanging cloth onto the machine front before the jaws close
-# (recover.yaml; the paper's light touch: --pipeline recover=pipelines/tasks/variants/recover_light.yaml).
+# (recover.yaml, here with the view check; the paper's light touch: --pipeline recover=pipelines/tasks/variants/recover_light.yaml).
 # The load is the Baxter's own motion from its door pose, rehearsed for the deepest load it
 # reaches with its forearm clear of the door ring, up to the 36 cm asked; `motion: scripted`
 # moves the cloth without the arm. So the cell decides how deep a load goes: the machine stands
@@ -16,6 +16,11 @@
 # in either cell: a drape the door view does not see); with the door ring check, 5.05.
 # docs/09, "The load on the arm", "A nearer, higher machine", "A nearer machine still" and "The
 # door ring check and the nearer machine on 20 seeds".
+# The door step looks with the difference map's view check (variants/recover_view_check.yaml:
+# cloth lying flat on the front, seen along the camera's rays and by its reflectance; since
+# session 27): 341-360 5.00 grasps, 17/20 complete, against 5.05 and 16/20 without it; unseen
+# 361-370 4.50 and 10/10 against 4.40 and 9/10 (docs/09, "The view check in the loop").
+# `--pipeline recover=pipelines/tasks/recover.yaml` gives the door step without it.
 #   crease task pipelines/tasks/load_machine.yaml --episodes 10
 crease: 1
 name: load_machine
@@ -27,7 +32,7 @@ world:
 pipelines:
   pick: pick.yaml
   pick_firm: variants/pick_press10.yaml
-  recover: recover.yaml
+  recover: variants/recover_view_check.yaml
 tree:
   repeat:
     until: bin_empty

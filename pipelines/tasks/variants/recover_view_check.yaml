@@ -3,8 +3,10 @@
 # the door opening a point 2 cm nearer the camera than the model's surface along its ray, or on it
 # with an intensity 35% off the model's reflectance, is misplaced too. For cloth that the height
 # difference misses: hanging down the door ring's outer side, lying flat on the panel (docs/05,
-# section 8; test DrumRegistration.TheViewCheckSeesAClothLyingFlatUnderTheRing). Not crease's door
-# step until the loop says so.
+# section 8; tests DrumRegistration.TheViewCheckSeesAClothLyingFlatUnderTheRing and
+# TheViewCheckJoinsTheHeightTestsPixelsToItsBlobs). The loop's door step since session 27
+# (load_machine.yaml; docs/09, "The view check in the loop"); recover.yaml, the single door
+# pipeline, keeps the paper's height difference alone.
 crease: 1
 name: task_recover_view_check
 description: crease's door step with the difference map's view check (cloth flat on the front), planned for the Baxter
