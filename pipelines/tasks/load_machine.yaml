@@ -19,7 +19,8 @@
 # The door step looks with the difference map's view check (variants/recover_view_check.yaml:
 # cloth lying flat on the front, seen along the camera's rays and by its reflectance; since
 # session 27): 341-360 5.00 grasps, 17/20 complete, against 5.05 and 16/20 without it; unseen
-# 361-370 4.50 and 10/10 against 4.40 and 9/10 (docs/09, "The view check in the loop").
+# 361-370 4.50 and 10/10 against 4.40 and 9/10; 371-376 6.67 and 4/6 against 5.83 and 3/6 (seed
+# 374: nine empty door grasps on jeans lying flat on the panel) (docs/09, "The view check in the loop").
 # `--pipeline recover=pipelines/tasks/recover.yaml` gives the door step without it.
 #   crease task pipelines/tasks/load_machine.yaml --episodes 10
 crease: 1
