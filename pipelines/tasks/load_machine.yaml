@@ -45,6 +45,6 @@ tree:
           else: pick                # perceive the bin, plan and execute a grasp and lift
         - load: {depth: 0.36, feed: 0.24}  # the arm carries it in, up to 36 cm and a 24 cm rise inside (as far as it reaches), releases
         - repeat:
-            until: nothing_hangs    # the recovery pipeline finds nothing out of place
+            until: nothing_hangs or gave_up  # nothing out of place, or a door grasp closed on nothing there before
             max: 3
             do: recover             # perceive the door, push the hanging part in

@@ -598,7 +598,7 @@ TEST(Cli, TaskDescriptorMistakesAreReportedWithTheirPlace) {
   EXPECT_NE(r.out.find("bad_task.yaml:8:28"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("expected 0.2-2.0 m"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("bad_task.yaml:14:12"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("unknown condition 'bin_emptied'; known: bin_empty, nothing_hangs, holding, slipped"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("unknown condition 'bin_emptied'; known: bin_empty, nothing_hangs, holding, slipped, gave_up (or several joined by ' or ')"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("bad_task.yaml:18:11"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("unknown action; known: pick, load, recover"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("expected 0 to 0.36 m"), std::string::npos) << r.out;
@@ -614,6 +614,15 @@ TEST(Cli, TaskDescriptorMistakesAreReportedWithTheirPlace) {
   const auto o = run("task " + pipeline("tasks/load_machine.yaml") + " --pipeline pick_x=" + pipeline("tasks/pick.yaml"));
   EXPECT_EQ(o.code, 2) << o.out;
   EXPECT_NE(o.out.find("the task declares no pipeline 'pick_x' (declared: pick, pick_firm, recover)"), std::string::npos) << o.out;
+  // A saved door scene that is not there, and a recover step asked to give up beyond its range.
+  const auto dir = temp_dir("bad_task_scene");
+  std::ofstream(dir / "scene.yaml") << "crease: 1\nname: s\nworld:\n  machine: {scene: no_such_scene}\npipelines:\n  recover: "
+                                    << pipeline("tasks/recover.yaml") << "\ntree:\n  repeat: {until: nothing_hangs or gave_up, max: 2, do: {recover: {give_up_within: 0.5}}}\n";
+  const auto sc = run("task " + (dir / "scene.yaml").string());
+  EXPECT_EQ(sc.code, 2) << sc.out;
+  EXPECT_NE(sc.out.find("scene.yaml:4:20"), std::string::npos) << sc.out;
+  EXPECT_NE(sc.out.find("no saved scene (truth.json) in"), std::string::npos) << sc.out;
+  EXPECT_NE(sc.out.find("scene.yaml:8:84: key 'give_up_within': expected 0 to 0.2 m (0: retry)"), std::string::npos) << sc.out;
   EXPECT_EQ(run("task " + bad + " --episodes 0").code, 2);
   EXPECT_EQ(run("task " + pipeline("tasks/load_machine.yaml") + " --clothes sock").code, 2);
   EXPECT_EQ(run("task /no/such/task.yaml").code, 3);
@@ -834,6 +843,52 @@ TEST(Cli, TheArmMovesTheCameraWhenTheDoorStepAsksToLookAgain) {
   const double down0 = std::asin(-z0.z()) * 180 / M_PI, down1 = std::asin(-z1.z()) * 180 / M_PI;
   EXPECT_GT(down1, down0 + 2.0) << down0 << " -> " << down1 << " deg down";
   EXPECT_LT(down1, down0 + 31.0);
+}
+
+// A door grasp of the fallback (no wrinkle to pinch) that closed on nothing is not tried again at
+// the same place: the next look's target lies there, and the step gives up, ending the door's
+// repeat (`until: nothing_hangs or gave_up`). With `give_up_within: 0` the step grasps again.
+TEST(Cli, DoorStepGivesUpWhereAFallbackGraspClosedOnNothing) {
+  const auto dir = temp_dir("door_gives_up");
+  const std::string task = std::string(CREASE_TEST_FIXTURES) + "/tasks/door_gives_up.yaml";
+  auto r = run("task " + task + " --quiet --output " + (dir / "gives_up").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto e = read_json(dir / "gives_up" / "episode_374" / "episode.json");
+  ASSERT_EQ(e["steps"].size(), 2u) << e.dump();
+  EXPECT_EQ(e["steps"][0]["outcome"], "empty_grasp") << e["steps"][0].dump();
+  EXPECT_EQ(e["steps"][1]["status"], "gave_up") << e["steps"][1].dump();
+  EXPECT_NE(e["steps"][1]["detail"].get<std::string>().find("from step 1's, whose jaws closed on nothing"), std::string::npos);
+  EXPECT_EQ(e["recovery_grasps"], 1);
+  EXPECT_EQ(e["failures"]["recover: gave_up"], 1) << e["failures"].dump();
+  EXPECT_EQ(e["hanging_out"], 1) << "the jeans stay out: giving up saves grasps, it does not push them in";
+  EXPECT_EQ(e["clothes"], nlohmann::json::array({"jeans"}));
+  // The saved scene's camera is kept: the step's view is the fixture's.
+  const auto saved = read_json(fs::path(CREASE_TEST_FIXTURES) / "scenes" / "jeans_flat_on_the_panel" / "truth.json");
+  const auto view = read_json(dir / "gives_up" / "episode_374" / "step_01_recover" / "scene" / "truth.json");
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NEAR(view["camera_optical_frame_in_world"]["position"][k].get<double>(),
+                saved["camera_optical_frame_in_world"]["position"][k].get<double>(), 1e-9);
+
+  // Without it, the same flat jeans take every grasp the repeat allows.
+  std::ifstream in(task);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto at = text.find("do: recover");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, std::string("do: recover").size(), "do: {recover: {give_up_within: 0}}");
+  // Written elsewhere, so its relative paths are made absolute.
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"../scenes/", std::string(CREASE_TEST_FIXTURES) + "/scenes/"},
+                                 {"../../../pipelines/", std::string(CREASE_SOURCE_DIR) + "/pipelines/"}}) {
+    const auto p = text.find(from);
+    ASSERT_NE(p, std::string::npos) << from;
+    text.replace(p, from.size(), to);
+  }
+  const auto retry = dir / "door_retries.yaml";
+  std::ofstream(retry) << text;
+  r = run("task " + retry.string() + " --quiet --output " + (dir / "retries").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto f = read_json(dir / "retries" / "episode_374" / "episode.json");
+  EXPECT_EQ(f["recovery_grasps"], 3) << f.dump();
+  EXPECT_EQ(f["failures"]["recover: empty_grasp"], 3) << f["failures"].dump();
 }
 
 TEST(Cli, InsertHangingSuiteAtASmallSize) {

@@ -78,8 +78,11 @@ struct Node {
   // load: "planned", the robot's arm carries the cloth (tracked by the task-priority controller,
   // as deep as it reaches); "scripted", the cloth's hold is moved along the path, reach unchecked.
   std::string motion = "planned";
+  // recover: a fallback target this near (world, m) to a fallback door grasp of the episode that
+  // closed on nothing is not grasped again; the step gives up (0: it is).
+  double give_up_within_m = 0.03;
   std::vector<Node> children;  // sequence; repeat: [do]; branch: [then, else?]
-  std::string condition;  // repeat: until; branch: if
+  std::vector<std::string> condition;  // repeat: until; branch: if (any of them: "A or B")
   int max = 1;
 };
 
@@ -89,6 +92,7 @@ struct Task {
   std::string stiffness = "default";
   bool machine = false;              // an empty machine beside the bin
   std::string hanging;               // a machine with this cloth left hanging (suite c)
+  std::string machine_scene;         // or a saved door scene (its folder), the camera where it was
   // Where the machine stands for the robot at its door observation pose: the opening centre this
   // far ahead of the camera (horizontally, on its heading) and this far below it; installed
   // within this much (m per axis, deg of yaw).
@@ -102,8 +106,30 @@ struct Task {
 
 // slipped: the last pick grasped cloth that slipped out of the jaws (a real gripper sees it: the
 // fingers close on nothing as the arm lifts), so the tree can try again differently.
-const std::set<std::string> kConditions = {"bin_empty", "nothing_hangs", "holding", "slipped"};
-const char* const kConditionList = "bin_empty, nothing_hangs, holding, slipped";
+// gave_up: the last recover step did not grasp: its target is where a door grasp closed on nothing
+// before (cloth lying flat on the front; the gripper's fingers report closing fully).
+const std::set<std::string> kConditions = {"bin_empty", "nothing_hangs", "holding", "slipped", "gave_up"};
+const char* const kConditionList = "bin_empty, nothing_hangs, holding, slipped, gave_up";
+
+// A condition: one name, or several joined by " or " (true when any is).
+std::vector<std::string> parse_condition(crease::yaml::Checker& c, const YAML::Node& parent, const char* key) {
+  std::vector<std::string> any;
+  const std::string text = c.text(parent, key).value_or("");
+  if (text.empty()) return any;
+  std::size_t from = 0;
+  while (true) {
+    const std::size_t at = text.find(" or ", from);
+    std::string name = text.substr(from, at == std::string::npos ? std::string::npos : at - from);
+    name.erase(0, name.find_first_not_of(' '));
+    name.erase(name.find_last_not_of(' ') + 1);
+    if (!kConditions.count(name))
+      c.add(parent[key], key, "unknown condition '" + name + "'; known: " + kConditionList + " (or several joined by ' or ')");
+    any.push_back(name);
+    if (at == std::string::npos) break;
+    from = at + 4;
+  }
+  return any;
+}
 
 // The pipeline an action runs: `pipelines.<name>`, which must exist.
 void check_pipeline(crease::yaml::Checker& c, const YAML::Node& at, const std::string& action, const std::string& name, const Task& t) {
@@ -133,12 +159,20 @@ Node parse_node(crease::yaml::Checker& c, const YAML::Node& n, const Task& t) {
   }
   for (const char* action : {"pick", "recover"})
     if (n[action]) {
-      // {pick: {pipeline: NAME}}: the action with another of the descriptor's pipelines.
+      // {pick: {pipeline: NAME}}: the action with another of the descriptor's pipelines;
+      // {recover: {give_up_within: M}}: how near an empty door grasp a fallback target is not tried.
       c.keys(n, {action}, {action}, std::string("a ") + action);
       out.action = action;
-      if (c.keys(n[action], {"pipeline"}, {"pipeline"}, action)) {
-        out.pipeline = c.text(n[action], "pipeline").value_or(action);
-        check_pipeline(c, n[action]["pipeline"], action, out.pipeline, t);
+      const bool recover = std::string(action) == "recover";
+      const YAML::Node a = n[action];
+      if (c.keys(a, recover ? std::set<std::string>{"pipeline", "give_up_within"} : std::set<std::string>{"pipeline"}, {}, action)) {
+        out.pipeline = c.text(a, "pipeline", false).value_or(action);
+        check_pipeline(c, a["pipeline"] ? a["pipeline"] : a, action, out.pipeline, t);
+        if (recover)
+          if (auto v = c.real(a, "give_up_within", false)) {
+            if (*v < 0 || *v > 0.2) c.add(a["give_up_within"], "give_up_within", "expected 0 to 0.2 m (0: retry)");
+            out.give_up_within_m = *v;
+          }
       }
       return out;
     }
@@ -153,9 +187,7 @@ Node parse_node(crease::yaml::Checker& c, const YAML::Node& n, const Task& t) {
     const YAML::Node r = n["repeat"];
     out.kind = Node::repeat;
     if (c.keys(r, {"until", "max", "do"}, {"until", "max", "do"}, "a repeat")) {
-      out.condition = c.text(r, "until").value_or("");
-      if (!out.condition.empty() && !kConditions.count(out.condition))
-        c.add(r["until"], "until", "unknown condition '" + out.condition + "'; known: " + kConditionList);
+      out.condition = parse_condition(c, r, "until");
       const auto m = c.integer(r, "max");
       if (m && (*m < 1 || *m > 1000)) c.add(r["max"], "max", "expected 1 to 1000 iterations");
       out.max = static_cast<int>(m.value_or(1));
@@ -164,9 +196,7 @@ Node parse_node(crease::yaml::Checker& c, const YAML::Node& n, const Task& t) {
   } else if (n["if"]) {
     c.keys(n, {"if", "then", "else"}, {"if", "then"}, "an if");
     out.kind = Node::branch;
-    out.condition = c.text(n, "if").value_or("");
-    if (!out.condition.empty() && !kConditions.count(out.condition))
-      c.add(n["if"], "if", "unknown condition '" + out.condition + "'; known: " + kConditionList);
+    out.condition = parse_condition(c, n, "if");
     out.children.push_back(parse_node(c, n["then"], t));
     if (n["else"]) out.children.push_back(parse_node(c, n["else"], t));
   } else if (n["load"]) {
@@ -221,9 +251,18 @@ Task load_task(const std::string& path, const std::map<std::string, std::string>
           bool on = false;
           if (!crease::yaml::parse_bool(m.Scalar(), on)) c.add(m, "machine", "expected true, false or a map {hanging: CLOTH}");
           t.machine = on;
-        } else if (c.keys(m, {"hanging", "door_distance", "door_below_camera", "placement_error"}, {}, "the machine")) {
+        } else if (c.keys(m, {"hanging", "scene", "door_distance", "door_below_camera", "placement_error"}, {}, "the machine")) {
           t.machine = true;
           t.hanging = c.text(m, "hanging", false).value_or("");
+          if (auto v = c.text(m, "scene", false)) {
+            // A saved door scene (a step's scene/ folder of an episode, or `crease sim`'s): the
+            // episode starts at that door, its camera where it was.
+            fs::path f = *v;
+            if (f.is_relative()) f = fs::path(path).parent_path() / f;
+            if (!fs::exists(f / "truth.json")) c.add(m["scene"], "scene", "no saved scene (truth.json) in " + f.string());
+            else if (!t.hanging.empty()) c.add(m["scene"], "scene", "a machine has a saved scene or a hanging cloth, not both");
+            t.machine_scene = f.string();
+          }
           if (!t.hanging.empty()) try {
               crease::sim::cloth_kind(t.hanging);
             } catch (const crease::Error& e) {
@@ -294,6 +333,7 @@ Task load_task(const std::string& path, const std::map<std::string, std::string>
 struct Blackboard {
   bool bin_empty = false, nothing_hangs = false;
   bool slipped = false;  // the last pick's cloth slipped out of the jaws
+  bool gave_up = false;  // the last recover step's target is where a door grasp closed on nothing
   std::vector<std::string> holding;
   std::vector<int> held_nodes;  // where the gripper holds each cloth (node index), -1 unknown
 };
@@ -331,6 +371,11 @@ class Episode {
       machine_ = crease::sim::World::generate(spec)->truth();
       clothes_.push_back(task.hanging);
       loaded_ = 1;  // already at the machine, partly in
+    } else if (!task.machine_scene.empty()) {
+      machine_ = crease::sim::load_truth(task.machine_scene);
+      if (!machine_->machine) throw crease::InputError("'" + task.machine_scene + "' is not a door scene: its truth.json has no machine");
+      for (const auto& name : machine_->cloth_names) clothes_.push_back(name);
+      loaded_ = static_cast<int>(machine_->cloth_names.size());
     } else if (task.machine) {
       machine_ = crease::sim::empty_machine(seed);
     }
@@ -366,7 +411,8 @@ class Episode {
     X_WB.linear() = Eigen::AngleAxisd(yaw + uniform(-deg, deg), Eigen::Vector3d::UnitZ()).toRotationMatrix();
     X_WB.translation() = m.machine->opening_centre_W - X_WB.linear() * opening_B +
                          Eigen::Vector3d(uniform(-e, e), uniform(-e, e), uniform(-e, e));
-    m.X_WC = X_WB * X_BC;
+    if (!task_.machine_scene.empty()) X_WB = m.X_WC * X_BC.inverse();  // a saved scene: its camera, the robot under it
+    else m.X_WC = X_WB * X_BC;
     robot_ = robot;
     X_WB_ = X_WB;
   }
@@ -459,12 +505,17 @@ class Episode {
   }
 
  private:
-  bool condition(const std::string& c) const {
-    if (c == "bin_empty") return bb_.bin_empty;
-    if (c == "nothing_hangs") return bb_.nothing_hangs;
-    if (c == "holding") return !bb_.holding.empty();
-    if (c == "slipped") return bb_.slipped;
-    throw crease::Error("unknown condition " + c);
+  bool condition(const std::vector<std::string>& any) const {
+    for (const auto& c : any) {
+      if (c == "bin_empty" ? bb_.bin_empty
+          : c == "nothing_hangs" ? bb_.nothing_hangs
+          : c == "holding" ? !bb_.holding.empty()
+          : c == "slipped" ? bb_.slipped
+          : c == "gave_up" ? bb_.gave_up
+          : throw crease::Error("unknown condition " + c))
+        return true;
+    }
+    return false;
   }
 
   bool tick(const Node& n) {
@@ -484,7 +535,7 @@ class Episode {
         return n.children.size() > 1 ? tick(n.children[1]) : true;
       case Node::act:
         if (n.action == "pick") return pick(n.pipeline);
-        if (n.action == "recover") return recover(n.pipeline);
+        if (n.action == "recover") return recover(n.pipeline, n.give_up_within_m);
         return load(n.depth_m, n.feed_m, n.motion);
     }
     return false;
@@ -873,6 +924,7 @@ class Episode {
     bb_.holding.clear();
     bb_.held_nodes.clear();
     bb_.nothing_hangs = false;  // unknown until the door is looked at
+    bb_.gave_up = false;
     s.status = "released";
     s.detail = detail;
     s.dir = out_;
@@ -881,11 +933,17 @@ class Episode {
     return true;
   }
 
-  bool recover(const std::string& pipeline) {
+  // One door step: look, and push in what hangs out. A fallback target (no wrinkle to pinch)
+  // within `give_up_within` of a fallback grasp of this episode whose jaws closed on nothing is
+  // not grasped: cloth lying flat on the front gives the jaws nothing there, and the same view
+  // gives the same target (seed 374: nine empty grasps on jeans flat on the panel; docs/09, "A
+  // door grasp that closed on nothing"). The step gives up and says where.
+  bool recover(const std::string& pipeline, double give_up_within_m) {
     Step s;
     s.index = ++step_count_;
     s.action = "recover";
     s.pipeline = pipeline;
+    bb_.gave_up = false;
     if (!machine_) throw crease::Error("'recover' with no machine in the world");
     auto p = perceive("recover", pipeline, *machine_, s);
     frames_.push_back(view_of(p, s.index, "recover"));
@@ -911,7 +969,22 @@ class Episode {
       record(s, nullptr);
       return false;
     }
+    const bool fallback = !p.frame.fallback_stage.empty();
+    if (fallback && give_up_within_m > 0)
+      for (const auto& [step, at] : empty_door_grasps_)
+        if (const double d = (at - pose_W.position).norm(); d < give_up_within_m) {
+          char text[200];
+          std::snprintf(text, sizeof text, "the fallback's target lies %.0f mm from step %d's, whose jaws closed on nothing "
+                        "(cloth flat on the front): not grasped again", 1000 * d, step);
+          bb_.gave_up = true;
+          s.status = "gave_up";
+          s.detail = text;
+          frames_.back().outcome = "gave up";
+          record(s, nullptr);
+          return false;
+        }
     const auto o = crease::sim::judge_grasp(*machine_, pose_W, params);
+    if (fallback && o.anchored_nodes == 0) empty_door_grasps_.emplace_back(s.index, pose_W.position);
     machine_ = crease::sim::machine_after_push(*machine_, o, "recover" + std::to_string(s.index));
     s.status = "grasped";
     s.simulated_s = o.simulated_s;
@@ -979,6 +1052,7 @@ class Episode {
   std::vector<std::string> clothes_, dropped_;
   int loaded_ = 0, step_count_ = 0, loads_ = 0;
   std::map<std::string, int> views_;  // views rendered so far, per action (noise streams)
+  std::vector<std::pair<int, Eigen::Vector3d>> empty_door_grasps_;  // fallback door grasps that closed on nothing: step, world
   Blackboard bb_;
   std::vector<Step> steps_;
   std::vector<View> frames_;
