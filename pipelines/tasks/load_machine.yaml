@@ -22,6 +22,11 @@
 # 361-370 4.50 and 10/10 against 4.40 and 9/10; 371-376 6.67 and 4/6 against 5.83 and 3/6 (seed
 # 374: nine empty door grasps on jeans lying flat on the panel) (docs/09, "The view check in the loop").
 # `--pipeline recover=pipelines/tasks/recover.yaml` gives the door step without it.
+# A door step whose fallback target lies within 3 cm of a fallback door grasp of the episode that
+# closed on nothing gives up instead of grasping (`gave_up` ends the door's repeat; since session
+# 28): seed 374's flat jeans took 9 empty grasps, now 1 (13 -> 5 grasps); no other episode of
+# 341-376 changes (docs/09, "A door grasp that closed on nothing"). `{recover: {give_up_within: 0}}`
+# grasps again.
 #   crease task pipelines/tasks/load_machine.yaml --episodes 10
 crease: 1
 name: load_machine

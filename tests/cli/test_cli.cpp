@@ -735,7 +735,9 @@ TEST(Cli, TaskComparePairsRunsSeedBySeed) {
     return (dir / name).string();
   };
   const auto base = write("base", {episode(1, 5, 1, true, 2, 1), episode(2, 5, 0, true, 1, 0), episode(3, 6, 1, false, 3, 0), episode(4, 4, 0, true, 0, 0)}, "towel");
-  const auto variant = write("variant", {episode(1, 4, 0, true, 0, 0), episode(2, 4, 0, true, 0, 0), episode(3, 5, 1, true, 1, 1),
+  auto gave_up = episode(2, 4, 0, true, 0, 0);  // a door step that gave up grasped nothing: not a door miss
+  gave_up["failures"]["recover: gave_up"] = 1;
+  const auto variant = write("variant", {episode(1, 4, 0, true, 0, 0), gave_up, episode(3, 5, 1, true, 1, 1),
                                          episode(4, 4, 0, true, 0, 0), episode(5, 9, 0, true, 5, 0)}, "towel");
   auto r = run("task compare " + base + " " + variant + " --output " + (dir / "out").string());
   ASSERT_EQ(r.code, 0) << r.out;
@@ -743,12 +745,14 @@ TEST(Cli, TaskComparePairsRunsSeedBySeed) {
   EXPECT_NE(r.out.find("| 1 | yes, 6 (5 + 1), 2 slips, 1 door miss | yes, 4 (4 + 0) |"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("| 3 | no (1 on the floor), 7 (6 + 1), 3 slips | yes, 6 (5 + 1), 1 slip, 1 door miss |"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("3 / 1 / 0 (p = 0.25)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("| 2 | yes, 5 (5 + 0), 1 slip | yes, 4 (4 + 0), gave up 1x |"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("Left out (not in every run): seeds 5."), std::string::npos) << r.out;
   const auto j = read_json(dir / "out" / "compare.json");
   EXPECT_DOUBLE_EQ(j["runs"][0]["mean_grasps"].get<double>(), 22.0 / 4);
   EXPECT_DOUBLE_EQ(j["runs"][1]["mean_grasps"].get<double>(), 18.0 / 4);
   EXPECT_EQ(j["runs"][0]["complete"], 3);
   EXPECT_EQ(j["runs"][1]["slips"], 1);
+  EXPECT_EQ(j["runs"][1]["door_misses"], 1);
   EXPECT_NEAR(j["runs"][1]["sign_test_p"].get<double>(), 0.25, 1e-12);
   EXPECT_TRUE(fs::exists(dir / "out" / "compare.png"));
   const auto other = write("other", {episode(1, 4, 0, true, 0, 0)}, "shirt");

@@ -1311,7 +1311,9 @@ int compare(const std::vector<std::string>& args) {
     c += ", " + std::to_string(e.at("grasps").get<int>()) + " (" + std::to_string(e.at("bin_grasps").get<int>()) + " + " +
          std::to_string(e.at("recovery_grasps").get<int>()) + ")";
     if (int k = failures_of(e, "pick: slipped")) c += ", " + std::to_string(k) + " slip" + (k > 1 ? "s" : "");
-    if (int k = failures_of(e, "recover: ")) c += ", " + std::to_string(k) + " door miss" + (k > 1 ? "es" : "");
+    // A door miss is a door grasp that failed; a step that gave up grasped nothing.
+    if (int k = failures_of(e, "recover: ") - failures_of(e, "recover: gave_up")) c += ", " + std::to_string(k) + " door miss" + (k > 1 ? "es" : "");
+    if (int k = failures_of(e, "recover: gave_up")) c += ", gave up " + std::to_string(k) + "x";
     return c;
   };
   std::ostringstream md;
@@ -1342,7 +1344,7 @@ int compare(const std::vector<std::string>& args) {
       bin += e.at("bin_grasps").get<double>();
       rec += e.at("recovery_grasps").get<double>();
       slips += failures_of(e, "pick: slipped");
-      misses += failures_of(e, "recover: ");
+      misses += failures_of(e, "recover: ") - failures_of(e, "recover: gave_up");
       floor += e.value("on_floor", 0);
       const int g = e.at("grasps").get<int>(), g0 = runs[0].episodes.at(s).at("grasps").get<int>();
       fewer += g < g0;
