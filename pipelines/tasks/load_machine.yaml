@@ -39,6 +39,7 @@ pipelines:
   pick: pick.yaml
   pick_firm: variants/pick_press10.yaml
   recover: variants/recover_view_check.yaml
+  recover_firm: variants/recover_view_check_press10.yaml
 tree:
   repeat:
     until: bin_empty
@@ -52,4 +53,7 @@ tree:
         - repeat:
             until: nothing_hangs or gave_up  # nothing out of place, or a door grasp closed on nothing there before
             max: 3
-            do: recover             # perceive the door, push the hanging part in
+            do:
+              if: door_slipped      # the last door grasp's pinch slipped out of the jaws
+              then: {recover: {pipeline: recover_firm}}
+              else: recover         # perceive the door, push the hanging part in

@@ -598,7 +598,7 @@ TEST(Cli, TaskDescriptorMistakesAreReportedWithTheirPlace) {
   EXPECT_NE(r.out.find("bad_task.yaml:8:28"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("expected 0.2-2.0 m"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("bad_task.yaml:14:12"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("unknown condition 'bin_emptied'; known: bin_empty, nothing_hangs, holding, slipped, gave_up (or several joined by ' or ')"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("unknown condition 'bin_emptied'; known: bin_empty, nothing_hangs, holding, slipped, door_slipped, gave_up (or several joined by ' or ')"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("bad_task.yaml:18:11"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("unknown action; known: pick, load, recover"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("expected 0 to 0.36 m"), std::string::npos) << r.out;

@@ -106,10 +106,11 @@ struct Task {
 
 // slipped: the last pick grasped cloth that slipped out of the jaws (a real gripper sees it: the
 // fingers close on nothing as the arm lifts), so the tree can try again differently.
+// door_slipped: the last recover step's pinch slipped before the push (as `slipped`, at the door).
 // gave_up: the last recover step did not grasp: its target is where a door grasp closed on nothing
 // before (cloth lying flat on the front; the gripper's fingers report closing fully).
-const std::set<std::string> kConditions = {"bin_empty", "nothing_hangs", "holding", "slipped", "gave_up"};
-const char* const kConditionList = "bin_empty, nothing_hangs, holding, slipped, gave_up";
+const std::set<std::string> kConditions = {"bin_empty", "nothing_hangs", "holding", "slipped", "door_slipped", "gave_up"};
+const char* const kConditionList = "bin_empty, nothing_hangs, holding, slipped, door_slipped, gave_up";
 
 // A condition: one name, or several joined by " or " (true when any is).
 std::vector<std::string> parse_condition(crease::yaml::Checker& c, const YAML::Node& parent, const char* key) {
@@ -334,6 +335,7 @@ struct Blackboard {
   bool bin_empty = false, nothing_hangs = false;
   bool slipped = false;  // the last pick's cloth slipped out of the jaws
   bool gave_up = false;  // the last recover step's target is where a door grasp closed on nothing
+  bool door_slipped = false;  // the last recover step's pinch slipped out of the jaws
   std::vector<std::string> holding;
   std::vector<int> held_nodes;  // where the gripper holds each cloth (node index), -1 unknown
 };
@@ -511,6 +513,7 @@ class Episode {
           : c == "nothing_hangs" ? bb_.nothing_hangs
           : c == "holding" ? !bb_.holding.empty()
           : c == "slipped" ? bb_.slipped
+          : c == "door_slipped" ? bb_.door_slipped
           : c == "gave_up" ? bb_.gave_up
           : throw crease::Error("unknown condition " + c))
         return true;
@@ -925,6 +928,7 @@ class Episode {
     bb_.held_nodes.clear();
     bb_.nothing_hangs = false;  // unknown until the door is looked at
     bb_.gave_up = false;
+    bb_.door_slipped = false;
     s.status = "released";
     s.detail = detail;
     s.dir = out_;
@@ -944,6 +948,7 @@ class Episode {
     s.action = "recover";
     s.pipeline = pipeline;
     bb_.gave_up = false;
+    bb_.door_slipped = false;
     if (!machine_) throw crease::Error("'recover' with no machine in the world");
     auto p = perceive("recover", pipeline, *machine_, s);
     frames_.push_back(view_of(p, s.index, "recover"));
@@ -985,6 +990,7 @@ class Episode {
         }
     const auto o = crease::sim::judge_grasp(*machine_, pose_W, params);
     if (fallback && o.anchored_nodes == 0) empty_door_grasps_.emplace_back(s.index, pose_W.position);
+    bb_.door_slipped = o.slipped;
     machine_ = crease::sim::machine_after_push(*machine_, o, "recover" + std::to_string(s.index));
     s.status = "grasped";
     s.simulated_s = o.simulated_s;
