@@ -613,7 +613,7 @@ TEST(Cli, TaskDescriptorMistakesAreReportedWithTheirPlace) {
   // --pipeline swaps a declared pipeline only: a misspelt name would silently run the default.
   const auto o = run("task " + pipeline("tasks/load_machine.yaml") + " --pipeline pick_x=" + pipeline("tasks/pick.yaml"));
   EXPECT_EQ(o.code, 2) << o.out;
-  EXPECT_NE(o.out.find("the task declares no pipeline 'pick_x' (declared: pick, pick_firm, recover)"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("the task declares no pipeline 'pick_x' (declared: pick, pick_firm, recover, recover_firm)"), std::string::npos) << o.out;
   // A saved door scene that is not there, and a recover step asked to give up beyond its range.
   const auto dir = temp_dir("bad_task_scene");
   std::ofstream(dir / "scene.yaml") << "crease: 1\nname: s\nworld:\n  machine: {scene: no_such_scene}\npipelines:\n  recover: "
@@ -893,6 +893,29 @@ TEST(Cli, DoorStepGivesUpWhereAFallbackGraspClosedOnNothing) {
   const auto f = read_json(dir / "retries" / "episode_374" / "episode.json");
   EXPECT_EQ(f["recovery_grasps"], 3) << f.dump();
   EXPECT_EQ(f["failures"]["recover: empty_grasp"], 3) << f["failures"].dump();
+}
+
+// `door_slipped`: the door step after a pinch that slipped runs the descriptor's firm door
+// pipeline (10 N before the jaws close, not 5 N). The mechanism, not its worth: on these jeans a
+// second 5 N grasp pushes them in too (the loop's figures are in docs/09).
+TEST(Cli, ADoorPinchThatSlippedIsRetriedPressingHarder) {
+  const auto dir = temp_dir("door_firm");
+  auto r = run("task " + std::string(CREASE_TEST_FIXTURES) + "/tasks/door_firm_after_a_slip.yaml --quiet --output " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto e = read_json(dir / "episode_380" / "episode.json");
+  ASSERT_EQ(e["steps"].size(), 2u) << e.dump();
+  const auto& first = e["steps"][0];
+  EXPECT_EQ(first["pipeline"], "recover") << first.dump();
+  EXPECT_EQ(first["outcome"], "not_pushed_in") << first.dump();
+  EXPECT_TRUE(first["judge"]["slipped"].get<bool>()) << first.dump();
+  const auto& second = e["steps"][1];
+  EXPECT_EQ(second["pipeline"], "recover_firm") << second.dump();
+  EXPECT_EQ(second["status"], "grasped") << second.dump();
+  auto press = [&](const nlohmann::json& step) {
+    return read_json(dir / "episode_380" / step["folder"].get<std::string>() / "result.json")["reports"]["execute.execution"]["press_force_N"].get<double>();
+  };
+  EXPECT_DOUBLE_EQ(press(first), 5.0);
+  EXPECT_DOUBLE_EQ(press(second), 10.0);
 }
 
 TEST(Cli, InsertHangingSuiteAtASmallSize) {
