@@ -40,6 +40,16 @@ fs::path temp_dir(const std::string& name) {
   fs::create_directories(d);
   return d;
 }
+// Runs the task tests/fixtures/tasks/NAME.yaml (one episode) into DIR: its episode.json, or null
+// with a failure when the run fails.
+nlohmann::json fixture_episode(const std::string& name, const fs::path& dir, int seed) {
+  const auto r = run("task " + std::string(CREASE_TEST_FIXTURES) + "/tasks/" + name + ".yaml --quiet --output " + dir.string());
+  if (r.code != 0) {
+    ADD_FAILURE() << name << ": exit " << r.code << "\n" << r.out;
+    return nullptr;
+  }
+  return read_json(dir / ("episode_" + std::to_string(seed)) / "episode.json");
+}
 }  // namespace
 
 TEST(Cli, HelpOnEverySubcommand) {
@@ -820,9 +830,8 @@ TEST(Cli, TaskJobsAndMergedShardsGiveTheFiguresOfOneRun) {
 // source could not move, and the step would end `look_again` from the same view.
 TEST(Cli, TheArmMovesTheCameraWhenTheDoorStepAsksToLookAgain) {
   const auto dir = temp_dir("look_near");
-  auto r = run("task " + std::string(CREASE_TEST_FIXTURES) + "/tasks/look_at_empty_door_near.yaml --quiet --output " + dir.string());
-  ASSERT_EQ(r.code, 0) << r.out;
-  const auto e = read_json(dir / "episode_1" / "episode.json");
+  const auto e = fixture_episode("look_at_empty_door_near", dir, 1);
+  ASSERT_FALSE(e.is_null());
   ASSERT_EQ(e["steps"].size(), 1u) << e.dump();
   const auto& s = e["steps"][0];
   EXPECT_EQ(s["status"], "nothing_to_recover") << s.dump();
@@ -900,9 +909,8 @@ TEST(Cli, DoorStepGivesUpWhereAFallbackGraspClosedOnNothing) {
 // second 5 N grasp pushes them in too (the loop's figures are in docs/09).
 TEST(Cli, ADoorPinchThatSlippedIsRetriedPressingHarder) {
   const auto dir = temp_dir("door_firm");
-  auto r = run("task " + std::string(CREASE_TEST_FIXTURES) + "/tasks/door_firm_after_a_slip.yaml --quiet --output " + dir.string());
-  ASSERT_EQ(r.code, 0) << r.out;
-  const auto e = read_json(dir / "episode_380" / "episode.json");
+  const auto e = fixture_episode("door_firm_after_a_slip", dir, 380);
+  ASSERT_FALSE(e.is_null());
   ASSERT_EQ(e["steps"].size(), 2u) << e.dump();
   const auto& first = e["steps"][0];
   EXPECT_EQ(first["pipeline"], "recover") << first.dump();
