@@ -26,7 +26,9 @@
 # closed on nothing gives up instead of grasping (`gave_up` ends the door's repeat; since session
 # 28): seed 374's flat jeans took 9 empty grasps, now 1 (13 -> 5 grasps); no other episode of
 # 341-376 changes (docs/09, "A door grasp that closed on nothing"). `{recover: {give_up_within: 0}}`
-# grasps again.
+# grasps again. A firmer door retry after a door pinch slipped (`if: door_slipped`, then
+# variants/recover_view_check_press10.yaml) changed no episode's grasps on the five of 341-396
+# with a door slip, and is not in the tree (docs/09, "A firmer door retry after a door slip").
 #   crease task pipelines/tasks/load_machine.yaml --episodes 10
 crease: 1
 name: load_machine
@@ -39,7 +41,6 @@ pipelines:
   pick: pick.yaml
   pick_firm: variants/pick_press10.yaml
   recover: variants/recover_view_check.yaml
-  recover_firm: variants/recover_view_check_press10.yaml
 tree:
   repeat:
     until: bin_empty
@@ -53,7 +54,4 @@ tree:
         - repeat:
             until: nothing_hangs or gave_up  # nothing out of place, or a door grasp closed on nothing there before
             max: 3
-            do:
-              if: door_slipped      # the last door grasp's pinch slipped out of the jaws
-              then: {recover: {pipeline: recover_firm}}
-              else: recover         # perceive the door, push the hanging part in
+            do: recover             # perceive the door, push the hanging part in

@@ -623,7 +623,7 @@ TEST(Cli, TaskDescriptorMistakesAreReportedWithTheirPlace) {
   // --pipeline swaps a declared pipeline only: a misspelt name would silently run the default.
   const auto o = run("task " + pipeline("tasks/load_machine.yaml") + " --pipeline pick_x=" + pipeline("tasks/pick.yaml"));
   EXPECT_EQ(o.code, 2) << o.out;
-  EXPECT_NE(o.out.find("the task declares no pipeline 'pick_x' (declared: pick, pick_firm, recover, recover_firm)"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("the task declares no pipeline 'pick_x' (declared: pick, pick_firm, recover)"), std::string::npos) << o.out;
   // A saved door scene that is not there, and a recover step asked to give up beyond its range.
   const auto dir = temp_dir("bad_task_scene");
   std::ofstream(dir / "scene.yaml") << "crease: 1\nname: s\nworld:\n  machine: {scene: no_such_scene}\npipelines:\n  recover: "

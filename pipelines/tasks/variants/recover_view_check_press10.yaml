@@ -1,8 +1,9 @@
 # Task recover-step variant: the loop's door step (recover_view_check.yaml) with the jaw tips
-# pressing the hanging cloth onto the machine front up to 10 N before they close, not 5 N. The
-# loop's door retry after a door pinch slipped (load_machine.yaml, `if: door_slipped`; since
-# session 28), as the bin's pick_firm follows a bin slip: the jaws that closed on an edge-on sheet
-# at 5 N close on a fold pressed out of it at 10 N (docs/09, "A firmer door grasp after a door slip").
+# pressing the hanging cloth onto the machine front up to 10 N before they close, not 5 N. Made
+# for a door retry after a door pinch slipped (`if: door_slipped`, as the bin's pick_firm follows
+# a bin slip; session 28). From scratch on the saved door views of three slipped door pinches it
+# pushes two in; as the retry in the loop it changed no episode's grasps on the five of 341-396
+# with a door slip, so the loop does not use it (docs/09, "A firmer door retry after a door slip").
 crease: 1
 name: task_recover_view_check_press10
 description: crease's door step with the view check, pressing 10 N before the jaws close, planned for the Baxter
