@@ -647,11 +647,23 @@ TEST(Cli, LoadingLoopRunsAnEpisodeAndItsFiguresAddUp) {
   const auto e = read_json(dir / "episode_3" / "episode.json");
   ASSERT_GE(e["steps"].size(), 1u) << e.dump();
   EXPECT_EQ(e["steps"][0]["action"], "pick");
-  int picks_ok = 0, loads = 0, recovers = 0;
+  int picks_ok = 0, loads = 0, recovers = 0, near_edge = 0, farther = 0;
   for (const auto& s : e["steps"]) {
     if (s["action"] == "pick") {
       if (s["status"] != "bin_empty") EXPECT_TRUE(fs::exists(dir / "episode_3" / s["folder"].get<std::string>() / "result.json")) << s.dump();
       picks_ok += s["outcome"] == "single" || s["outcome"] == "multi";
+      if (s["status"] == "grasped") {
+        // Where on its sheet the pinch held: a distance on the small towel, or null for an empty grasp.
+        const auto& at = s["judge"]["pinch_from_edge_m"];
+        if (s["judge"]["anchored_nodes"].get<int>() > 0) {
+          ASSERT_TRUE(at.is_number()) << s.dump();
+          EXPECT_GE(at.get<double>(), 0.0);
+          EXPECT_LE(at.get<double>(), 0.15 + 1e-9);
+          (at.get<double>() < 0.06 ? near_edge : farther) += 1;
+        } else {
+          EXPECT_TRUE(at.is_null()) << s.dump();
+        }
+      }
     }
     if (s["action"] == "load") {
       ++loads;
@@ -694,9 +706,13 @@ TEST(Cli, LoadingLoopRunsAnEpisodeAndItsFiguresAddUp) {
   EXPECT_EQ(s["results"].size(), 1u);
   EXPECT_EQ(s["planned_loads"].get<int>(), loads) << "one planned load per cloth loaded";
   if (loads > 0) EXPECT_GT(s["mean_load_depth_reached_m"].get<double>(), 0.05);
+  EXPECT_EQ(s["sheet_places"]["near_edge"]["picks"].get<int>(), near_edge) << s["sheet_places"].dump();
+  EXPECT_EQ(s["sheet_places"]["farther"]["picks"].get<int>(), farther) << s["sheet_places"].dump();
+  EXPECT_EQ(s["sheet_places"]["near_edge"]["loads"].get<int>() + s["sheet_places"]["farther"]["loads"].get<int>(), loads);
   std::ifstream md(dir / "summary.md");
   const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("5.2 grasps"), std::string::npos) << "the paper's figure beside ours";
+  if (near_edge + farther > 0) EXPECT_NE(text.find("Where the bin picks pinch their sheets"), std::string::npos) << text;
 }
 
 // The tree's `slipped` condition and a pick naming another pipeline: on this bin (a towel under

@@ -374,6 +374,61 @@ TEST(GraspJudge, PressingHardDoesNotPinchATowelLyingFlat) {
   EXPECT_FALSE(a.success);
 }
 
+// Where on its sheet the pinch holds (JudgeOutcome::pinch_from_edge_m), on a known answer: a
+// towel crumpled in the bin, grasped straight down at a top node in a single-layer patch near the
+// sheet's edge and at one in the sheet's middle. The pinch holds the sheet within a few nodes of
+// the target (the patch is one layer), so the judge must report each target's own distance from
+// the edge to within 3 cm, and tell the two apart. The loop's summary counts picks near the edge
+// with it (they slip and hang out about three times as often, docs/09).
+TEST(GraspJudge, ReportsWhereOnTheSheetThePinchHolds) {
+  const auto truth = cached_scene(bin_spec(3, "towel"));
+  const auto& nodes = truth->cloth_nodes[0];
+  const ClothKind kind = cloth_kind("towel");
+  const int nx = static_cast<int>(std::lround(kind.length_m / kClothNodeSpacing)) + 1;
+  // A target: a node in a single-layer patch (every node within 2.5 cm across, above or below it,
+  // is within 4 cm of it on the sheet), away from the bin's walls.
+  auto single_layer = [&](int n) {
+    const Eigen::Vector3d q = truth->bin->X_WB.inverse() * nodes[n];
+    if (std::abs(q.x()) > truth->bin->inner_length_m / 2 - 0.06 || std::abs(q.y()) > truth->bin->inner_width_m / 2 - 0.06) return false;
+    for (std::size_t m = 0; m < nodes.size(); ++m) {
+      if ((nodes[m] - nodes[n]).head<2>().norm() > 0.025) continue;
+      const double on_sheet = kClothNodeSpacing * std::hypot(static_cast<int>(m) % nx - n % nx, static_cast<int>(m) / nx - n / nx);
+      if (on_sheet > 0.04) return false;
+    }
+    return true;
+  };
+  int near = -1, middle = -1;
+  for (int n = 0; n < static_cast<int>(nodes.size()); ++n) {
+    const double e = sheet_point(kind, n).from_edge_m;
+    if (e > 0.03 || e < 0.01 || (near >= 0 && nodes[n].z() < nodes[near].z()) || !single_layer(n)) continue;
+    near = n;
+  }
+  for (int n = 0; n < static_cast<int>(nodes.size()); ++n) {
+    const double e = sheet_point(kind, n).from_edge_m;
+    if (e < 0.10 || (middle >= 0 && nodes[n].z() < nodes[middle].z()) || !single_layer(n)) continue;
+    middle = n;
+  }
+  ASSERT_GE(near, 0) << "no single-layer top near the towel's edge in this bin: not the case this test poses";
+  ASSERT_GE(middle, 0) << "no single-layer top in the towel's middle in this bin: not the case this test poses";
+  JudgeParams p;
+  p.lift_height_m = 0.2;  // where it holds is known when the jaws close; the lift only has to start
+  double reported[2];
+  for (const int n : {near, middle}) {
+    const double truth_from_edge = sheet_point(kind, n).from_edge_m;
+    const auto o = judge_grasp(*truth, down_at(nodes[n], truth->bin->X_WB.linear().col(0)), p);
+    std::printf("node %d, %.0f mm from the edge: the pinch holds node %d, %.0f mm from it (%d anchored)\n", n, 1e3 * truth_from_edge,
+                o.pinched_nodes.empty() ? -1 : o.pinched_nodes.front().second, 1e3 * o.pinch_from_edge_m, o.anchored_nodes);
+    ASSERT_GT(o.anchored_nodes, 0) << "the pads closed on nothing at node " << n;
+    ASSERT_TRUE(std::isfinite(o.pinch_from_edge_m));
+    EXPECT_NEAR(o.pinch_from_edge_m, truth_from_edge, 0.03) << "node " << n;
+    reported[n == middle] = o.pinch_from_edge_m;
+  }
+  EXPECT_LT(reported[0], reported[1] - 0.05) << "the pinch near the edge and the one in the middle look alike";
+  const auto empty = judge_grasp(*truth, down_at(truth->bin->X_WB * Eigen::Vector3d(0, 0, 0.5), truth->bin->X_WB.linear().col(0)), p);
+  EXPECT_EQ(empty.anchored_nodes, 0);
+  EXPECT_TRUE(std::isnan(empty.pinch_from_edge_m)) << "nothing pinched, yet a place on the sheet";
+}
+
 TEST(GraspJudge, FingersHittingTheWallAreReportedAndFail) {
   const auto world = World::generate(bin_spec(4));
   const Truth& t = world->truth();

@@ -119,6 +119,7 @@ json outcome_json(const JudgeOutcome& o, const JudgeParams& p) {
   j["anchored_nodes"] = o.anchored_nodes;
   j["pinched_layers"] = o.pinched_layers;
   j["pinch_face_on"] = o.pinch_face_on;
+  j["pinch_from_edge_m"] = std::isfinite(o.pinch_from_edge_m) ? json(o.pinch_from_edge_m) : json(nullptr);
   j["hold_capacity_N"] = std::isfinite(o.hold_capacity_N) ? json(o.hold_capacity_N) : json(nullptr);
   j["peak_load_N"] = o.peak_load_N;
   j["slipped"] = o.slipped ? 1 : 0;

@@ -719,6 +719,7 @@ class Episode {
       s.record["judge"] = {{"success", o->success}, {"reason", o->reason}, {"anchored_nodes", o->anchored_nodes},
                            {"pinched_layers", o->pinched_layers}, {"slipped", o->slipped}, {"grasped_cloth", o->grasped_cloth},
                            {"pinch_bite", o->pinch_face_on}, {"descent_force_N", o->descent_force_N}, {"tip_height_m", o->tip_height_m}};
+      s.record["judge"]["pinch_from_edge_m"] = std::isfinite(o->pinch_from_edge_m) ? json(o->pinch_from_edge_m) : json(nullptr);
       if (o->task == "recovery" && o->anchored_nodes > 0)
         for (const auto& [k, v] : {std::pair<const char*, double>{"inside_before", o->inside_before}, {"outside_before", o->outside_before},
                                    {"inside_at_release", o->inside_at_release}, {"inside_after", o->inside_after},
@@ -1421,6 +1422,53 @@ int compare(const std::vector<std::string>& args) {
   return kOk;
 }
 
+/// Where the bin picks pinch their sheets, over episodes: picks and loads within `kNearEdge_m` of
+/// the flat sheet's edge against the rest. Why a summary line: in the recorded loop runs of seeds
+/// 341-396 the picks within 6 cm of the edge slipped 30% of the time against 9%, and the loads
+/// held there were left hanging out 35% of the time against 13% (docs/09, session 29), so a pick
+/// variant that moves its targets off the edges shows it here before it shows in the grasp count.
+struct SheetPlaces {
+  static constexpr double kNearEdge_m = 0.06;
+  static constexpr double kHanging = 0.01;  // a load leaving more than 1% of the cloth out
+  int picks[2] = {0, 0}, slipped[2] = {0, 0}, loads[2] = {0, 0}, hanging[2] = {0, 0};  // [0] near the edge, [1] farther
+  void add(const json& episode) {
+    for (const auto& s : episode.at("steps")) {
+      if (s.value("action", "") == "pick" && s.contains("judge")) {
+        const json& e = s["judge"].value("pinch_from_edge_m", json(nullptr));
+        if (!e.is_number()) continue;  // nothing pinched, or a run from before the judge reported it
+        const int k = e.get<double>() < kNearEdge_m ? 0 : 1;
+        ++picks[k];
+        slipped[k] += s.value("outcome", "") == "slipped";
+      }
+      for (const auto& l : s.value("loads", json::array())) {
+        if (!l.contains("hold_from_edge_m")) continue;
+        const int k = l["hold_from_edge_m"].get<double>() < kNearEdge_m ? 0 : 1;
+        ++loads[k];
+        hanging[k] += l.value("hanging", 0.0) > kHanging;
+      }
+    }
+  }
+  json to_json() const {
+    json j;
+    const char* names[] = {"near_edge", "farther"};
+    for (int k = 0; k < 2; ++k)
+      j[names[k]] = {{"picks", picks[k]}, {"slipped", slipped[k]}, {"loads", loads[k]}, {"loads_hanging", hanging[k]}};
+    j["near_edge_m"] = kNearEdge_m;
+    j["hanging_fraction_over"] = kHanging;
+    return j;
+  }
+  std::string markdown() const {
+    auto share = [](int a, int n) { return n ? std::to_string(a) + "/" + std::to_string(n) + " (" + std::to_string(100 * a / n) + "%)" : std::string("-"); };
+    std::ostringstream md;
+    md << "\nWhere the bin picks pinch their sheets (the pinched node's distance from the flat sheet's edge):\n\n"
+       << "| | picks | slipped | loads held there | left over 1% out after the load |\n|---|---|---|---|---|\n";
+    const char* rows[] = {"within 6 cm of the edge", "6 cm or more"};
+    for (int k = 0; k < 2; ++k)
+      md << "| " << rows[k] << " | " << picks[k] << " | " << share(slipped[k], picks[k]) << " | " << loads[k] << " | " << share(hanging[k], loads[k]) << " |\n";
+    return md.str();
+  }
+};
+
 /// The summary over episodes (each an episode.json), as summary.json and summary.md.
 void write_summary(const Meta& meta, const json& all, const json& excluded, const std::string& output, bool quiet) {
   std::uint64_t first = ~0ull, last = 0;
@@ -1442,6 +1490,7 @@ void write_summary(const Meta& meta, const json& all, const json& excluded, cons
   std::vector<double> bin_grasps, attempts, grasps, per_cloth, recoveries, sim_s, load_depths;
   std::map<std::string, int> failures;
   int single = 0, multi = 0, left = 0, hanging = 0, on_floor = 0, dropped = 0, leaked_episodes = 0;
+  SheetPlaces places;
   for (const auto& e : all) {
     leaked_episodes += e.value("nodes_in_machine_solid", 0) > 0;
     complete += e["complete"].get<bool>();
@@ -1459,6 +1508,7 @@ void write_summary(const Meta& meta, const json& all, const json& excluded, cons
     dropped += static_cast<int>(e["dropped"].size());
     for (const auto& [k, v] : e["failures"].items()) failures[k] += v.get<int>();
     for (const auto& d : e.value("load_depths_reached_m", json::array())) load_depths.push_back(d.get<double>());
+    places.add(e);
   }
   auto mean = [](const std::vector<double>& v) {
     double s = 0;
@@ -1485,6 +1535,7 @@ void write_summary(const Meta& meta, const json& all, const json& excluded, cons
   sum["mean_simulated_s"] = mean(sim_s);
   sum["planned_loads"] = static_cast<int>(load_depths.size());
   sum["mean_load_depth_reached_m"] = mean(load_depths);
+  sum["sheet_places"] = places.to_json();
   sum["results"] = all;
   std::ofstream(output + "/summary.json") << sum.dump(2) << "\n";
   std::ostringstream md;
@@ -1506,6 +1557,7 @@ void write_summary(const Meta& meta, const json& all, const json& excluded, cons
     md << "\nLoads: " << load_depths.size() << " planned on the arm, the tips " << fmt(100 * mean(load_depths), 1) << " cm past the front on average ("
        << fmt(100 * *std::min_element(load_depths.begin(), load_depths.end()), 1) << "-" << fmt(100 * *std::max_element(load_depths.begin(), load_depths.end()), 1)
        << " cm).\n";
+  if (places.picks[0] + places.picks[1] + places.loads[0] + places.loads[1] > 0) md << places.markdown();
   if (leaked_episodes)
     md << "\nSimulation check: " << leaked_episodes << " episode(s) end with cloth inside the machine's solid parts (a leak of the simulated machine, not a load).\n";
   if (!failures.empty()) {

@@ -229,6 +229,8 @@ JudgeOutcome judge_grasp(const Truth& scene, const GraspPose& pose, const JudgeP
         auto by_centre = pinched;
         std::sort(by_centre.begin(), by_centre.end(), [](const Pinched& x, const Pinched& y) { return x.centre_distance < y.centre_distance; });
         for (const auto& q : by_centre) o.pinched_nodes.emplace_back(static_cast<int>(q.cloth), q.node);
+        if (!by_centre.empty())
+          o.pinch_from_edge_m = sheet_point(w.cloths[by_centre.front().cloth].kind, by_centre.front().node).from_edge_m;
       }
       // Layers: pinched nodes grouped by their position across the gap (a layer is one sheet).
       std::vector<double> across;

@@ -24,6 +24,7 @@
 //  * `kinematic` (the earlier model, kept to compare with). The jaw tips stop `tip_clearance_m`
 //    short of the reference surface whatever lies on it, and an anchored pinch never slips.
 #include <crease/sim/scene.hpp>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -114,6 +115,11 @@ struct JudgeOutcome {
   std::vector<std::vector<Eigen::Vector3d>> cloth_nodes_after;
   /// The pinched nodes (cloth, node), nearest the jaws' centre first: where the cloth is held.
   std::vector<std::pair<int, int>> pinched_nodes;
+  /// Where on its sheet the pinch holds the cloth: the node nearest the jaws' centre, its distance
+  /// from the flat sheet's edge (scene.hpp `sheet_point`); NaN when nothing is pinched. A pick
+  /// near the edge holds a long tail, and the loop's recorded picks within 6 cm of the edge slip
+  /// and hang out of the door after their load about three times as often (docs/09, session 29).
+  double pinch_from_edge_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// The force-limited pinch's hold capacity for a bite of `bite` face-on cells (the model above).
