@@ -763,7 +763,13 @@ TEST(Cli, TaskComparePairsRunsSeedBySeed) {
   const auto base = write("base", {episode(1, 5, 1, true, 2, 1), episode(2, 5, 0, true, 1, 0), episode(3, 6, 1, false, 3, 0), episode(4, 4, 0, true, 0, 0)}, "towel");
   auto gave_up = episode(2, 4, 0, true, 0, 0);  // a door step that gave up grasped nothing: not a door miss
   gave_up["failures"]["recover: gave_up"] = 1;
-  const auto variant = write("variant", {episode(1, 4, 0, true, 0, 0), gave_up, episode(3, 5, 1, true, 1, 1),
+  // Where the variant's picks on seed 3 pinched: one 2 cm from a sheet's edge (it slipped), one
+  // 10 cm in, and an empty grasp (nowhere); the base's episodes carry no steps (runs from before).
+  auto placed = episode(3, 5, 1, true, 1, 1);
+  placed["steps"] = {{{"action", "pick"}, {"outcome", "slipped"}, {"judge", {{"pinch_from_edge_m", 0.02}}}},
+                     {{"action", "pick"}, {"outcome", "single"}, {"judge", {{"pinch_from_edge_m", 0.10}}}},
+                     {{"action", "pick"}, {"outcome", "empty_grasp"}, {"judge", {{"pinch_from_edge_m", nullptr}}}}};
+  const auto variant = write("variant", {episode(1, 4, 0, true, 0, 0), gave_up, placed,
                                          episode(4, 4, 0, true, 0, 0), episode(5, 9, 0, true, 5, 0)}, "towel");
   auto r = run("task compare " + base + " " + variant + " --output " + (dir / "out").string());
   ASSERT_EQ(r.code, 0) << r.out;
@@ -773,7 +779,12 @@ TEST(Cli, TaskComparePairsRunsSeedBySeed) {
   EXPECT_NE(r.out.find("3 / 1 / 0 (p = 0.25)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("| 2 | yes, 5 (5 + 0), 1 slip | yes, 4 (4 + 0), gave up 1x |"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("Left out (not in every run): seeds 5."), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("| 1 | - | (base) |"), std::string::npos) << "the base's picks have no sheet places\n" << r.out;
+  EXPECT_NE(r.out.find("| 1/2 (1 slipped) | 3 / 1 / 0"), std::string::npos) << r.out;
   const auto j = read_json(dir / "out" / "compare.json");
+  EXPECT_EQ(j["runs"][1]["sheet_places"]["near_edge"]["picks"], 1);
+  EXPECT_EQ(j["runs"][1]["sheet_places"]["farther"]["picks"], 1);
+  EXPECT_EQ(j["runs"][1]["sheet_places"]["near_edge"]["slipped"], 1);
   EXPECT_DOUBLE_EQ(j["runs"][0]["mean_grasps"].get<double>(), 22.0 / 4);
   EXPECT_DOUBLE_EQ(j["runs"][1]["mean_grasps"].get<double>(), 18.0 / 4);
   EXPECT_EQ(j["runs"][0]["complete"], 3);

@@ -1253,6 +1253,60 @@ int merge(const std::vector<std::string>& args) {
   return kOk;
 }
 
+/// Where the bin picks pinch their sheets, over episodes: picks and loads within `kNearEdge_m` of
+/// the flat sheet's edge against the rest. Why a summary line: in the recorded loop runs of seeds
+/// 341-396 the picks within 6 cm of the edge slipped 30% of the time against 9%, and the loads
+/// held there were left hanging out 35% of the time against 13% (docs/09, session 29), so a pick
+/// variant that moves its targets off the edges shows it here before it shows in the grasp count.
+struct SheetPlaces {
+  static constexpr double kNearEdge_m = 0.06;
+  static constexpr double kHanging = 0.01;  // a load leaving more than 1% of the cloth out
+  int picks[2] = {0, 0}, slipped[2] = {0, 0}, loads[2] = {0, 0}, hanging[2] = {0, 0};  // [0] near the edge, [1] farther
+  void add(const json& episode) {
+    for (const auto& s : episode.value("steps", json::array())) {
+      if (s.value("action", "") == "pick" && s.contains("judge")) {
+        const json& e = s["judge"].value("pinch_from_edge_m", json(nullptr));
+        if (!e.is_number()) continue;  // nothing pinched, or a run from before the judge reported it
+        const int k = e.get<double>() < kNearEdge_m ? 0 : 1;
+        ++picks[k];
+        slipped[k] += s.value("outcome", "") == "slipped";
+      }
+      for (const auto& l : s.value("loads", json::array())) {
+        if (!l.contains("hold_from_edge_m")) continue;
+        const int k = l["hold_from_edge_m"].get<double>() < kNearEdge_m ? 0 : 1;
+        ++loads[k];
+        hanging[k] += l.value("hanging", 0.0) > kHanging;
+      }
+    }
+  }
+  json to_json() const {
+    json j;
+    const char* names[] = {"near_edge", "farther"};
+    for (int k = 0; k < 2; ++k)
+      j[names[k]] = {{"picks", picks[k]}, {"slipped", slipped[k]}, {"loads", loads[k]}, {"loads_hanging", hanging[k]}};
+    j["near_edge_m"] = kNearEdge_m;
+    j["hanging_fraction_over"] = kHanging;
+    return j;
+  }
+  /// "12/40 (3 slipped)": the picks within kNearEdge_m of all picks that pinched; "-" for runs
+  /// recorded before the judge reported it.
+  std::string near_edge_cell() const {
+    const int all = picks[0] + picks[1];
+    if (all == 0) return "-";
+    return std::to_string(picks[0]) + "/" + std::to_string(all) + " (" + std::to_string(slipped[0]) + " slipped)";
+  }
+  std::string markdown() const {
+    auto share = [](int a, int n) { return n ? std::to_string(a) + "/" + std::to_string(n) + " (" + std::to_string(100 * a / n) + "%)" : std::string("-"); };
+    std::ostringstream md;
+    md << "\nWhere the bin picks pinch their sheets (the pinched node's distance from the flat sheet's edge):\n\n"
+       << "| | picks | slipped | loads held there | left over 1% out after the load |\n|---|---|---|---|---|\n";
+    const char* rows[] = {"within 6 cm of the edge", "6 cm or more"};
+    for (int k = 0; k < 2; ++k)
+      md << "| " << rows[k] << " | " << picks[k] << " | " << share(slipped[k], picks[k]) << " | " << loads[k] << " | " << share(hanging[k], loads[k]) << " |\n";
+    return md.str();
+  }
+};
+
 /// `crease task compare BASE VARIANT... [--output DIR]`: loop runs paired seed by seed. A loop
 /// episode is deterministic given its seed and the actions taken (each action's views draw from
 /// their own stream), so two runs on the same seeds differ only where their pipelines choose
@@ -1337,15 +1391,17 @@ int compare(const std::vector<std::string>& args) {
     for (const auto& r : runs) md << " " << cell(r.episodes.at(s)) << " |";
     md << "\n";
   }
-  md << "\n| run | complete | grasps per episode | bin + recovery | slips | door misses | on the floor | vs base: fewer / same / more (sign test p) |\n"
-        "|---|---|---|---|---|---|---|---|\n";
+  md << "\n| run | complete | grasps per episode | bin + recovery | slips | door misses | on the floor | picks within 6 cm of a sheet's edge (slipped) | vs base: fewer / same / more (sign test p) |\n"
+        "|---|---|---|---|---|---|---|---|---|\n";
   const double n = static_cast<double>(seeds.size());
   out["runs"] = json::array();
   for (std::size_t i = 0; i < runs.size(); ++i) {
     int complete = 0, slips = 0, misses = 0, floor = 0, fewer = 0, more = 0;
     double grasps = 0, bin = 0, rec = 0;
+    SheetPlaces places;
     for (const auto s : seeds) {
       const json& e = runs[i].episodes.at(s);
+      places.add(e);
       complete += e.at("complete").get<bool>();
       grasps += e.at("grasps").get<double>();
       bin += e.at("bin_grasps").get<double>();
@@ -1361,12 +1417,14 @@ int compare(const std::vector<std::string>& args) {
     const double p = crease::sign_test_p(fewer, more);
     md << "| " << runs[i].dir << " | " << complete << "/" << seeds.size() << " (" << fmt(ci.first) << "-" << fmt(ci.second) << ") | "
        << fmt(grasps / n) << " | " << fmt(bin / n) << " + " << fmt(rec / n) << " | " << slips << " | " << misses << " | " << floor << " | "
+       << places.near_edge_cell() << " | "
        << (i == 0 ? std::string("(base)") : std::to_string(fewer) + " / " + std::to_string(static_cast<int>(n) - fewer - more) + " / " +
                                                std::to_string(more) + " (p = " + fmt(p) + ")")
        << " |\n";
     json rj = {{"dir", runs[i].dir},          {"task", runs[i].task}, {"complete", complete},   {"complete_wilson95", {ci.first, ci.second}},
                {"mean_grasps", grasps / n},   {"mean_bin_grasps", bin / n}, {"mean_recovery_grasps", rec / n}, {"slips", slips},
                {"door_misses", misses},       {"on_floor", floor}};
+    rj["sheet_places"] = places.to_json();
     if (i > 0) rj.update({{"fewer_grasps", fewer}, {"more_grasps", more}, {"sign_test_p", p}});
     out["runs"].push_back(rj);
   }
@@ -1421,53 +1479,6 @@ int compare(const std::vector<std::string>& args) {
   }
   return kOk;
 }
-
-/// Where the bin picks pinch their sheets, over episodes: picks and loads within `kNearEdge_m` of
-/// the flat sheet's edge against the rest. Why a summary line: in the recorded loop runs of seeds
-/// 341-396 the picks within 6 cm of the edge slipped 30% of the time against 9%, and the loads
-/// held there were left hanging out 35% of the time against 13% (docs/09, session 29), so a pick
-/// variant that moves its targets off the edges shows it here before it shows in the grasp count.
-struct SheetPlaces {
-  static constexpr double kNearEdge_m = 0.06;
-  static constexpr double kHanging = 0.01;  // a load leaving more than 1% of the cloth out
-  int picks[2] = {0, 0}, slipped[2] = {0, 0}, loads[2] = {0, 0}, hanging[2] = {0, 0};  // [0] near the edge, [1] farther
-  void add(const json& episode) {
-    for (const auto& s : episode.at("steps")) {
-      if (s.value("action", "") == "pick" && s.contains("judge")) {
-        const json& e = s["judge"].value("pinch_from_edge_m", json(nullptr));
-        if (!e.is_number()) continue;  // nothing pinched, or a run from before the judge reported it
-        const int k = e.get<double>() < kNearEdge_m ? 0 : 1;
-        ++picks[k];
-        slipped[k] += s.value("outcome", "") == "slipped";
-      }
-      for (const auto& l : s.value("loads", json::array())) {
-        if (!l.contains("hold_from_edge_m")) continue;
-        const int k = l["hold_from_edge_m"].get<double>() < kNearEdge_m ? 0 : 1;
-        ++loads[k];
-        hanging[k] += l.value("hanging", 0.0) > kHanging;
-      }
-    }
-  }
-  json to_json() const {
-    json j;
-    const char* names[] = {"near_edge", "farther"};
-    for (int k = 0; k < 2; ++k)
-      j[names[k]] = {{"picks", picks[k]}, {"slipped", slipped[k]}, {"loads", loads[k]}, {"loads_hanging", hanging[k]}};
-    j["near_edge_m"] = kNearEdge_m;
-    j["hanging_fraction_over"] = kHanging;
-    return j;
-  }
-  std::string markdown() const {
-    auto share = [](int a, int n) { return n ? std::to_string(a) + "/" + std::to_string(n) + " (" + std::to_string(100 * a / n) + "%)" : std::string("-"); };
-    std::ostringstream md;
-    md << "\nWhere the bin picks pinch their sheets (the pinched node's distance from the flat sheet's edge):\n\n"
-       << "| | picks | slipped | loads held there | left over 1% out after the load |\n|---|---|---|---|---|\n";
-    const char* rows[] = {"within 6 cm of the edge", "6 cm or more"};
-    for (int k = 0; k < 2; ++k)
-      md << "| " << rows[k] << " | " << picks[k] << " | " << share(slipped[k], picks[k]) << " | " << loads[k] << " | " << share(hanging[k], loads[k]) << " |\n";
-    return md.str();
-  }
-};
 
 /// The summary over episodes (each an episode.json), as summary.json and summary.md.
 void write_summary(const Meta& meta, const json& all, const json& excluded, const std::string& output, bool quiet) {
