@@ -203,11 +203,10 @@ json run_trial(const Suite& s, const Task& t, const Variant& v, const SceneTrial
   try {
     p.emplace(load_pipeline(v.pipeline, Registry::instance(), lo));
     if (!p->next(f)) throw Error("the source gave no frame");
-  } catch (const ConfigError&) {
-    throw;
-  } catch (const std::exception& e) {
+  } catch (const SceneUnavailableError& e) {
     // No scene (a simulated drop that never settled): not a grasp, so not counted for or
-    // against any variant; counted apart.
+    // against any variant; counted apart. Any other error (a descriptor, a plugin, a robot
+    // description) stops the suite.
     r["excluded"] = std::string("no scene: ") + e.what();
     r["success"] = 0;
     return r;

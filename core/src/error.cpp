@@ -9,6 +9,7 @@ Error::~Error() = default;
 PluginLoadError::~PluginLoadError() = default;
 InputError::~InputError() = default;
 StageError::~StageError() = default;
+SceneUnavailableError::~SceneUnavailableError() = default;
 
 std::string Diagnostic::str() const {
   std::ostringstream s;

@@ -638,6 +638,26 @@ TEST(Cli, TaskDescriptorMistakesAreReportedWithTheirPlace) {
   EXPECT_EQ(run("task /no/such/task.yaml").code, 3);
 }
 
+// Only a scene that cannot be generated excludes a seed (SceneUnavailableError). A door step
+// whose robot description is not there is a broken set-up: the run stops and names the path, and
+// no seed is quietly counted as "excluded: no scene" (the episode loads it before its first step).
+TEST(Cli, ATaskWhoseRobotCannotBeFoundStopsInsteadOfExcludingItsSeeds) {
+  const auto dir = temp_dir("task_no_robot");
+  std::ofstream(dir / "recover.yaml") << "crease: 1\nname: r\ndescription: a door step with no robot description\nrobot:\n  plugin: baxter\n"
+                                         "  params: {description: /no/such/robot.yaml}\nsensor:\n  plugin: picoflexx\n"
+                                         "  params: {scene: drum, cloth: small_towel, seed: 1, frames: 1}\nstages:\n"
+                                         "  - id: segment\n    plugin: drum_registration\n    params: {model: sim_machine}\n"
+                                         "  - id: select\n    plugin: highest_point\n  - id: execute\n    plugin: grasp_waypoints\n"
+                                         "    params: {task: recovery}\n";
+  std::ofstream(dir / "task.yaml") << "crease: 1\nname: t\nworld:\n  bin: {clothes: [small_towel]}\n  machine: {}\n  seed: 1\n"
+                                      "pipelines:\n  pick: " << pipeline("tasks/pick.yaml") << "\n  recover: recover.yaml\n"
+                                      "tree:\n  sequence: [pick, load, recover]\n";
+  const auto r = run("task " + (dir / "task.yaml").string() + " --output " + (dir / "out").string());
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_NE(r.out.find("/no/such/robot.yaml"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("excluded"), std::string::npos) << r.out;
+}
+
 // The loading loop end to end on one cloth: pick until it is out, load it, look at the door and
 // push in what hangs. The episode's figures add up, and each step's scene and result are kept.
 TEST(Cli, LoadingLoopRunsAnEpisodeAndItsFiguresAddUp) {

@@ -64,6 +64,15 @@ class StageError : public Error {
   ~StageError() override;
 };
 
+/// A source could not produce the scene asked of it (a simulated cloth that never settled in
+/// place after every drop). Benchmark suites and the task loop exclude the seed and count it;
+/// any other error (a missing robot description, a broken descriptor) stops them.
+class SceneUnavailableError : public Error {
+ public:
+  using Error::Error;
+  ~SceneUnavailableError() override;
+};
+
 /// The closest name (Levenshtein distance) among `known`, or "" when nothing is close.
 std::string nearest_name(const std::string& name, const std::vector<std::string>& known);
 

@@ -1181,12 +1181,13 @@ int run(int argc, char** argv) {
                     static_cast<unsigned long long>(s), done == 0 ? "" : (", ETA " + fmt(el / done * (mine - done) / 60.0, 1) + " min").c_str());
         std::fflush(stdout);
       }
-      // A seed whose world cannot be generated (a drum load that never leaves a cloth hanging) is
-      // excluded and counted, as the benchmark suites do; it is not an episode that failed.
+      // A seed whose world cannot be generated (a cloth that never settles in place) is excluded
+      // and counted, as the benchmark suites do; it is not an episode that failed. Any other
+      // error (a robot description not found, say) stops the run.
       std::unique_ptr<Episode> ep;
       try {
         ep = std::make_unique<Episode>(task, s, clothes, dir, quiet);
-      } catch (const crease::Error& err) {
+      } catch (const crease::SceneUnavailableError& err) {
         if (!quiet) std::printf("  [seed %llu] excluded: %s\n", static_cast<unsigned long long>(s), err.what());
         std::ofstream(dir + "/excluded.json") << json{{"seed", s}, {"reason", err.what()}}.dump(2) << "\n";
         ++done;

@@ -357,7 +357,7 @@ std::unique_ptr<World> World::generate(const SceneSpec& spec) {
           ok = load_into_drum(*w, kind, *w->truth.machine, rng, depth_bias, &last_try);
         if (!ok) w->remove_cloth(w->cloths.size() - 1);
       }
-      if (!ok) throw Error("scene " + spec.id() + ": the " + name + " did not settle in place after " + std::to_string(max_attempts) + " drops" +
+      if (!ok) throw SceneUnavailableError("scene " + spec.id() + ": the " + name + " did not settle in place after " + std::to_string(max_attempts) + " drops" +
                            (last_try.empty() ? std::string() : " (last: " + last_try + ")"));
     }
   }

@@ -1,0 +1,1 @@
+crease_add_plugin(NAME sheet_interior_oracle KIND selector SOURCES sheet_interior_oracle.cpp LIBRARIES crease_sim)
