@@ -638,6 +638,58 @@ TEST(Cli, TaskDescriptorMistakesAreReportedWithTheirPlace) {
   EXPECT_EQ(run("task /no/such/task.yaml").code, 3);
 }
 
+// sheet_interior_oracle, the measuring selector that reads the simulator's truth, on known
+// answers: a towel in the bin (seed 4) where crease's pick targets a node 1 cm from the sheet's
+// edge; the oracle passes over it for a candidate 6 cm in or more, and the judge, grasping each,
+// finds the plain pick pinching near the edge and the oracle's away from it. On seed 2 the
+// pick's own target is 9 cm in and the oracle keeps it. On a cloud with no saved scene (a
+// recording) it refuses, saying why.
+TEST(Cli, TheSheetInteriorOraclePassesOverTargetsNearASheetsEdge) {
+  const auto dir = temp_dir("oracle");
+  for (const int seed : {4, 2}) {
+    const auto sc = dir / ("scene_" + std::to_string(seed));
+    ASSERT_EQ(run("sim --scene bin --cloth towel --seed " + std::to_string(seed) + " --output " + sc.string()).code, 0);
+    const auto plain = dir / ("plain_" + std::to_string(seed)), oracle = dir / ("oracle_" + std::to_string(seed));
+    ASSERT_EQ(run("run " + pipeline("tasks/pick.yaml") + " --input " + (sc / "cloud.pcd").string() + " --output " + plain.string()).code, 0);
+    const auto o = run("run " + pipeline("tasks/variants/pick_oracle_interior.yaml") + " --input " + (sc / "cloud.pcd").string() + " --output " +
+                       oracle.string());
+    ASSERT_EQ(o.code, 0) << o.out;
+    const auto p = read_json(plain / "result.json"), q = read_json(oracle / "result.json");
+    const auto& choice = q["reports"]["oracle.choice"];
+    ASSERT_TRUE(choice.is_object()) << q.dump();
+    EXPECT_EQ(choice["found_interior"], 1) << choice.dump();
+    EXPECT_GE(choice["from_edge_m"].get<double>(), 0.06 - 1e-9) << choice.dump();
+    const double moved = (Eigen::Vector3d(q["grasp"]["position"][0], q["grasp"]["position"][1], q["grasp"]["position"][2]) -
+                          Eigen::Vector3d(p["grasp"]["position"][0], p["grasp"]["position"][1], p["grasp"]["position"][2])).norm();
+    if (seed == 2) {
+      EXPECT_EQ(choice["rank_chosen"], 0) << choice.dump();
+      EXPECT_LT(moved, 1e-6) << "a target already 6 cm in is kept";
+      continue;
+    }
+    EXPECT_GT(choice["rank_chosen"].get<int>(), 0) << choice.dump();
+    EXPECT_LT(choice["selector_from_edge_m"].get<double>(), 0.06) << "not the case this test poses: " << choice.dump();
+    EXPECT_GT(moved, 0.01) << "the oracle kept the pick's target";
+    double held[2];
+    for (const int k : {0, 1}) {
+      const auto j = run("judge --scene " + sc.string() + " --grasp " + ((k ? oracle : plain) / "result.json").string());
+      ASSERT_EQ(j.code, 0) << j.out;
+      const auto v = nlohmann::json::parse(j.out);
+      ASSERT_TRUE(v["pinch_from_edge_m"].is_number()) << "the pads closed on nothing: " << j.out;
+      held[k] = v["pinch_from_edge_m"].get<double>();
+      std::printf("seed %d, %s: pinch %.0f mm from the edge, %s\n", seed, k ? "oracle" : "pick", 1e3 * held[k], v["reason"].get<std::string>().c_str());
+    }
+    EXPECT_LT(held[0], 0.06) << "the plain pick was to pinch near the edge";
+    EXPECT_GE(held[1], 0.04) << "the oracle's grasp pinches near the edge after all";
+  }
+  const auto rec = dir / "recording";
+  fs::create_directories(rec);
+  fs::copy_file(dir / "scene_4" / "cloud.pcd", rec / "cloud.pcd");
+  const auto r = run("run " + pipeline("tasks/variants/pick_oracle_interior.yaml") + " --input " + (rec / "cloud.pcd").string() + " --output " +
+                     (dir / "rec_out").string());
+  EXPECT_NE(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("no saved simulated scene (a recording?)"), std::string::npos) << r.out;
+}
+
 // Only a scene that cannot be generated excludes a seed (SceneUnavailableError). A door step
 // whose robot description is not there is a broken set-up: the run stops and names the path, and
 // no seed is quietly counted as "excluded: no scene" (the episode loads it before its first step).
