@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <set>
 #include <sys/wait.h>
@@ -467,6 +468,30 @@ TEST(Cli, EveryTaskVariantValidates) {
     EXPECT_TRUE(recovers.count(v)) << "no pipelines/tasks/variants/recover_" << v << ".yaml";
   }
   EXPECT_TRUE(recovers.count("nearest_to_camera"));
+}
+
+// Every bundled task descriptor (the loop, its cells and orderings, the bench tasks) checks with
+// all its pipelines before any episode runs: a typo in a kept variant fails here, not an hour
+// into a run. `--check` runs no episode, and a broken descriptor still fails it with its place.
+TEST(Cli, EveryBundledTaskDescriptorChecks) {
+  int tasks = 0;
+  for (const char* dir : {"pipelines/tasks", "pipelines/bench/tasks"})
+    for (const auto& e : fs::directory_iterator(fs::path(CREASE_SOURCE_DIR) / dir)) {
+      if (e.path().extension() != ".yaml") continue;
+      std::ifstream in(e.path());
+      const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      if (text.find("\ntree:") == std::string::npos) continue;  // a pipeline descriptor (pick.yaml, recover.yaml)
+      ++tasks;
+      const auto out = temp_dir("task_check_" + e.path().stem().string());
+      const auto r = run("task " + e.path().string() + " --check --output " + out.string());
+      EXPECT_EQ(r.code, 0) << e.path() << ": " << r.out;
+      EXPECT_NE(r.out.find("is valid"), std::string::npos) << r.out;
+      EXPECT_FALSE(fs::exists(out / "summary.json")) << "--check ran episodes: " << e.path();
+    }
+  EXPECT_GE(tasks, 7);
+  const auto r = run("task " + std::string(CREASE_TEST_FIXTURES) + "/tasks/bad_task.yaml --check");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("bad_task.yaml:8:28"), std::string::npos) << r.out;
 }
 
 // The paper's experiment (a) at its smallest: one scene per cloth kind for bin picking, two cloth

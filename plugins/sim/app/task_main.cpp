@@ -60,6 +60,7 @@ const char* kHelp =
     "  --shard I/N        run only episodes I, I+N, I+2N, ... (0 <= I < N) of the seed range, as\n"
     "                     `crease bench` does; `crease task merge SHARD_DIR... --output DIR` combines them\n"
     "  --quiet            no progress lines\n"
+    "  --check            check the descriptor and every pipeline it names, run no episode\n"
     "Writes DIR/episode_<seed>/ (one folder per step with the scene, the pipeline's result.json\n"
     "and pictures; episode.json; episode.png, the run as a strip of frames) and DIR/summary.json,\n"
     "DIR/summary.md. Exit 0 when every episode ran (whatever its outcome), 2 usage, 3 errors.\n"
@@ -1102,7 +1103,7 @@ int run(int argc, char** argv) {
   std::string file, output;
   std::optional<std::uint64_t> seed;
   int episodes = 1, jobs = 1, shard_index = 0, shard_count = 1;
-  bool quiet = false;
+  bool quiet = false, check_only = false;
   std::vector<std::string> clothes;
   std::map<std::string, std::string> overrides;
   for (std::size_t i = 0; i < args.size(); ++i) {
@@ -1121,6 +1122,7 @@ int run(int argc, char** argv) {
     else if (a == "--episodes") episodes = static_cast<int>(number(value(), 1, 10000));
     else if (a == "--output") output = value();
     else if (a == "--quiet") quiet = true;
+    else if (a == "--check") check_only = true;
     else if (a == "--jobs") jobs = static_cast<int>(number(value(), 1, 256));
     else if (a == "--shard") {
       const std::string v = value();
@@ -1158,6 +1160,12 @@ int run(int argc, char** argv) {
   for (const auto& [k, f] : task.pipelines) crease::load_pipeline(f, crease::Registry::instance(), {std::string("/dev/null")});
   if (!clothes.empty() && task.clothes.empty()) throw UsageError("--clothes: task '" + task.name + "' has no bin");
   if (clothes.empty()) clothes = task.clothes;
+  if (check_only) {
+    std::string names;
+    for (const auto& [k, f] : task.pipelines) names += (names.empty() ? "" : ", ") + k + "=" + f;
+    std::printf("%s: task '%s' is valid; its pipelines: %s\n", file.c_str(), task.name.c_str(), names.empty() ? "none" : names.c_str());
+    return 0;
+  }
   if (output.empty()) output = "out/" + task.name;
   const std::uint64_t first = seed.value_or(task.seed);
   fs::create_directories(output);
