@@ -715,6 +715,96 @@ TEST(Cli, TheSheetInteriorOraclePassesOverTargetsNearASheetsEdge) {
   EXPECT_NE(r.out.find("no saved simulated scene (a recording?)"), std::string::npos) << r.out;
 }
 
+// cloth_outline_oracle, the measuring selector that puts first the candidates next to another
+// cloth's visible region (what a colour camera telling the clothes apart would show), on known
+// answers checked against the scene's own meshes, without the oracle's top-view grid: a towel
+// over jeans (seed 2) where crease's target has no other cloth in sight within 2 cm, and the
+// oracle's, at most 2 cm lower, has; seed 4, where crease's own target is already next to the
+// jeans and is kept; a towel alone, where there is no outline and the choice is kept.
+TEST(Cli, TheClothOutlineOraclePutsTargetsNextToAnotherClothFirst) {
+  const auto dir = temp_dir("outline_oracle");
+  // The scene's meshes (world frame) and the camera pose, read from the files `crease sim` wrote.
+  struct Scene {
+    std::vector<std::vector<Eigen::Vector3d>> cloths;
+    Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  };
+  auto load = [](const fs::path& sc) {
+    Scene s;
+    const auto t = read_json(sc / "truth.json");
+    const auto& cam = t["camera_optical_frame_in_world"];
+    s.X_WC.translation() = Eigen::Vector3d(cam["position"][0], cam["position"][1], cam["position"][2]);
+    s.X_WC.linear() = Eigen::Quaterniond(cam["quaternion_xyzw"][3], cam["quaternion_xyzw"][0], cam["quaternion_xyzw"][1],
+                                         cam["quaternion_xyzw"][2]).normalized().toRotationMatrix();
+    for (const auto& c : t["cloths"]) {
+      std::ifstream in(sc / c["mesh"].get<std::string>());
+      std::string line;
+      int n = 0;
+      while (std::getline(in, line) && line != "end_header")
+        if (line.rfind("element vertex ", 0) == 0) n = std::stoi(line.substr(15));
+      std::vector<Eigen::Vector3d> v(static_cast<std::size_t>(n));
+      for (auto& x : v) in >> x.x() >> x.y() >> x.z();
+      s.cloths.push_back(std::move(v));
+    }
+    return s;
+  };
+  // The cloth seen from above at p: the one with the highest node within 1 cm across the floor.
+  auto seen = [](const Scene& s, const Eigen::Vector3d& p) {
+    int best = -1;
+    double z = -1e9;
+    for (std::size_t c = 0; c < s.cloths.size(); ++c)
+      for (const auto& x : s.cloths[c])
+        if ((x - p).head<2>().norm() < 0.01 && x.z() > z) z = x.z(), best = static_cast<int>(c);
+    return best;
+  };
+  // Another cloth seen within r of p (sampled on a 5 mm grid).
+  auto other_within = [&](const Scene& s, const Eigen::Vector3d& p, double r) {
+    const int own = seen(s, p);
+    for (double dx = -r; dx <= r + 1e-9; dx += 0.005)
+      for (double dy = -r; dy <= r + 1e-9; dy += 0.005) {
+        if (std::hypot(dx, dy) > r) continue;
+        const int c = seen(s, p + Eigen::Vector3d(dx, dy, 0));
+        if (c >= 0 && c != own) return true;
+      }
+    return false;
+  };
+  auto position = [](const nlohmann::json& r) {
+    return Eigen::Vector3d(r["grasp"]["position"][0], r["grasp"]["position"][1], r["grasp"]["position"][2]);
+  };
+  for (const auto& [cloths, seed] : {std::pair<std::string, int>{"towel,jeans", 2}, {"towel,jeans", 4}, {"towel", 2}}) {
+    const auto sc = dir / ("scene_" + std::to_string(seed) + "_" + std::to_string(cloths.size()));
+    ASSERT_EQ(run("sim --scene bin --cloth " + cloths + " --seed " + std::to_string(seed) + " --output " + sc.string()).code, 0);
+    const auto plain = sc / "plain", oracle = sc / "oracle";
+    ASSERT_EQ(run("run " + pipeline("tasks/pick.yaml") + " --input " + (sc / "cloud.pcd").string() + " --output " + plain.string()).code, 0);
+    const auto o = run("run " + pipeline("tasks/variants/pick_oracle_outline.yaml") + " --input " + (sc / "cloud.pcd").string() +
+                       " --output " + oracle.string());
+    ASSERT_EQ(o.code, 0) << o.out;
+    const auto p = read_json(plain / "result.json"), q = read_json(oracle / "result.json");
+    const auto& choice = q["reports"]["oracle.choice"];
+    ASSERT_TRUE(choice.is_object()) << q.dump();
+    const Scene s = load(sc);
+    const Eigen::Vector3d mine = s.X_WC * position(p), its = s.X_WC * position(q);
+    const double moved = (its - mine).norm();
+    if (cloths == "towel") {
+      EXPECT_EQ(choice["found_outline"], 0) << "one cloth has no outline against another: " << choice.dump();
+      EXPECT_LT(moved, 1e-6);
+      continue;
+    }
+    EXPECT_EQ(choice["found_outline"], 1) << choice.dump();
+    EXPECT_LE(choice["outline_m"].get<double>(), 0.02) << choice.dump();
+    EXPECT_TRUE(other_within(s, its, 0.03)) << "the meshes show no other cloth within 3 cm of the oracle's target";
+    if (seed == 4) {
+      EXPECT_EQ(choice["rank_chosen"], 0) << "crease's target is next to the jeans already: " << choice.dump();
+      EXPECT_LT(moved, 1e-6);
+      EXPECT_TRUE(other_within(s, mine, 0.03));
+      continue;
+    }
+    EXPECT_GT(choice["rank_chosen"].get<int>(), 0) << choice.dump();
+    EXPECT_GT(moved, 0.01) << "the oracle kept crease's target";
+    EXPECT_FALSE(other_within(s, mine, 0.015)) << "not the case this test poses: crease's target is next to another cloth";
+    EXPECT_GE(q["grasp"]["height_above_floor_m"].get<double>(), p["grasp"]["height_above_floor_m"].get<double>() - 0.02 - 1e-9);
+  }
+}
+
 // Only a scene that cannot be generated excludes a seed (SceneUnavailableError). A door step
 // whose robot description is not there is a broken set-up: the run stops and names the path, and
 // no seed is quietly counted as "excluded: no scene" (the episode loads it before its first step).

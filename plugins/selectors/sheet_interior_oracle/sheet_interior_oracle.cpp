@@ -5,10 +5,9 @@
 // cue in the PicoFlexx view separates candidates near a sheet's edge); a loop run with it tells
 // what a perfect edge cue would be worth, before anyone builds one. Frames without a simulated
 // scene are refused.
-#include <crease/error.hpp>
 #include <crease/param_struct.hpp>
-#include <crease/plugin.hpp>
-#include <crease/sim/scene.hpp>
+
+#include "../common/truth_rerank.hpp"
 
 #include <cmath>
 #include <limits>
@@ -38,32 +37,17 @@ class SheetInteriorOracle final : public Stage {
             PluginKind::selector,
             "Measurement only (reads the simulator's truth): another selector's ranked candidates re-ranked so that the first one "
             "whose target lies at least min_from_edge from its sheet's edge comes first; what a perfect edge cue would be worth",
-            {port<SceneRef>("scene", "the simulated scene the frame was rendered from (the truth this oracle reads)"),
-             port<GraspPose>("grasp", "the selector's choice (passed through when it ranked nothing: a fallback's grasp)"),
-             port<PoseList>("ranked", "the selector's candidates, best first", true)},
-            {port<GraspPose>("grasp", "the chosen grasp frame"),
-             port<PoseList>("ranked", "the candidates best first, the chosen one first, the others in the selector's order"),
-             port<Report>("choice", "rank_chosen, from_edge_m of the chosen target and of the selector's, candidates_on_cloth")},
+            selectors::truth_rerank_inputs(),
+            selectors::truth_rerank_outputs("rank_chosen, from_edge_m of the chosen target and of the selector's, candidates_on_cloth"),
             param_specs<Params>()};
   }
   void configure(const ParamValues& p) override { p_ = read_params<Params>(p); }
   void process(StageContext& ctx) override {
-    const SceneRef* scene = ctx.optional_input<SceneRef>("scene");
-    if (!scene || scene->directory.empty())
-      throw StageError("sheet_interior_oracle reads the simulator's truth, but frame '" + ctx.frame().name +
-                       "' has no saved simulated scene (a recording?): it is a measuring instrument for simulated runs only");
-    const sim::Truth t = sim::load_truth(scene->directory);
+    const sim::Truth t = selectors::frame_truth(ctx, "sheet_interior_oracle");
     const sim::Truth* truth = &t;
-    const PoseList* list = ctx.optional_input<PoseList>("ranked");
-    if (!list || list->poses.empty()) {  // a fallback's grasp: nothing to re-rank
-      ctx.output("grasp", ctx.input<GraspPose>("grasp"));
-      ctx.output("ranked", PoseList{{ctx.input<GraspPose>("grasp")}});
-      Report r;
-      r.set("rank_chosen", -1.0);
-      ctx.output("choice", std::move(r));
-      return;
-    }
-    const auto& ranked = list->poses;
+    const auto* candidates = selectors::ranked_or_pass_through(ctx);
+    if (!candidates) return;
+    const auto& ranked = *candidates;
     std::vector<sim::ClothKind> kinds;
     for (const auto& name : truth->cloth_names) kinds.push_back(sim::cloth_kind(name));
     // The target's sheet place: the highest node within node_radius across the floor (world z up).
@@ -95,19 +79,12 @@ class SheetInteriorOracle final : public Stage {
         found = true;
       }
     }
-    PoseList out;
-    out.poses.push_back(ranked[chosen]);
-    for (std::size_t k = 0; k < ranked.size(); ++k)
-      if (k != chosen) out.poses.push_back(ranked[k]);
     Report r;
-    r.set("rank_chosen", static_cast<double>(chosen));
     r.set("from_edge_m", std::isfinite(chosen_edge) ? chosen_edge : -1.0);
     r.set("selector_from_edge_m", std::isfinite(first_edge) ? first_edge : -1.0);
     r.set("candidates_on_cloth", on_cloth);
     r.set("found_interior", found ? 1.0 : 0.0);
-    ctx.output("grasp", out.poses.front());
-    ctx.output("ranked", std::move(out));
-    ctx.output("choice", std::move(r));
+    selectors::output_reranked(ctx, ranked, chosen, std::move(r));
   }
 
  private:

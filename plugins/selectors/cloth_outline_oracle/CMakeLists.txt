@@ -1,0 +1,1 @@
+crease_add_plugin(NAME cloth_outline_oracle KIND selector SOURCES cloth_outline_oracle.cpp LIBRARIES crease_sim)
