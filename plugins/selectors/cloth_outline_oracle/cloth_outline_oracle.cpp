@@ -18,15 +18,13 @@
 using namespace crease;
 
 namespace {
-struct Params {
-  double near_outline = 0.02, max_drop = 0.02, cell = 0.01;
+struct Params : selectors::TruthRerankParams {
+  double near_outline = 0.02, cell = 0.01;
   template <class A>
   void describe(A& a) {
     a.real("near_outline", near_outline, "m", 0.0, 0.2,
            "a candidate whose target lies within this of another cloth's visible region (across the floor plane) comes first");
-    a.real("max_drop", max_drop, "m", 0.0, 0.2,
-           "candidates more than this lower above the floor than the selector's choice are not considered (its rule stays "
-           "in charge of height)");
+    TruthRerankParams::describe(a);
     a.real("cell", cell, "m", 0.004, 0.05, "the top view's cell: each cell shows the cloth of its highest node");
   }
 };

@@ -4,6 +4,7 @@
 // a perfect cue would be worth before anyone builds one. They refuse frames with no saved
 // simulated scene, pass a fallback's grasp through, and put their choice first in `ranked`.
 #include <crease/error.hpp>
+#include <crease/param_struct.hpp>
 #include <crease/plugin.hpp>
 #include <crease/sim/scene.hpp>
 
@@ -11,6 +12,18 @@
 #include <vector>
 
 namespace crease::selectors {
+
+/// The oracles' shared parameter (crease/param_struct.hpp): the selector's rule stays in charge of
+/// height, and an oracle only chooses among candidates nearly as high as the selector's choice.
+struct TruthRerankParams {
+  double max_drop = 0.02;
+  template <class A>
+  void describe(A& a) {
+    a.real("max_drop", max_drop, "m", 0.0, 0.2,
+           "candidates more than this lower above the floor than the selector's choice are not considered (its rule stays "
+           "in charge of height)");
+  }
+};
 
 inline std::vector<PortSpec> truth_rerank_inputs() {
   return {port<SceneRef>("scene", "the simulated scene the frame was rendered from (the truth this oracle reads)"),

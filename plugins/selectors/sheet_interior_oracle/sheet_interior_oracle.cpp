@@ -15,15 +15,13 @@
 using namespace crease;
 
 namespace {
-struct Params {
-  double min_from_edge = 0.06, max_drop = 0.02, node_radius = 0.012;
+struct Params : selectors::TruthRerankParams {
+  double min_from_edge = 0.06, node_radius = 0.012;
   template <class A>
   void describe(A& a) {
     a.real("min_from_edge", min_from_edge, "m", 0.0, 0.3,
            "a candidate whose target's sheet node lies nearer its sheet's edge than this is passed over");
-    a.real("max_drop", max_drop, "m", 0.0, 0.2,
-           "candidates more than this lower above the floor than the selector's choice are not considered (its rule stays "
-           "in charge of height)");
+    TruthRerankParams::describe(a);
     a.real("node_radius", node_radius, "m", 0.002, 0.05,
            "the target's node: the highest cloth node within this distance of it across the floor plane (world z)");
   }
