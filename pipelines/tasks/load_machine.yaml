@@ -1,6 +1,10 @@
 # The system's title task: load a washing machine from a bin of clothes. The Baxter grasps from
-# the bin, carries the cloth to the open door and releases it in the drum, looks at the door and
-# pushes in what is left hanging; until the bin pipeline sees an empty bin. A pick right after a
+# the bin, carries the cloth to the open door and releases it in the drum, until the bin pipeline
+# sees an empty bin; then it looks at the door and pushes in what is left hanging. Since session
+# 30 the door step comes once, after the last load (before: after every load, as the paper;
+# load_machine_door_each_load.yaml): a cloth left over the lip is carried in by the loads after it.
+# Seeds 377-382 and 387-406: 5.00 grasps per episode against 5.35, fewer on 6
+# seeds, more on none (docs/09, "The door step after the last load"). A pick right after a
 # slip presses 10 N into the pile before the jaws close (variants/pick_press10.yaml), not 2 N: the
 # tips go down among the walls of the low wave that just slipped out (docs/09, "A firmer pick
 # after a slip"). `--pipeline pick_firm=pipelines/tasks/pick.yaml` gives the tree without it.
@@ -42,16 +46,17 @@ pipelines:
   pick_firm: variants/pick_press10.yaml
   recover: variants/recover_view_check.yaml
 tree:
-  repeat:
-    until: bin_empty
-    max: 12
-    do:
-      sequence:
-        - if: slipped               # the last pick's cloth slipped out of the jaws
-          then: {pick: {pipeline: pick_firm}}
-          else: pick                # perceive the bin, plan and execute a grasp and lift
-        - load: {depth: 0.36, feed: 0.24}  # the arm carries it in, up to 36 cm and a 24 cm rise inside (as far as it reaches), releases
-        - repeat:
-            until: nothing_hangs or gave_up  # nothing out of place, or a door grasp closed on nothing there before
-            max: 3
-            do: recover             # perceive the door, push the hanging part in
+  sequence:
+    - repeat:
+        until: bin_empty
+        max: 12
+        do:
+          sequence:
+            - if: slipped               # the last pick's cloth slipped out of the jaws
+              then: {pick: {pipeline: pick_firm}}
+              else: pick                # perceive the bin, plan and execute a grasp and lift
+            - load: {depth: 0.36, feed: 0.24}  # the arm carries it in, up to 36 cm and a 24 cm rise inside (as far as it reaches), releases
+    - repeat:
+        until: nothing_hangs or gave_up  # nothing out of place, or a door grasp closed on nothing there before
+        max: 6
+        do: recover                     # perceive the door, push the hanging part in
