@@ -929,6 +929,77 @@ TEST(Cli, LoadingLoopPicksFirmerRightAfterASlip) {
   EXPECT_EQ(e["left_in_bin"], 0) << e.dump();
 }
 
+// `{pick: {avoid_slip_spots: M}}` and `world: {bin: {scene: DIR}}`: seed 415's jeans, saved by the
+// loop where its firm picks slipped four times running within 11 mm. On seed 3 the first two
+// picks (10 N) slip 4 mm apart: that is a spot, and the third pick, told of it, aims 3 cm or more
+// from it and lifts. The same tree with 0 (not told) aims the third pick at the spot again, on
+// the same views. A pick pipeline whose selectors cannot take the spots is refused before the
+// first episode, at the key's line and column.
+TEST(Cli, APickAvoidsTheSpotWhereTwoPicksSlipped) {
+  const std::string task = std::string(CREASE_TEST_FIXTURES) + "/tasks/avoid_slip_spots.yaml";
+  struct Pick {
+    std::string outcome;
+    int avoided = 0;
+    Eigen::Vector3d at;  // camera frame (the saved bin's camera does not move)
+  };
+  auto picks = [&](const std::string& name, const std::string& file) {
+    const auto dir = temp_dir(name);
+    auto r = run("task " + file + " --quiet --output " + dir.string());
+    EXPECT_EQ(r.code, 0) << r.out;
+    std::vector<Pick> out;
+    const auto e = read_json(dir / "episode_3" / "episode.json");
+    for (const auto& s : e["steps"]) {
+      if (s["action"] != "pick" || s["status"] != "grasped") continue;
+      const auto g = read_json(dir / "episode_3" / s["folder"].get<std::string>() / "result.json")["grasp"]["position"];
+      out.push_back({s["outcome"].get<std::string>(), s.value("avoided_slip_spots", 0), {g[0].get<double>(), g[1].get<double>(), g[2].get<double>()}});
+    }
+    return out;
+  };
+  const auto told = picks("avoid_slip_spots", task);
+  ASSERT_GE(told.size(), 3u);
+  ASSERT_TRUE(told[0].outcome == "slipped" && told[1].outcome == "slipped" && (told[0].at - told[1].at).norm() < 0.03)
+      << "the fixture's first two picks no longer slip at one spot (the world changed): choose another seed";
+  EXPECT_EQ(told[0].avoided + told[1].avoided, 0) << "no spot before two slips";
+  EXPECT_EQ(told[2].avoided, 1);
+  EXPECT_GE((told[2].at - told[1].at).norm(), 0.03);
+  EXPECT_NE(told[2].outcome, "slipped");
+
+  std::string text;
+  {
+    std::ifstream f(task);
+    text.assign((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  }
+  // The variants are written elsewhere, so their relative paths are made absolute (same lines).
+  auto absolute = [&](std::string t) {
+    for (const auto& [rel, abs] : {std::pair<std::string, std::string>{"../scenes/", std::string(CREASE_TEST_FIXTURES) + "/scenes/"},
+                                   {"../../../pipelines/", pipeline("")}})
+      for (auto k = t.find(rel); k != std::string::npos; k = t.find(rel)) t.replace(k, rel.size(), abs);
+    return t;
+  };
+  text = absolute(text);
+  const fs::path untold_file = temp_dir("avoid_slip_spots_variant") / "avoid_slip_spots.yaml";
+  const auto at = text.find("avoid_slip_spots: 0.03");
+  ASSERT_NE(at, std::string::npos);
+  std::string off = text;
+  off.replace(at, std::string("avoid_slip_spots: 0.03").size(), "avoid_slip_spots: 0");
+  std::ofstream(untold_file) << off;
+  const auto untold = picks("avoid_slip_spots_off", untold_file.string());
+  ASSERT_GE(untold.size(), 3u);
+  EXPECT_LT((untold[0].at - told[0].at).norm(), 1e-9) << "the same views, the same first picks";
+  EXPECT_LT((untold[1].at - told[1].at).norm(), 1e-9);
+  EXPECT_EQ(untold[2].avoided, 0);
+  EXPECT_LT((untold[2].at - untold[1].at).norm(), 0.03) << "not told, the third pick aims at the spot again";
+
+  // A pick pipeline with no selector that takes avoid_points: said before the first episode.
+  std::string wrong = text;
+  wrong.replace(wrong.find("variants/pick_press10.yaml"), std::string("variants/pick_press10.yaml").size(), "variants/pick_centroid.yaml");
+  std::ofstream(untold_file) << wrong;
+  const auto r = run("task " + untold_file.string() + " --check");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find(":18:37: key 'avoid_slip_spots': the pick runs pipelines.pick"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("its selectors: select (centroid)"), std::string::npos) << r.out;
+}
+
 // `crease task compare` on runs with a known answer: four paired seeds, the variant takes fewer
 // grasps on three and the same on one (sign test p = 2 / 2^3 = 0.25), a seed only the variant ran
 // is left out and named, and runs of other clothes or without a summary are refused.

@@ -209,6 +209,76 @@ TEST(BinPicking, FlatTargetsRankAfterCrestsWithTheCrestCheck) {
   EXPECT_EQ(ranked_heights({}), (std::vector<double>{0.08, 0.07, 0.06, 0.03})) << "off by default: the paper's rule";
 }
 
+// Known answers on hand-made candidates, the camera 1 m above the world's origin looking down:
+// a spot to avoid (world) 2 cm from the highest candidate's target puts it after the others,
+// each group by height; at avoid_within 1 cm it is not that spot; a spot that the candidates
+// were shifted 5 cm away from changes nothing. Spots need the camera's pose: a frame without one
+// is refused, and a list that is not x y z triples is refused at configure.
+TEST(BinPicking, SpotsToAvoidRankLastAmongTheCandidatesClearOfTheWalls) {
+  GraspPose high, mid, low;
+  high.height_above_floor_m = 0.08, high.position = {0.10, 0.0, 0.92};
+  mid.height_above_floor_m = 0.06, mid.position = {-0.10, 0.0, 0.94};
+  low.height_above_floor_m = 0.03, low.position = {0.0, 0.10, 0.97};
+  PoseList poses;
+  poses.poses = {low, high, mid};
+  Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();  // camera z down onto the floor
+  X_WS.translation() = Eigen::Vector3d(0, 0, 1.0);
+  X_WS.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const auto& plugin = registry().load("highest_above_floor");
+  auto ranked_heights = [&](const std::map<std::string, ParamValue>& set, bool with_pose = true) {
+    auto stage = plugin.create_stage();
+    ParamValues p = ParamValues::defaults(plugin.info.params);
+    for (const auto& [k, v] : set) p.set(k, v);
+    stage->configure(p);
+    Frame frame;
+    Cloud cloud;
+    cloud.points = {Eigen::Vector3f(0, 0, 0.6f)};
+    cloud.width = 1, cloud.height = 1;
+    if (with_pose) cloud.X_WS = X_WS;
+    frame.put("cloud", cloud);
+    frame.put("poses", poses);
+    StageBinding b;
+    b.stage_id = "select";
+    b.plugin = "highest_above_floor";
+    b.inputs = {{"cloud", {"cloud", PortType::cloud}},
+                {"poses", {"poses", PortType::pose_list}},
+                {"plane", {"", PortType::plane}},
+                {"contour", {"", PortType::polygon}}};
+    b.outputs = {{"grasp", {"select.grasp", PortType::grasp}}, {"ranked", {"select.ranked", PortType::pose_list}}};
+    StageContext ctx(frame, b, "");
+    stage->process(ctx);
+    std::vector<double> h;
+    for (const auto& g : frame.get<PoseList>("select.ranked").poses) h.push_back(g.height_above_floor_m);
+    EXPECT_EQ(frame.get<GraspPose>("select.grasp").height_above_floor_m, h.front()) << "the chosen one is ranked first";
+    return h;
+  };
+  const Eigen::Vector3d high_W = X_WS * high.position;
+  const Eigen::Vector3d near_high = high_W + Eigen::Vector3d(0.0, 0.02, 0.0);
+  const std::vector<double> spot{near_high.x(), near_high.y(), near_high.z()};
+  EXPECT_NEAR(high_W.x(), 0.10, 1e-9);
+  EXPECT_NEAR(high_W.z(), 0.08, 1e-9) << "the camera looks down: the target lies 8 cm above the floor";
+  EXPECT_EQ(ranked_heights({{"avoid_points", spot}}), (std::vector<double>{0.06, 0.03, 0.08}));
+  EXPECT_EQ(ranked_heights({{"avoid_points", spot}, {"avoid_within", 0.01}}), (std::vector<double>{0.08, 0.06, 0.03}));
+  const std::vector<double> far{high_W.x() + 0.05, high_W.y(), high_W.z()};
+  EXPECT_EQ(ranked_heights({{"avoid_points", far}}), (std::vector<double>{0.08, 0.06, 0.03}));
+  EXPECT_EQ(ranked_heights({}), (std::vector<double>{0.08, 0.06, 0.03})) << "none by default";
+  try {
+    ranked_heights({{"avoid_points", spot}}, false);
+    ADD_FAILURE() << "spots in the world with no camera pose must be refused";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("does not say where its camera was"), std::string::npos) << e.what();
+  }
+  auto stage = plugin.create_stage();
+  ParamValues p = ParamValues::defaults(plugin.info.params);
+  p.set("avoid_points", std::vector<double>{0.1, 0.2});
+  try {
+    stage->configure(p);
+    ADD_FAILURE() << "two numbers are not a spot";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("not x y z triples"), std::string::npos) << e.what();
+  }
+}
+
 // Known answer: two high ridges off-centre and a lower one through the middle of the cloth. The
 // paper's rule takes the highest; `nearest_to_cloth_centroid` the one through the middle, keeping
 // the wrinkle frame (sliding axis along the crest). With max_distance under the gap to every

@@ -9,8 +9,9 @@ using namespace crease;
 
 namespace {
 struct Params {
-  double min_height = 0.01, jaw_reach = 0.045, wall_clearance = 0.03, min_crest_curvature = 0.0;
+  double min_height = 0.01, jaw_reach = 0.045, wall_clearance = 0.03, min_crest_curvature = 0.0, avoid_within = 0.03;
   bool avoid_walls = true;
+  std::vector<double> avoid_points;
   template <class A>
   void describe(A& a) {
     a.real("min_height", min_height, "m", 0.0, 1.0, "candidates lower than this above the floor are not grasps");
@@ -24,6 +25,11 @@ struct Params {
            "beyond the paper: candidates whose cloth curves down across the jaws by less than this (the pose's "
            "crest_curvature; unmeasured counts as flat) rank after those that curve more, each group by height: the pads "
            "pinch a flat or sloping patch edge-on and it slips (docs/09, \"Flat targets\"). 0: off, the paper's rule");
+    a.real_list("avoid_points", avoid_points, "m", -100.0, 100.0,
+                "beyond the paper: spots where grasps failed, x y z triples in the world frame (a task sets them: where two "
+                "picks of the episode slipped); candidates whose target lies within avoid_within of one rank after the others "
+                "clear of the walls, each group by height. Empty: none");
+    a.real("avoid_within", avoid_within, "m", 0.0, 0.2, "how near an avoid_points spot a target counts as that spot");
   }
 };
 }  // namespace
@@ -40,7 +46,12 @@ class HighestAboveFloor final : public Stage {
             selectors::ranked_grasp_outputs(),
             param_specs<Params>()};
   }
-  void configure(const ParamValues& p) override { p_ = read_params<Params>(p); }
+  void configure(const ParamValues& p) override {
+    p_ = read_params<Params>(p);
+    if (p_.avoid_points.size() % 3 != 0)
+      throw Error("highest_above_floor: avoid_points holds " + std::to_string(p_.avoid_points.size()) +
+                        " numbers, not x y z triples");
+  }
   void process(StageContext& ctx) override {
     const auto& poses = ctx.input<PoseList>("poses").poses;
     const Plane* plane = ctx.optional_input<Plane>("plane");
@@ -67,20 +78,39 @@ class HighestAboveFloor final : public Stage {
       }
       return true;
     };
-    // Ranked: the candidates clear of the walls (crests first, then flatter ones) by height, then
-    // (the paper's rule alone) the others.
+    // Ranked: the candidates clear of the walls (crests first, then flatter ones, then those at a
+    // spot to avoid) by height, then (the paper's rule alone) the others.
     auto crest = [&](const GraspPose& g) { return p_.min_crest_curvature <= 0 || g.crest_curvature_per_m >= p_.min_crest_curvature; };
+    // The spots to avoid are in the world, the candidates in the camera frame: the frame must say
+    // where its camera was.
+    std::vector<Eigen::Vector3d> avoid_C;
+    if (!p_.avoid_points.empty()) {
+      const Cloud& cloud = ctx.input<Cloud>("cloud");
+      if (!cloud.X_WS)
+        throw StageError("highest_above_floor: avoid_points are in the world frame, but frame '" + ctx.frame().name +
+                         "' does not say where its camera was (no sensor pose)");
+      for (std::size_t k = 0; k + 2 < p_.avoid_points.size(); k += 3)
+        avoid_C.push_back(cloud.X_WS->inverse() * Eigen::Vector3d(p_.avoid_points[k], p_.avoid_points[k + 1], p_.avoid_points[k + 2]));
+    }
+    auto avoided = [&](const GraspPose& g) {
+      for (const auto& a : avoid_C)
+        if ((g.position - a).norm() < p_.avoid_within) return true;
+      return false;
+    };
     PoseList ranked;
-    std::vector<GraspPose> flat, against_walls;
+    std::vector<GraspPose> flat, at_failed_spots, against_walls;
     for (const auto& g : poses) {
       if (g.height_above_floor_m < p_.min_height) continue;
-      (!clear_of_walls(g) ? against_walls : crest(g) ? ranked.poses : flat).push_back(g);
+      const bool clear = clear_of_walls(g), failed_spot = clear && avoided(g);
+      (!clear ? against_walls : failed_spot ? at_failed_spots : crest(g) ? ranked.poses : flat).push_back(g);
     }
     auto higher = [](const GraspPose& a, const GraspPose& b) { return a.height_above_floor_m > b.height_above_floor_m; };
     std::stable_sort(ranked.poses.begin(), ranked.poses.end(), higher);
     std::stable_sort(flat.begin(), flat.end(), higher);
+    std::stable_sort(at_failed_spots.begin(), at_failed_spots.end(), higher);
     std::stable_sort(against_walls.begin(), against_walls.end(), higher);
     ranked.poses.insert(ranked.poses.end(), flat.begin(), flat.end());
+    ranked.poses.insert(ranked.poses.end(), at_failed_spots.begin(), at_failed_spots.end());
     ranked.poses.insert(ranked.poses.end(), against_walls.begin(), against_walls.end());
     if (ranked.poses.empty()) return ctx.end_frame("nothing_to_grasp", "no candidate lies at least min_height above the floor");
     for (auto& r : ranked.poses) r.score = r.height_above_floor_m;

@@ -82,6 +82,10 @@ struct Node {
   // recover: a fallback target this near (world, m) to a fallback door grasp of the episode that
   // closed on nothing is not grasped again; the step gives up (0: it is).
   double give_up_within_m = 0.03;
+  // pick: a spot where two picks of the episode slipped within this distance (world, m) of each
+  // other is passed to the pipeline's selector to avoid (its `avoid_points`); 0: not.
+  double avoid_slip_spots_m = 0.0;
+  int line = 0, column = 0;  // where the action's avoid_slip_spots is written (1-based)
   std::vector<Node> children;  // sequence; repeat: [do]; branch: [then, else?]
   std::vector<std::string> condition;  // repeat: until; branch: if (any of them: "A or B")
   int max = 1;
@@ -94,6 +98,7 @@ struct Task {
   bool machine = false;              // an empty machine beside the bin
   std::string hanging;               // a machine with this cloth left hanging (suite c)
   std::string machine_scene;         // or a saved door scene (its folder), the camera where it was
+  std::string bin_scene;             // a saved bin scene (its folder) instead of a generated bin
   // Where the machine stands for the robot at its door observation pose: the opening centre this
   // far ahead of the camera (horizontally, on its heading) and this far below it; installed
   // within this much (m per axis, deg of yaw).
@@ -134,6 +139,32 @@ std::vector<std::string> parse_condition(crease::yaml::Checker& c, const YAML::N
 }
 
 // The pipeline an action runs: `pipelines.<name>`, which must exist.
+// A stage the task can pass spots to avoid: a selector that declares `avoid_points`.
+bool takes_avoid_points(const crease::StageSpec& st) {
+  if (st.loaded->info.kind != crease::PluginKind::selector) return false;
+  for (const auto& p : st.loaded->info.params)
+    if (p.name == "avoid_points") return true;
+  return false;
+}
+
+// Every pick node with avoid_slip_spots names a pipeline one of whose selectors takes the spots;
+// said before the first episode, not after the second slip.
+void check_avoid_points(const Node& n, const Task& t) {
+  for (const auto& ch : n.children) check_avoid_points(ch, t);
+  if (n.kind != Node::act || n.action != "pick" || n.avoid_slip_spots_m <= 0) return;
+  const auto spec = crease::load_pipeline(t.pipelines.at(n.pipeline), crease::Registry::instance(), {std::string("/dev/null")});
+  std::string selectors;
+  for (const auto& st : spec.stages) {
+    if (takes_avoid_points(st)) return;
+    if (st.loaded->info.kind == crease::PluginKind::selector) selectors += (selectors.empty() ? "" : ", ") + st.id + " (" + st.plugin + ")";
+  }
+  crease::Diagnostic d;
+  d.file = t.file, d.line = n.line, d.column = n.column, d.key = "avoid_slip_spots";
+  d.message = "the pick runs pipelines." + n.pipeline + " (" + t.pipelines.at(n.pipeline) + "), and none of its selectors takes avoid_points (its selectors: " +
+              (selectors.empty() ? "none" : selectors) + "; highest_above_floor does)";
+  throw crease::ConfigError({d});
+}
+
 void check_pipeline(crease::yaml::Checker& c, const YAML::Node& at, const std::string& action, const std::string& name, const Task& t) {
   if (!t.pipelines.count(name)) {
     std::string known;
@@ -162,18 +193,27 @@ Node parse_node(crease::yaml::Checker& c, const YAML::Node& n, const Task& t) {
   for (const char* action : {"pick", "recover"})
     if (n[action]) {
       // {pick: {pipeline: NAME}}: the action with another of the descriptor's pipelines;
-      // {recover: {give_up_within: M}}: how near an empty door grasp a fallback target is not tried.
+      // {recover: {give_up_within: M}}: how near an empty door grasp a fallback target is not tried;
+      // {pick: {avoid_slip_spots: M}}: how near a spot where two picks slipped the selector is told to avoid.
       c.keys(n, {action}, {action}, std::string("a ") + action);
       out.action = action;
       const bool recover = std::string(action) == "recover";
       const YAML::Node a = n[action];
-      if (c.keys(a, recover ? std::set<std::string>{"pipeline", "give_up_within"} : std::set<std::string>{"pipeline"}, {}, action)) {
+      if (c.keys(a, recover ? std::set<std::string>{"pipeline", "give_up_within"} : std::set<std::string>{"pipeline", "avoid_slip_spots"}, {},
+                 action)) {
         out.pipeline = c.text(a, "pipeline", false).value_or(action);
         check_pipeline(c, a["pipeline"] ? a["pipeline"] : a, action, out.pipeline, t);
         if (recover)
           if (auto v = c.real(a, "give_up_within", false)) {
             if (*v < 0 || *v > 0.2) c.add(a["give_up_within"], "give_up_within", "expected 0 to 0.2 m (0: retry)");
             out.give_up_within_m = *v;
+          }
+        if (!recover)
+          if (auto v = c.real(a, "avoid_slip_spots", false)) {
+            if (*v < 0 || *v > 0.2) c.add(a["avoid_slip_spots"], "avoid_slip_spots", "expected 0 to 0.2 m (0: grasp there again)");
+            out.avoid_slip_spots_m = *v;
+            out.line = a["avoid_slip_spots"].Mark().line + 1;
+            out.column = a["avoid_slip_spots"].Mark().column + 1;
           }
       }
       return out;
@@ -235,8 +275,26 @@ Task load_task(const std::string& path, const std::map<std::string, std::string>
     const YAML::Node w = root["world"];
     if (c.keys(w, {"bin", "machine", "seed"}, {}, "the world")) {
       if (auto s = c.integer(w, "seed", false)) t.seed = static_cast<std::uint64_t>(std::max<long long>(0, *s));
-      if (const YAML::Node b = w["bin"]; b && c.keys(b, {"clothes", "stiffness"}, {"clothes"}, "the bin")) {
-        if (!b["clothes"].IsSequence() || b["clothes"].size() == 0) c.add(b["clothes"], "clothes", "expected a list of cloth kinds");
+      if (const YAML::Node b = w["bin"]; b && c.keys(b, {"clothes", "stiffness", "scene"}, {}, "the bin")) {
+        if (auto v = c.text(b, "scene", false)) {
+          // A saved bin scene (a pick step's scene/ folder of an episode, or `crease sim --scene
+          // bin`'s): the episode starts at that bin, the clothes as they lay, its camera.
+          fs::path f = *v;
+          if (f.is_relative()) f = fs::path(path).parent_path() / f;
+          if (b["clothes"]) c.add(b["clothes"], "clothes", "a bin has a saved scene or a list of clothes, not both");
+          if (!fs::exists(f / "truth.json")) c.add(b["scene"], "scene", "no saved scene (truth.json) in " + f.string());
+          else
+            try {
+              const auto truth = crease::sim::load_truth(f.string());
+              if (!truth.bin) c.add(b["scene"], "scene", f.string() + " is not a bin scene: its truth.json has no bin");
+              else if (truth.cloth_names.empty()) c.add(b["scene"], "scene", f.string() + " holds no cloth");
+              for (const auto& k : truth.cloth_names) t.clothes.push_back(k);
+              t.bin_scene = f.string();
+            } catch (const crease::Error& e) {
+              c.add(b["scene"], "scene", e.what());
+            }
+        } else if (!b["clothes"]) c.add(b, "bin", "needs clothes (a list of cloth kinds) or a saved scene");
+        else if (!b["clothes"].IsSequence() || b["clothes"].size() == 0) c.add(b["clothes"], "clothes", "expected a list of cloth kinds");
         else
           for (const auto& k : b["clothes"]) {
             try {
@@ -348,6 +406,7 @@ struct Step {
   std::string dir;
   int looks = 0;              // how often the arm moved the camera for the step's view (look_again)
   bool look_refused = false;  // a look the arm could not reach
+  int avoided_spots = 0;      // pick: spots where two picks slipped, passed to the selector to avoid
   json record;
 };
 
@@ -356,7 +415,10 @@ class Episode {
   Episode(const Task& task, std::uint64_t seed, const std::vector<std::string>& clothes, const std::string& out, bool quiet)
       : task_(task), seed_(seed), out_(out), quiet_(quiet),
         sensor_(crease::picoflexx::Intrinsics{}, crease::picoflexx::NoiseModel{}, crease::picoflexx::use_case("MODE_9_5FPS_2000")) {
-    if (!clothes.empty()) {
+    if (!task.bin_scene.empty()) {
+      bin_ = crease::sim::load_truth(task.bin_scene);
+      clothes_ = bin_->cloth_names;
+    } else if (!clothes.empty()) {
       crease::sim::SceneSpec spec;
       spec.kind = crease::sim::SceneKind::bin;
       spec.cloths = clothes;
@@ -538,7 +600,7 @@ class Episode {
         if (condition(n.condition)) return tick(n.children[0]);
         return n.children.size() > 1 ? tick(n.children[1]) : true;
       case Node::act:
-        if (n.action == "pick") return pick(n.pipeline);
+        if (n.action == "pick") return pick(n.pipeline, n.avoid_slip_spots_m);
         if (n.action == "recover") return recover(n.pipeline, n.give_up_within_m);
         return load(n.depth_m, n.feed_m, n.motion);
     }
@@ -623,7 +685,10 @@ class Episode {
   };
   // `which` is the action (its views draw from that action's noise stream, whatever pipeline
   // runs on them); `pipeline` the descriptor's pipeline to run.
-  Perceived perceive(const std::string& which, const std::string& pipeline, const crease::sim::Truth& scene, Step& step) {
+  // `avoid`: spots (world) the pipeline's selectors that declare `avoid_points` rank last, within
+  // `avoid_within` (m).
+  Perceived perceive(const std::string& which, const std::string& pipeline, const crease::sim::Truth& scene, Step& step,
+                     const std::vector<Eigen::Vector3d>& avoid = {}, double avoid_within = 0) {
     Perceived p;
     char name[64];
     std::snprintf(name, sizeof name, "step_%02d_%s", step.index, which == "pick" ? "pick" : "recover");
@@ -644,6 +709,15 @@ class Episode {
     p.spec.stages.erase(std::remove_if(p.spec.stages.begin(), p.spec.stages.end(),
                                        [](const crease::StageSpec& st) { return st.loaded->info.kind == crease::PluginKind::judge; }),
                         p.spec.stages.end());
+    if (!avoid.empty()) {
+      std::vector<double> xyz;
+      for (const auto& a : avoid) xyz.insert(xyz.end(), {a.x(), a.y(), a.z()});
+      for (auto& st : p.spec.stages)
+        if (takes_avoid_points(st)) {
+          st.params.set("avoid_points", xyz);
+          st.params.set("avoid_within", avoid_within);
+        }
+    }
     std::shared_ptr<const crease::Robot> robot;
     crease::robot::Vector q_observe;
     if (p.spec.robot.loaded) {
@@ -716,6 +790,7 @@ class Episode {
     if (!s.pipeline.empty()) s.record["pipeline"] = s.pipeline;
     if (s.looks > 0) s.record["looks"] = s.looks;
     if (s.look_refused) s.record["look_refused"] = true;
+    if (s.avoided_spots > 0) s.record["avoided_slip_spots"] = s.avoided_spots;
     if (o) {
       s.record["judge"] = {{"success", o->success}, {"reason", o->reason}, {"anchored_nodes", o->anchored_nodes},
                            {"pinched_layers", o->pinched_layers}, {"slipped", o->slipped}, {"grasped_cloth", o->grasped_cloth},
@@ -731,14 +806,21 @@ class Episode {
     say(s);
   }
 
-  bool pick(const std::string& pipeline) {
+  // One bin step: look, grasp, lift. With `avoid_slip_spots` > 0, the spots where two picks of
+  // the episode slipped within that distance of each other go to the selector to rank last: the
+  // bin looks the same after a slip, so the pick aims at the same wave again, and after the firm
+  // retry slipped there too it seldom holds (seed 415: five slips in a row within 11 mm;
+  // docs/09, "Where two picks slipped").
+  bool pick(const std::string& pipeline, double avoid_slip_spots_m) {
     Step s;
     s.index = ++step_count_;
     s.action = "pick";
     s.pipeline = pipeline;
     if (!bin_) throw crease::Error("'pick' with no bin in the world");
     bb_.slipped = false;
-    auto p = perceive("pick", pipeline, *bin_, s);
+    const std::vector<Eigen::Vector3d> avoid = avoid_slip_spots_m > 0 ? slip_spots_ : std::vector<Eigen::Vector3d>{};
+    s.avoided_spots = static_cast<int>(avoid.size());
+    auto p = perceive("pick", pipeline, *bin_, s, avoid, avoid_slip_spots_m);
     frames_.push_back(view_of(p, s.index, "pick"));
     if (p.frame.status != "ok") {
       // An empty bin, as the bin pipeline's segmenter sees it, ends the picking.
@@ -777,6 +859,16 @@ class Episode {
     bb_.held_nodes = u.held_nodes;
     bb_.slipped = u.lifted.empty() && o.slipped;
     bb_.bin_empty = false;
+    if (bb_.slipped) {
+      // A spot is where two slipped picks lie within 3 cm (the firm retry's own scatter is under
+      // 12 mm); kept once.
+      constexpr double same_spot_m = 0.03;
+      const Eigen::Vector3d at = pose_W.position;
+      const bool again = std::any_of(slipped_picks_.begin(), slipped_picks_.end(), [&](const Eigen::Vector3d& q) { return (q - at).norm() < same_spot_m; });
+      const bool known = std::any_of(slip_spots_.begin(), slip_spots_.end(), [&](const Eigen::Vector3d& q) { return (q - at).norm() < same_spot_m; });
+      if (again && !known) slip_spots_.push_back(at);
+      slipped_picks_.push_back(at);
+    }
     record(s, &o);
     frames_.back().outcome = s.outcome;
     return !u.lifted.empty();
@@ -1060,7 +1152,8 @@ class Episode {
   std::vector<std::string> clothes_, dropped_;
   int loaded_ = 0, step_count_ = 0, loads_ = 0;
   std::map<std::string, int> views_;  // views rendered so far, per action (noise streams)
-  std::vector<std::pair<int, Eigen::Vector3d>> empty_door_grasps_;  // fallback door grasps that closed on nothing: step, world
+  std::vector<std::pair<int, Eigen::Vector3d>> empty_door_grasps_;
+  std::vector<Eigen::Vector3d> slipped_picks_, slip_spots_;  // bin picks that slipped; where two of them did (world)  // fallback door grasps that closed on nothing: step, world
   Blackboard bb_;
   std::vector<Step> steps_;
   std::vector<View> frames_;
@@ -1158,7 +1251,9 @@ int run(int argc, char** argv) {
   const Task task = load_task(file, overrides);
   // Every pipeline is checked before the first episode.
   for (const auto& [k, f] : task.pipelines) crease::load_pipeline(f, crease::Registry::instance(), {std::string("/dev/null")});
+  check_avoid_points(task.tree, task);
   if (!clothes.empty() && task.clothes.empty()) throw UsageError("--clothes: task '" + task.name + "' has no bin");
+  if (!clothes.empty() && !task.bin_scene.empty()) throw UsageError("--clothes: task '" + task.name + "' starts at a saved bin (" + task.bin_scene + ")");
   if (clothes.empty()) clothes = task.clothes;
   if (check_only) {
     std::string names;
