@@ -658,6 +658,17 @@ TEST(Cli, TaskDescriptorMistakesAreReportedWithTheirPlace) {
   EXPECT_NE(sc.out.find("scene.yaml:4:20"), std::string::npos) << sc.out;
   EXPECT_NE(sc.out.find("no saved scene (truth.json) in"), std::string::npos) << sc.out;
   EXPECT_NE(sc.out.find("scene.yaml:8:84: key 'give_up_within': expected 0 to 0.2 m (0: retry)"), std::string::npos) << sc.out;
+  // A saved bin that is a door scene, with a list of clothes beside it, and a pick asked to avoid
+  // slip spots beyond its range.
+  const std::string door = std::string(CREASE_TEST_FIXTURES) + "/scenes/jeans_flat_on_the_panel";
+  std::ofstream(dir / "bin.yaml") << "crease: 1\nname: b\nworld:\n  bin: {scene: " << door << ", clothes: [towel]}\npipelines:\n  pick: "
+                                  << pipeline("tasks/pick.yaml") << "\ntree:\n  repeat: {until: bin_empty, max: 2, do: {pick: {avoid_slip_spots: 0.5}}}\n";
+  const auto bs = run("task " + (dir / "bin.yaml").string());
+  EXPECT_EQ(bs.code, 2) << bs.out;
+  EXPECT_NE(bs.out.find("3 problems"), std::string::npos) << bs.out;
+  EXPECT_NE(bs.out.find("is not a bin scene: its truth.json has no bin"), std::string::npos) << bs.out;
+  EXPECT_NE(bs.out.find("a bin has a saved scene or a list of clothes, not both"), std::string::npos) << bs.out;
+  EXPECT_NE(bs.out.find("bin.yaml:8:68: key 'avoid_slip_spots': expected 0 to 0.2 m (0: grasp there again)"), std::string::npos) << bs.out;
   EXPECT_EQ(run("task " + bad + " --episodes 0").code, 2);
   EXPECT_EQ(run("task " + pipeline("tasks/load_machine.yaml") + " --clothes sock").code, 2);
   EXPECT_EQ(run("task /no/such/task.yaml").code, 3);
