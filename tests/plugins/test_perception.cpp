@@ -166,6 +166,38 @@ TEST(BinPicking, JawsThatWouldHitTheWallAreAvoided) {
   EXPECT_EQ(grasp_x("baselines/paper_as_published.yaml"), 1.0) << "the paper's rule alone takes the highest ridge";
 }
 
+// highest_above_floor on hand-made candidates (no walls given: plane and rim not connected),
+// with `set` over its defaults and the camera at X_WS when given: the ranked heights, best first.
+std::vector<double> highest_above_floor_ranks(const PoseList& poses, const std::map<std::string, ParamValue>& set,
+                                              const std::optional<Eigen::Isometry3d>& X_WS = std::nullopt) {
+  const auto& plugin = registry().load("highest_above_floor");
+  auto stage = plugin.create_stage();
+  ParamValues p = ParamValues::defaults(plugin.info.params);
+  for (const auto& [k, v] : set) p.set(k, v);
+  stage->configure(p);
+  Frame frame;
+  Cloud cloud;
+  cloud.points = {Eigen::Vector3f(0, 0, 0.6f)};
+  cloud.width = 1, cloud.height = 1;
+  cloud.X_WS = X_WS;
+  frame.put("cloud", cloud);
+  frame.put("poses", poses);
+  StageBinding b;
+  b.stage_id = "select";
+  b.plugin = "highest_above_floor";
+  b.inputs = {{"cloud", {"cloud", PortType::cloud}},
+              {"poses", {"poses", PortType::pose_list}},
+              {"plane", {"", PortType::plane}},  // optional, not connected: no wall check
+              {"contour", {"", PortType::polygon}}};
+  b.outputs = {{"grasp", {"select.grasp", PortType::grasp}}, {"ranked", {"select.ranked", PortType::pose_list}}};
+  StageContext ctx(frame, b, "");
+  stage->process(ctx);
+  std::vector<double> h;
+  for (const auto& g : frame.get<PoseList>("select.ranked").poses) h.push_back(g.height_above_floor_m);
+  EXPECT_EQ(frame.get<GraspPose>("select.grasp").height_above_floor_m, h.front()) << "the chosen one is ranked first";
+  return h;
+}
+
 // Known answers on hand-made candidates (no walls given): with min_crest_curvature 40/m the
 // candidates whose cloth curves down across the jaws by 40/m or more come first, by height, then
 // the flatter ones and the unmeasured (NaN), by height; at 0 (the default) the paper's rule alone
@@ -178,33 +210,7 @@ TEST(BinPicking, FlatTargetsRankAfterCrestsWithTheCrestCheck) {
   low_crest.height_above_floor_m = 0.03, low_crest.crest_curvature_per_m = 40;
   PoseList poses;
   poses.poses = {low_crest, unmeasured, high_flat, mid_crest};
-  auto ranked_heights = [&](const std::map<std::string, ParamValue>& set) {
-    const auto& plugin = registry().load("highest_above_floor");
-    auto stage = plugin.create_stage();
-    ParamValues p = ParamValues::defaults(plugin.info.params);
-    for (const auto& [k, v] : set) p.set(k, v);
-    stage->configure(p);
-    Frame frame;
-    Cloud cloud;
-    cloud.points = {Eigen::Vector3f(0, 0, 0.6f)};
-    cloud.width = 1, cloud.height = 1;
-    frame.put("cloud", cloud);
-    frame.put("poses", poses);
-    StageBinding b;
-    b.stage_id = "select";
-    b.plugin = "highest_above_floor";
-    b.inputs = {{"cloud", {"cloud", PortType::cloud}},
-                {"poses", {"poses", PortType::pose_list}},
-                {"plane", {"", PortType::plane}},  // optional, not connected: no wall check
-                {"contour", {"", PortType::polygon}}};
-    b.outputs = {{"grasp", {"select.grasp", PortType::grasp}}, {"ranked", {"select.ranked", PortType::pose_list}}};
-    StageContext ctx(frame, b, "");
-    stage->process(ctx);
-    std::vector<double> h;
-    for (const auto& g : frame.get<PoseList>("select.ranked").poses) h.push_back(g.height_above_floor_m);
-    EXPECT_EQ(frame.get<GraspPose>("select.grasp").height_above_floor_m, h.front()) << "the chosen one is ranked first";
-    return h;
-  };
+  auto ranked_heights = [&](const std::map<std::string, ParamValue>& set) { return highest_above_floor_ranks(poses, set); };
   EXPECT_EQ(ranked_heights({{"min_crest_curvature", 40.0}}), (std::vector<double>{0.06, 0.03, 0.08, 0.07}));
   EXPECT_EQ(ranked_heights({}), (std::vector<double>{0.08, 0.07, 0.06, 0.03})) << "off by default: the paper's rule";
 }
@@ -226,31 +232,7 @@ TEST(BinPicking, SpotsToAvoidRankLastAmongTheCandidatesClearOfTheWalls) {
   X_WS.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
   const auto& plugin = registry().load("highest_above_floor");
   auto ranked_heights = [&](const std::map<std::string, ParamValue>& set, bool with_pose = true) {
-    auto stage = plugin.create_stage();
-    ParamValues p = ParamValues::defaults(plugin.info.params);
-    for (const auto& [k, v] : set) p.set(k, v);
-    stage->configure(p);
-    Frame frame;
-    Cloud cloud;
-    cloud.points = {Eigen::Vector3f(0, 0, 0.6f)};
-    cloud.width = 1, cloud.height = 1;
-    if (with_pose) cloud.X_WS = X_WS;
-    frame.put("cloud", cloud);
-    frame.put("poses", poses);
-    StageBinding b;
-    b.stage_id = "select";
-    b.plugin = "highest_above_floor";
-    b.inputs = {{"cloud", {"cloud", PortType::cloud}},
-                {"poses", {"poses", PortType::pose_list}},
-                {"plane", {"", PortType::plane}},
-                {"contour", {"", PortType::polygon}}};
-    b.outputs = {{"grasp", {"select.grasp", PortType::grasp}}, {"ranked", {"select.ranked", PortType::pose_list}}};
-    StageContext ctx(frame, b, "");
-    stage->process(ctx);
-    std::vector<double> h;
-    for (const auto& g : frame.get<PoseList>("select.ranked").poses) h.push_back(g.height_above_floor_m);
-    EXPECT_EQ(frame.get<GraspPose>("select.grasp").height_above_floor_m, h.front()) << "the chosen one is ranked first";
-    return h;
+    return highest_above_floor_ranks(poses, set, with_pose ? std::optional<Eigen::Isometry3d>(X_WS) : std::nullopt);
   };
   const Eigen::Vector3d high_W = X_WS * high.position;
   const Eigen::Vector3d near_high = high_W + Eigen::Vector3d(0.0, 0.02, 0.0);
