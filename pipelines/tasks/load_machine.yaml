@@ -8,6 +8,11 @@
 # slip presses 10 N into the pile before the jaws close (variants/pick_press10.yaml), not 2 N: the
 # tips go down among the walls of the low wave that just slipped out (docs/09, "A firmer pick
 # after a slip"). `--pipeline pick_firm=pipelines/tasks/pick.yaml` gives the tree without it.
+# A spot where two bin picks of the episode slipped (within 3 cm of each other) goes to the
+# pick's selector to avoid ({pick: {avoid_slip_spots: 0.03}}, highest_above_floor's avoid_points;
+# since session 31): the bin looks the same after a slip, and the loop aimed at the same wave
+# again (seed 415: five slips in a row within 11 mm, 9 grasps; with it 7). It fired on no other
+# seed of 407-436; `avoid_slip_spots: 0` grasps there again (docs/09, "Where two picks slipped").
 # The door step presses the hanging cloth onto the machine front before the jaws close
 # (recover.yaml, here with the view check; the paper's light touch: --pipeline recover=pipelines/tasks/variants/recover_light.yaml).
 # The load is the Baxter's own motion from its door pose, rehearsed for the deepest load it
@@ -53,8 +58,8 @@ tree:
         do:
           sequence:
             - if: slipped               # the last pick's cloth slipped out of the jaws
-              then: {pick: {pipeline: pick_firm}}
-              else: pick                # perceive the bin, plan and execute a grasp and lift
+              then: {pick: {pipeline: pick_firm, avoid_slip_spots: 0.03}}
+              else: {pick: {avoid_slip_spots: 0.03}}   # perceive the bin, plan and execute a grasp and lift, away from where two picks slipped
             - load: {depth: 0.36, feed: 0.24}  # the arm carries it in, up to 36 cm and a 24 cm rise inside (as far as it reaches), releases
     - repeat:
         until: nothing_hangs or gave_up  # nothing out of place, or a door grasp closed on nothing there before

@@ -161,7 +161,8 @@ void check_avoid_points(const Node& n, const Task& t) {
   crease::Diagnostic d;
   d.file = t.file, d.line = n.line, d.column = n.column, d.key = "avoid_slip_spots";
   d.message = "the pick runs pipelines." + n.pipeline + " (" + t.pipelines.at(n.pipeline) + "), and none of its selectors takes avoid_points (its selectors: " +
-              (selectors.empty() ? "none" : selectors) + "; highest_above_floor does)";
+              (selectors.empty() ? "none" : selectors) +
+              "; highest_above_floor does): run one that does, or set the pick's avoid_slip_spots to 0";
   throw crease::ConfigError({d});
 }
 
