@@ -4,7 +4,10 @@
 # 30 the door step comes once, after the last load (before: after every load, as the paper;
 # load_machine_door_each_load.yaml): a cloth left over the lip is carried in by the loads after it.
 # Seeds 377-382 and 387-406: 5.00 grasps per episode against 5.35, fewer on 6
-# seeds, more on none (docs/09, "The door step after the last load"). A pick right after a
+# seeds, more on none (docs/09, "The door step after the last load"); unseen 407-416: 5.30 against
+# 5.50, fewer on 2, more on 1. On 417-436 it loses two episodes the old tree completes (420, 418:
+# drapes pressed under the lower lip, where no door view sees them; docs/09, "The drapes under
+# the lower lip"). A pick right after a
 # slip presses 10 N into the pile before the jaws close (variants/pick_press10.yaml), not 2 N: the
 # tips go down among the walls of the low wave that just slipped out (docs/09, "A firmer pick
 # after a slip"). `--pipeline pick_firm=pipelines/tasks/pick.yaml` gives the tree without it.
