@@ -142,6 +142,50 @@ TEST(MachineModel, SidecarRoundTripAndStrictErrors) {
   fs::remove_all(dir);
 }
 
+// Free-space carving (machine::seen_through, `crease model --carve`) on captures of the empty
+// machine, where the truth is known: the simulated machine has nothing proud of its panel under
+// the door ring's lower edge (the ring ends 16.5 cm under the opening centre, 7 cm proud). Fused
+// as captured, the sensor's mixed pixels at the ring's edge leave a skirt of points in the air
+// there, 1.5-5 cm proud, where the loop's drapes over the lip lie (session 32: the door step took
+// them for the machine). Carved, the skirt is gone and the panel's own points stay. Seeds 3000-3011
+// (eight from the door pose, four from 20 cm lower, as the sim machine's model is built).
+TEST(MachineModel, CarvingDropsTheMixedPixelsUnderTheLipAndKeepsThePanel) {
+  std::vector<machine::Capture> captures;
+  std::vector<Eigen::Vector3f> fused;
+  for (std::uint64_t seed = 3000; seed < 3012; ++seed) {
+    sim::SceneSpec spec;
+    spec.kind = sim::SceneKind::drum_empty;
+    spec.seed = seed;
+    sim::Truth view = *sim::cached_scene(spec);
+    if (seed >= 3008) view.X_WC = sim::lowered_camera(view, 0.2);
+    machine::Capture c{render(view, seed), view.machine->X_WM.inverse() * view.X_WC};
+    for (std::size_t i = 0; i < c.cloud.size(); ++i)
+      if (c.cloud.valid(i)) fused.push_back((c.X_MC * c.cloud.points[i].cast<double>()).cast<float>());
+    captures.push_back(std::move(c));
+  }
+  const auto points = machine::voxel_downsample(fused, 0.004);
+  const auto votes = machine::seen_through(points, captures, 0.01);
+  ASSERT_EQ(votes.size(), points.size());
+  // M: y out of the front, z up, the opening centre at the origin.
+  std::size_t skirt = 0, skirt_kept = 0, panel = 0, panel_carved = 0;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const Eigen::Vector3f& p = points[k];
+    if (std::abs(p.x()) < 0.1f && p.z() < -0.175f && p.z() > -0.25f && p.y() > 0.015f) ++skirt, skirt_kept += votes[k] == 0;
+    if (std::abs(p.y()) < 0.003f && std::hypot(p.x(), p.z()) > 0.2f) ++panel, panel_carved += votes[k] > 0;
+  }
+  std::printf("fused %zu points: skirt under the lip %zu, %zu kept; panel %zu, %zu carved\n", points.size(), skirt, skirt_kept, panel,
+              panel_carved);
+  EXPECT_GE(skirt, 30u) << "the captures' mixed pixels: the case the carving is for";
+  EXPECT_LE(skirt_kept * 10, skirt) << "at least 90% of the skirt carved";
+  EXPECT_GT(panel, 5000u);
+  EXPECT_LE(panel_carved * 1000, panel) << "at most 0.1% of the panel's own points carved";
+  // An unorganised capture cannot say what its rays saw.
+  machine::Capture flat{captures.front().cloud, captures.front().X_MC};
+  flat.cloud.width = static_cast<std::uint32_t>(flat.cloud.size());
+  flat.cloud.height = 1;
+  EXPECT_THROW(machine::seen_through(points, {flat}, 0.01), InputError);
+}
+
 // Empty machines from the varied observation pose (+-10 cm, +-15 deg): the registration from a
 // cold start, from a warm start (the previous frame 2 cm / 3 deg away) and from the robot's pose
 // with a 5 mm / 1 deg hand-eye error, and the difference map, which must find nothing.

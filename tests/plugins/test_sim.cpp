@@ -179,6 +179,52 @@ TEST(SimScene, DrumClothHangsOverTheLipAndTheEmptyMachineHasNone) {
   EXPECT_TRUE(px.x() > 0 && px.x() < 224 && px.y() > 0 && px.y() < 171) << px.transpose();
 }
 
+// `crease sim --lower` (lowered_camera): the camera goes straight down by the amount asked and
+// turns to look at the point of the front its optical axis met; with the door ring in view it then
+// sees the panel under the ring's lower edge that no camera above the edge sees. A scene with no
+// machine has no front to look at and is refused, as is a camera facing away from the front.
+TEST(SimScene, ALoweredCameraKeepsLookingAtTheSameSpotOfTheFront) {
+  SceneSpec s = drum_spec(3);
+  s.kind = SceneKind::drum_empty;
+  auto w = World::generate(s);
+  const Truth& t = w->truth();
+  ASSERT_TRUE(t.machine);
+  const auto& m = *t.machine;
+  auto hit = [&](const Eigen::Isometry3d& X) {
+    const Eigen::Vector3d e = X.translation(), a = X.linear().col(2);
+    return Eigen::Vector3d(e + a * ((m.opening_centre_W - e).dot(m.front_normal_W) / a.dot(m.front_normal_W)));
+  };
+  const Eigen::Isometry3d low = lowered_camera(t, 0.2);
+  EXPECT_NEAR((low.translation() - t.X_WC.translation() + Eigen::Vector3d(0, 0, 0.2)).norm(), 0.0, 1e-12);
+  EXPECT_LT((hit(low) - hit(t.X_WC)).norm(), 1e-9);
+  EXPECT_LT((low.linear().transpose() * low.linear() - Eigen::Matrix3d::Identity()).norm(), 1e-12) << "still a rotation";
+  // Rendered: the panel points 1-4 cm under the ring's lower edge (z = 0.285 m), seen from there.
+  const picoflexx::Sensor sensor({}, {}, picoflexx::use_case("MODE_9_5FPS_2000"));
+  auto under_the_ring = [&](const Eigen::Isometry3d& X) {
+    Truth v = t;
+    v.X_WC = X;
+    const Cloud c = picoflexx::render_truth(sensor, v, 1);
+    int n = 0;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      if (!c.valid(i)) continue;
+      const Eigen::Vector3d p = X * c.points[i].cast<double>();
+      n += std::abs(p.y()) < 0.01 && std::abs(p.x()) < 0.05 && p.z() < 0.275 && p.z() > 0.245;
+    }
+    return n;
+  };
+  const int above = under_the_ring(t.X_WC), below = under_the_ring(low);
+  std::printf("panel pixels 1-4 cm under the ring: %d from the door pose (camera z %.2f), %d from 20 cm lower\n", above,
+              t.X_WC.translation().z(), below);
+  if (t.X_WC.translation().z() > 0.35) EXPECT_LT(above, 20) << "the ring hides it from above";
+  EXPECT_GT(below, 100);
+  Truth no_machine = t;
+  no_machine.machine.reset();
+  EXPECT_THROW(lowered_camera(no_machine, 0.2), Error);
+  Truth away = t;
+  away.X_WC.linear() = away.X_WC.linear() * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  EXPECT_THROW(lowered_camera(away, 0.2), Error) << "a camera facing away from the front";
+}
+
 // The machine's solid parts, on points whose answer the geometry gives (opening radius 0.15 m,
 // drum radius 0.24 m behind a 2 cm panel, door ring 15 mm thick and 7 cm proud).
 TEST(SimScene, TheMachineIsSolidInItsPanelCabinetAndRingAndOpenInItsOpeningAndDrum) {

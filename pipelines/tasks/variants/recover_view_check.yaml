@@ -18,7 +18,7 @@ sensor:
 stages:
   - id: segment
     plugin: drum_registration
-    params: {model: sim_machine, view_threshold: 0.02, reflectance_contrast: 0.35}
+    params: {model: sim_machine, view_threshold: 0.02, reflectance_contrast: 0.35, under_lip_look: 0.06}
   - include: ../../common/cues.yaml
     params:
       entropy: {threshold: 0.75}

@@ -21,10 +21,14 @@ set_target_properties(crease-model PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_B
 install(TARGETS crease-model RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # The simulated machine's model, built with crease itself: 16 captures of the empty machine from
-# the varied observation pose (seeds 1000-1015, never used by tests or benchmarks), fused.
+# the varied observation pose (seeds 1000-1015) and 8 from 20 cm lower (1016-1023), which see the
+# panel under the door ring's lower lip that the door pose never sees (the door step's look under
+# the lip looks from there); seeds never used by tests or benchmarks; fused and carved.
 set(model_dir "${PROJECT_BINARY_DIR}/share/crease/models/sim_machine")
 add_custom_command(OUTPUT "${model_dir}/sim_machine.pcd" "${model_dir}/sim_machine.yaml"
+  COMMAND ${CMAKE_COMMAND} -E rm -rf "${PROJECT_BINARY_DIR}/sim_machine_captures"
   COMMAND crease-sim --scene drum_empty --seed 1000 --count 16 --binary --output "${PROJECT_BINARY_DIR}/sim_machine_captures" > /dev/null
+  COMMAND crease-sim --scene drum_empty --seed 1016 --count 8 --lower 0.2 --binary --output "${PROJECT_BINARY_DIR}/sim_machine_captures" > /dev/null
   COMMAND crease-model --output "${model_dir}/sim_machine.pcd" "${PROJECT_BINARY_DIR}/sim_machine_captures"
   DEPENDS crease-sim crease-model
   COMMENT "Building the simulated washing-machine model (crease sim + crease model)")

@@ -105,6 +105,7 @@ struct Params {
   long long min_points = 80;
   double watch_below = 0.15;
   double min_watch_coverage = 0.9;
+  double under_lip_look = 0.0;
   double refused_look_turn = 30.0;
   double max_up_error = machine::RegistrationParams().max_up_error_rad * 180.0 / M_PI;
 
@@ -165,6 +166,11 @@ struct Params {
            "hangs), else look again, pitched down; 0 = never look again");
     a.real("min_watch_coverage", min_watch_coverage, "", 0.0, 1.0,
            "fraction of that band (2 cm cells, the opening's width) that must hold scene points");
+    a.real("under_lip_look", under_lip_look, "m", 0.0, 0.3,
+           "nothing to recover only if the camera has looked from below the door ring's lower edge: from above it, the ring "
+           "hides the panel right under its lip (and its silhouette band is left out), where a drape over the lip lies. "
+           "Else look again from this far below that edge, at the same distance from the front, turned toward the panel "
+           "under the lip; 0 = never (the paper's single view)");
     a.real("max_up_error", max_up_error, "deg", 0.0, 90.0,
            "cold start with the camera pose known: a fit whose machine up is this far off the world's is refused (a view of "
            "floor, panel and the ring's lower lip also fits the model upside down); 0 = no check");
@@ -233,6 +239,7 @@ class DrumRegistration final : public Stage {
     min_points_ = static_cast<std::size_t>(params.min_points);
     watch_below_ = params.watch_below;
     min_watch_coverage_ = params.min_watch_coverage;
+    under_lip_look_ = params.under_lip_look;
     refused_look_turn_rad_ = params.refused_look_turn * M_PI / 180.0;
     start_ = params.start;
     registrar_ = std::make_unique<machine::Registrar>(machine::load_model(machine::find_model(params.model)), r);
@@ -335,11 +342,15 @@ class DrumRegistration final : public Stage {
       vis::save_png(ctx.debug_path("misplaced.png"), img);
       if (!d.view_class.empty()) vis::save_png(ctx.debug_path("view_check.png"), view_check_image(c, d.view_class));
     }
-    std::optional<Look> look;
+    std::optional<Look> look, under_lip;
     if (d.misplaced_count < min_points_ && watch_below_ > 0 && K) {
       double coverage = -1;
       look = look_lower(c, *K, model, reg.X_CM, d.front_C, coverage);
       if (coverage >= 0) rep.set("watch_coverage", coverage);
+    }
+    if (d.misplaced_count < min_points_ && !look && under_lip_look_ > 0) {
+      under_lip = look_under_lip(c, model, reg.X_CM, d.front_C);
+      if (under_lip) rep.set("under_lip_drop_m", under_lip->drop_m);
     }
     ctx.output("inside", mask);
     ctx.output("cloth", std::move(mask));
@@ -360,6 +371,15 @@ class DrumRegistration final : public Stage {
                                               " cm below the door opening is in view: looking again, " +
                                             std::to_string(static_cast<int>(std::lround(look->pitch_deg))) + " deg lower");
     }
+    if (under_lip) {
+      last_ = under_lip->X_SN.inverse() * reg.X_CM;
+      // A camera that cannot move (a file, a recording) keeps the verdict of the view it has.
+      return ctx.end_frame_or_look_again("nothing_to_recover",
+                                         nothing + "; the camera is above the door ring's lower edge, where the ring hides the "
+                                                   "panel under its lip: looking again from " +
+                                             std::to_string(static_cast<int>(std::lround(100 * under_lip->drop_m))) + " cm lower",
+                                         under_lip->X_SN);
+    }
     ctx.end_frame("nothing_to_recover", nothing);
   }
 
@@ -379,9 +399,61 @@ class DrumRegistration final : public Stage {
     return img;
   }
   struct Look {
-    Eigen::Isometry3d X_SN;  // the camera pitched down about its optical centre
-    double coverage = 0, pitch_deg = 0;
+    Eigen::Isometry3d X_SN;  // the new camera frame in the current one
+    double coverage = 0, pitch_deg = 0, drop_m = 0;
   };
+  // The world's down on the front plane, in the camera frame (the camera pose, or the model's
+  // pose in the world); nullopt when neither is known or the front lies nearly flat.
+  static std::optional<Eigen::Vector3d> down_on_front(const Cloud& c, const machine::MachineModel& model, const Eigen::Isometry3d& X_CM,
+                                                      const Plane& front_C) {
+    std::optional<Eigen::Vector3d> up_C;
+    if (c.X_WS) up_C = c.X_WS->linear().transpose() * Eigen::Vector3d::UnitZ();
+    else if (model.X_WM) up_C = X_CM.linear() * model.X_WM->linear().transpose() * Eigen::Vector3d::UnitZ();
+    if (!up_C) return std::nullopt;
+    const Eigen::Vector3d n = front_C.normal.normalized();
+    Eigen::Vector3d down = -(*up_C - up_C->dot(n) * n);
+    if (down.norm() < 0.5) return std::nullopt;
+    return down.normalized();
+  }
+  // The look under the lip. From a camera above the door ring's lower edge the ring's front hides
+  // the panel right under it, and what shows of it lies on the ring's silhouette, which the view
+  // check leaves out: a cloth draped over the lower lip and down the panel is not seen (seeds
+  // 420-434 of the 0.36 m cell: 3-530 of its pixels in view, 80-100% of them on the silhouette).
+  // The ring's lower edge and lip come from the model itself (its points proud of the front,
+  // straight under the opening centre). The camera moves along the front's down until it is
+  // under_lip_look below that edge, at the same distance from the front, and turns (the least
+  // rotation) to look at the panel 3 cm under the edge. None when the camera is below it already.
+  std::optional<Look> look_under_lip(const Cloud& c, const machine::MachineModel& model, const Eigen::Isometry3d& X_CM,
+                                     const Plane& front_C) const {
+    const auto down = down_on_front(c, model, X_CM, front_C);
+    if (!down) return std::nullopt;
+    const Eigen::Vector3d n = front_C.normal.normalized(), side = n.cross(*down);
+    const Eigen::Vector3d o = X_CM * model.opening_centre;
+    std::vector<double> below;  // how far under the opening centre each proud model point lies
+    for (const auto& m : model.points) {
+      const Eigen::Vector3d e = X_CM * m.cast<double>() - o;
+      const double t = e.dot(*down);
+      if (e.dot(n) > 0.02 && std::abs(e.dot(side)) < 0.03 && t > 0 && t < model.opening_radius_m + 0.1) below.push_back(t);
+    }
+    if (below.size() < 20) return std::nullopt;  // no ring standing proud under the opening
+    // The 95th percentile, not the farthest: a model fused from a time-of-flight camera keeps a
+    // few mixed pixels under the lip that carving did not remove.
+    const auto q = below.begin() + static_cast<std::ptrdiff_t>(below.size() * 95 / 100);
+    std::nth_element(below.begin(), q, below.end());
+    const double edge = *q;
+    const double camera = (-o).dot(*down);  // the camera (the frame's origin) along down, from the opening centre
+    if (camera >= edge + 0.5 * under_lip_look_) return std::nullopt;
+    Look look;
+    look.drop_m = edge + under_lip_look_ - camera;
+    const Eigen::Vector3d position = *down * look.drop_m, aim = o + *down * (edge + 0.03);
+    const Eigen::Vector3d z = Eigen::Vector3d::UnitZ(), d = (aim - position).normalized();
+    look.X_SN = Eigen::Isometry3d::Identity();
+    const double angle = std::acos(std::clamp(z.dot(d), -1.0, 1.0));
+    if (angle > 1e-6) look.X_SN.linear() = Eigen::AngleAxisd(angle, z.cross(d).normalized()).toRotationMatrix();
+    look.X_SN.translation() = position;
+    look.pitch_deg = angle * 180.0 / M_PI;
+    return look;
+  }
   // The band of the front under the door opening where a cloth left over the lip hangs: as wide
   // as the opening, from 3 cm under the door ring down to watch_below. If too few of its cells
   // hold a scene point (on the panel, or anything in front of it), the view does not show it;
@@ -389,14 +461,9 @@ class DrumRegistration final : public Stage {
   // world's (the camera pose, or the model's pose in the world); with neither, never.
   std::optional<Look> look_lower(const Cloud& c, const Pinhole& K, const machine::MachineModel& model, const Eigen::Isometry3d& X_CM,
                                  const Plane& front_C, double& coverage) const {
-    std::optional<Eigen::Vector3d> up_C;
-    if (c.X_WS) up_C = c.X_WS->linear().transpose() * Eigen::Vector3d::UnitZ();
-    else if (model.X_WM) up_C = X_CM.linear() * model.X_WM->linear().transpose() * Eigen::Vector3d::UnitZ();
-    if (!up_C) return std::nullopt;
-    const Eigen::Vector3d n = front_C.normal.normalized();
-    Eigen::Vector3d down = -(*up_C - up_C->dot(n) * n);
-    if (down.norm() < 0.5) return std::nullopt;  // the front lies nearly flat: no "below"
-    down.normalize();
+    const auto down_C = down_on_front(c, model, X_CM, front_C);
+    if (!down_C) return std::nullopt;  // no world, or the front lies nearly flat: no "below"
+    const Eigen::Vector3d n = front_C.normal.normalized(), down = *down_C;
     const Eigen::Vector3d side = n.cross(down);
     const Eigen::Vector3d o = X_CM * model.opening_centre;
     const double r = model.opening_radius_m, top = r + 0.03, bottom = r + watch_below_, cell = 0.02;
@@ -426,7 +493,7 @@ class DrumRegistration final : public Stage {
     look.X_SN.linear() = Eigen::AngleAxisd(-look.pitch_deg * M_PI / 180.0, Eigen::Vector3d::UnitX()).toRotationMatrix();
     return look;
   }
-  double watch_below_ = 0.15, min_watch_coverage_ = 0.9, refused_look_turn_rad_ = 30.0 * M_PI / 180.0;
+  double watch_below_ = 0.15, min_watch_coverage_ = 0.9, under_lip_look_ = 0, refused_look_turn_rad_ = 30.0 * M_PI / 180.0;
   std::unique_ptr<machine::Registrar> registrar_;
   machine::DifferenceParams diff_;
   std::size_t min_points_ = 80;

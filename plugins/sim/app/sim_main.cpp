@@ -30,6 +30,9 @@ const char* kUsage =
     "  --output DIR                  where to write (required)\n"
     "  --binary                      binary PCD (default ascii, as the recordings)\n"
     "  --compare-real PCD            also write DIR/sim_vs_real.png: this scene next to a recording\n"
+    "  --lower M                     machine scenes: the camera M metres lower (world z), turned to look at\n"
+    "                                the point of the front its optical axis met (a model capture from below\n"
+    "                                the door ring's lower lip)\n"
     "Writes per scene: cloud.pcd (224x171, x y z noise intensity gray, optical frame), truth.json\n"
     "(scene id, camera/bin/machine poses, drum centre), cloth_<i>.ply, static.ply, depth.png.\n";
 
@@ -78,7 +81,21 @@ std::uint64_t whole(const std::string& opt, const std::string& v, std::uint64_t 
   return x;
 }
 
+double number(const std::string& opt, const std::string& v, double min, double max) {
+  double x = 0;
+  std::size_t used = 0;
+  try {
+    x = std::stod(v, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (v.empty() || used != v.size() || !(x >= min && x <= max))
+    throw UsageError(opt + " needs a number within " + std::to_string(min) + " .. " + std::to_string(max) + ", got '" + v + "'");
+  return x;
+}
+
 int run(int argc, char** argv) {
+  double lower = 0;
   std::string scene = "bin", cloths = "towel", stiffness = "default", mode = "MODE_9_5FPS_2000", output, compare;
   std::uint64_t seed = 7;
   int count = 1;
@@ -99,6 +116,7 @@ int run(int argc, char** argv) {
     else if (a == "--output") output = value();
     else if (a == "--binary") binary = true;
     else if (a == "--compare-real") compare = value();
+    else if (a == "--lower") lower = number("--lower", value(), 0.0, 1.0);
     else throw UsageError("unknown option '" + a + "'\n" + kUsage);
   }
   if (output.empty()) throw UsageError(std::string("--output is required\n") + kUsage);
@@ -117,6 +135,7 @@ int run(int argc, char** argv) {
   }
   if (spec.cloths.empty()) throw UsageError("--cloth needs at least one cloth kind");
   spec.stiffness = stiffness;
+  if (lower > 0 && crease::sim::is_bin_scene(spec.kind)) throw UsageError("--lower is for machine scenes (drum, drum_empty)");
   const crease::picoflexx::Sensor sensor({}, {}, crease::picoflexx::use_case(mode));
   for (int k = 0; k < count; ++k) {
     spec.seed = seed + static_cast<std::uint64_t>(k);
@@ -125,14 +144,16 @@ int run(int argc, char** argv) {
     auto world = crease::sim::World::generate(spec);
     const auto t1 = std::chrono::steady_clock::now();
     const auto meshes = world->meshes();
-    crease::Cloud cloud = crease::picoflexx::render_world(sensor, meshes, world->truth().X_WC, spec.id(), spec.seed);
+    crease::sim::Truth truth = world->truth();
+    if (lower > 0) truth.X_WC = crease::sim::lowered_camera(truth, lower);
+    crease::Cloud cloud = crease::picoflexx::render_world(sensor, meshes, truth.X_WC, spec.id(), spec.seed);
     const auto t2 = std::chrono::steady_clock::now();
     std::filesystem::create_directories(dir);
     crease::io::write_pcd(dir + "/cloud.pcd", cloud, binary);
     std::vector<crease::sim::Mesh> statics;
     for (const auto& m : meshes)
       if (m.name.rfind("cloth_", 0) != 0) statics.push_back(m);
-    crease::sim::save_truth(dir, world->truth(), statics);
+    crease::sim::save_truth(dir, truth, statics);
     crease::vis::save_png(dir + "/depth.png", crease::vis::depth_image(cloud));
     if (!compare.empty()) {
       const crease::Cloud real = crease::io::read_cloud(compare);
@@ -150,8 +171,8 @@ int run(int argc, char** argv) {
       crease::vis::save_png(dir + "/sim_vs_real.png", both);
     }
     std::printf("[%d/%d] %s: generated in %.2f s (%d drop%s), rendered in %.3f s, %zu/%zu valid points -> %s\n", k + 1, count,
-                spec.id().c_str(), std::chrono::duration<double>(t1 - t0).count(), world->truth().generation_attempts,
-                world->truth().generation_attempts == 1 ? "" : "s", std::chrono::duration<double>(t2 - t1).count(),
+                spec.id().c_str(), std::chrono::duration<double>(t1 - t0).count(), truth.generation_attempts,
+                truth.generation_attempts == 1 ? "" : "s", std::chrono::duration<double>(t2 - t1).count(),
                 cloud.count_valid(), cloud.size(), dir.c_str());
     std::fflush(stdout);
   }

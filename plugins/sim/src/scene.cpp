@@ -249,6 +249,21 @@ double fraction_hanging_out(const MachineGeometry& m, const std::vector<Eigen::V
   return nodes.empty() ? 0.0 : static_cast<double>(hanging) / static_cast<double>(nodes.size());
 }
 
+Eigen::Isometry3d lowered_camera(const Truth& t, double lower) {
+  if (!t.machine) throw Error("lowered_camera: scene " + t.spec.id() + " has no machine");
+  const auto& m = *t.machine;
+  const Eigen::Vector3d eye = t.X_WC.translation(), axis = t.X_WC.linear().col(2);
+  const double along = axis.dot(m.front_normal_W);
+  if (!(along < -1e-3)) throw Error("lowered_camera: the camera of " + t.spec.id() + " does not face the machine front");
+  const Eigen::Vector3d target = eye + axis * ((m.opening_centre_W - eye).dot(m.front_normal_W) / along);
+  Eigen::Isometry3d X = t.X_WC;
+  X.translation() = eye - Eigen::Vector3d::UnitZ() * lower;
+  const Eigen::Vector3d d = (target - X.translation()).normalized();
+  const double angle = std::acos(std::clamp(axis.dot(d), -1.0, 1.0));
+  if (angle > 1e-9) X.linear() = Eigen::AngleAxisd(angle, axis.cross(d).normalized()).toRotationMatrix() * t.X_WC.linear();
+  return X;
+}
+
 double fraction_above(const std::vector<Eigen::Vector3d>& nodes, double z) {
   if (nodes.empty()) return 0;
   const auto n = std::count_if(nodes.begin(), nodes.end(), [&](const Eigen::Vector3d& p) { return p.z() > z; });

@@ -25,11 +25,13 @@ using namespace crease;
 
 namespace {
 const char* kUsage =
-    "usage: crease model --output MODEL.pcd [--voxel M] [geometry options] INPUT...\n"
+    "usage: crease model --output MODEL.pcd [--voxel M] [--carve M] [geometry options] INPUT...\n"
     "  INPUT                 captures of the empty machine: `crease sim --scene drum_empty` dataset folders\n"
     "                        (or a folder of them), or .pcd/.ply recordings (a folder of them)\n"
     "  --output MODEL.pcd    the fused model; its geometry goes to MODEL.yaml\n"
     "  --voxel M             fused point spacing (default 0.004 m)\n"
+    "  --carve M             drop fused points another capture saw more than M past (mixed pixels at the door\n"
+    "                        ring's edges, in the air); default 0.01 m, 0 = keep every point\n"
     "  recordings only, in the first capture's camera frame (m):\n"
     "  --front-plane nx,ny,nz,d  --opening-centre x,y,z  --opening-radius r  --drum-centre x,y,z  --drum-axis x,y,z\n"
     "exit: 0 written, 2 usage error, 3 unreadable input or failed registration\n";
@@ -82,7 +84,7 @@ std::vector<fs::path> expand(const std::vector<std::string>& inputs) {
 
 int run(int argc, char** argv) {
   std::string output;
-  double voxel = 0.004;
+  double voxel = 0.004, carve = 0.01;
   std::vector<std::string> inputs;
   std::map<std::string, std::string> geometry;
   for (int i = 1; i < argc; ++i) {
@@ -94,6 +96,7 @@ int run(int argc, char** argv) {
     if (a == "--help" || a == "-h") { std::cout << kUsage; return 0; }
     else if (a == "--output") output = value();
     else if (a == "--voxel") voxel = numbers(a, value(), 1)[0];
+    else if (a == "--carve") carve = numbers(a, value(), 1)[0];
     else if (a == "--front-plane" || a == "--opening-centre" || a == "--opening-radius" || a == "--drum-centre" || a == "--drum-axis")
       geometry[a] = value();
     else if (a.rfind("--", 0) == 0) throw Usage("unknown option '" + a + "'");
@@ -102,15 +105,10 @@ int run(int argc, char** argv) {
   if (output.empty()) throw Usage("--output MODEL.pcd is required");
   if (inputs.empty()) throw Usage("give at least one capture of the empty machine");
   if (!(voxel >= 0.001 && voxel <= 0.05)) throw Usage("--voxel must be within 0.001 .. 0.05 m");
+  if (!(carve == 0 || (carve >= 0.002 && carve <= 0.2))) throw Usage("--carve must be 0 (off) or within 0.002 .. 0.2 m");
   const auto captures = expand(inputs);
   machine::MachineModel model;
-  std::vector<Eigen::Vector3f> fused;
-  std::vector<machine::ReflectanceSample> samples;  // for the model's reflectance, from captures with intensity
-  auto sample = [&](const Cloud& c, std::size_t i, const Eigen::Isometry3d& X_MC) {
-    if (c.intensity.size() != c.size() || !(c.intensity[i] > 0)) return;
-    const Eigen::Vector3d p = c.points[i].cast<double>();
-    samples.push_back({(X_MC * p).cast<float>(), (X_MC.linear() * p.normalized()).cast<float>(), static_cast<float>(c.intensity[i] * p.squaredNorm())});
-  };
+  std::vector<machine::Capture> views;  // every capture with its camera in M
   const bool datasets = fs::is_directory(captures.front());
   if (datasets) {
     std::optional<sim::MachineGeometry> geom;
@@ -122,9 +120,7 @@ int run(int argc, char** argv) {
         throw InputError("crease model: '" + dir.string() + "' has cloth in it (" + t.spec.id() + "); the model is of the empty machine");
       geom = *t.machine;
       const Cloud c = io::read_cloud((dir / "cloud.pcd").string());
-      const Eigen::Isometry3d X_MC = t.machine->X_WM.inverse() * t.X_WC;
-      for (std::size_t i = 0; i < c.size(); ++i)
-        if (c.valid(i)) fused.push_back((X_MC * c.points[i].cast<double>()).cast<float>()), sample(c, i, X_MC);
+      views.push_back({c, t.machine->X_WM.inverse() * t.X_WC});
       std::cerr << "  " << dir.filename().string() << ": " << c.count_valid() << " points\n";
     }
     const Eigen::Isometry3d X_MW = geom->X_WM.inverse();
@@ -137,11 +133,11 @@ int run(int argc, char** argv) {
     model.X_WM = geom->X_WM;
   } else {
     const Cloud first = io::read_cloud(captures.front().string());
-    for (std::size_t i = 0; i < first.size(); ++i)
-      if (first.valid(i)) fused.push_back(first.points[i]), sample(first, i, Eigen::Isometry3d::Identity());
+    views.push_back({first, Eigen::Isometry3d::Identity()});
     if (captures.size() > 1) {
       machine::MachineModel ref;
-      ref.points = fused;
+      for (std::size_t i = 0; i < first.size(); ++i)
+        if (first.valid(i)) ref.points.push_back(first.points[i]);
       ref.path = captures.front().string();
       ref.front.normal = -Eigen::Vector3d::UnitZ();  // the camera looks along +z at the front
       ref.opening_centre = Eigen::Vector3d(0, 0, 1);
@@ -150,8 +146,7 @@ int run(int argc, char** argv) {
         const Cloud c = io::read_cloud(captures[k].string());
         auto r = reg.cold(c);
         if (!r.ok) throw InputError("crease model: '" + captures[k].string() + "' does not register onto the first capture: " + r.reason);
-        for (std::size_t i = 0; i < c.size(); ++i)
-          if (c.valid(i)) fused.push_back((r.X_CM.inverse() * c.points[i].cast<double>()).cast<float>()), sample(c, i, r.X_CM.inverse());
+        views.push_back({c, r.X_CM.inverse()});
         std::cerr << "  " << captures[k].filename().string() << ": registered, fitness " << r.fitness << "\n";
       }
     }
@@ -168,9 +163,16 @@ int run(int argc, char** argv) {
       throw Usage("give all five geometry options or none");
     }
   }
-  model.points = machine::voxel_downsample(fused, voxel);
-  // The reflectance: each model point's median over the captured points nearest to it.
-  if (!samples.empty()) model.reflectance = machine::fuse_reflectance(model.points, samples, 0.02, voxel);
+  // Fused, then carved: a capture that saw past a fused point shows it is not a surface. Without
+  // the carving the sim machine's model kept a skirt of mixed pixels under the door ring's lower
+  // lip, 1.5-5 cm proud of the panel and down to 4.5 cm below the ring, where the loop's drapes
+  // over the lip lie: the difference map took them for the machine (docs/05, section 9).
+  auto fused = machine::fuse_captures(views, voxel, carve);
+  if (carve > 0 && views.size() > 1)
+    std::cerr << "  carved " << fused.carved << " of " << fused.points.size() + fused.carved
+              << " fused points: another capture saw more than " << carve << " m past them\n";
+  model.points = std::move(fused.points);
+  model.reflectance = std::move(fused.reflectance);
   model.path = output;
   machine::save_model(output, model);
   if (!datasets && geometry.size() != 5) {

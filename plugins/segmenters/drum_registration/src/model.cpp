@@ -309,4 +309,91 @@ void save_model(const std::string& path, const MachineModel& model) {
   if (!f) throw Error("cannot write " + sidecar_path(path));
 }
 
+// Each capture's rays (x/z, y/z) in a nanoflann tree, as the view check renders the model: the
+// simulated and the real PicoFlexx lens distort strongly, so no pinhole projection is assumed.
+// Written here: PCL's VoxelGridOcclusionEstimation traces rays from one sensor origin through a
+// voxel grid to tell occluded cells; it does not test a point against what another organised
+// capture measured along its ray.
+std::vector<int> seen_through(const std::vector<Eigen::Vector3f>& points_M, const std::vector<Capture>& captures, double margin_m) {
+  std::vector<int> votes(points_M.size(), 0);
+  for (const auto& cap : captures) {
+    const Cloud& c = cap.cloud;
+    if (!c.organized()) throw InputError("free-space carving needs organised captures (got " + std::to_string(c.width) + " x " +
+                                         std::to_string(c.height) + ")");
+    std::vector<Eigen::Vector3f> rays;
+    std::vector<std::size_t> pixel;
+    for (std::size_t i = 0; i < c.size(); ++i)
+      if (c.valid(i) && c.points[i].z() > 0.05f) {
+        rays.emplace_back(c.points[i].x() / c.points[i].z(), c.points[i].y() / c.points[i].z(), 0.f);
+        pixel.push_back(i);
+      }
+    if (rays.size() < 100) continue;
+    // A pixel's angular size: the median gap between neighbours along a row.
+    std::vector<float> gaps;
+    for (std::size_t k = 0; k + 1 < rays.size(); k += 37)
+      if (pixel[k + 1] == pixel[k] + 1) gaps.push_back((rays[k + 1] - rays[k]).norm());
+    if (gaps.empty()) continue;
+    std::nth_element(gaps.begin(), gaps.begin() + static_cast<std::ptrdiff_t>(gaps.size() / 2), gaps.end());
+    const float gap = gaps[gaps.size() / 2];
+    PointsAdaptor ad{rays};
+    Tree tree(3, ad, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+    tree.buildIndex();
+    const Eigen::Isometry3f X_CM = cap.X_MC.inverse().cast<float>();
+    const int W = static_cast<int>(c.width), H = static_cast<int>(c.height);
+    for (std::size_t k = 0; k < points_M.size(); ++k) {
+      const Eigen::Vector3f q = X_CM * points_M[k];
+      if (q.z() <= 0.05f) continue;
+      const Eigen::Vector3f r(q.x() / q.z(), q.y() / q.z(), 0.f);
+      std::uint32_t idx = 0;
+      float d2 = 0;
+      nanoflann::KNNResultSet<float, std::uint32_t> rs(1);
+      rs.init(&idx, &d2);
+      tree.findNeighbors(rs, r.data(), nanoflann::SearchParams());
+      if (d2 > gap * gap) continue;  // outside the image, or over a hole
+      const int row = static_cast<int>(pixel[idx] / c.width), col = static_cast<int>(pixel[idx] % c.width);
+      const float beyond = q.norm() + static_cast<float>(margin_m);
+      bool through = true;
+      for (int dr = -1; dr <= 1 && through; ++dr)
+        for (int dc = -1; dc <= 1 && through; ++dc) {
+          const int rr = row + dr, cc = col + dc;
+          if (rr < 0 || cc < 0 || rr >= H || cc >= W) { through = false; break; }
+          const std::size_t j = static_cast<std::size_t>(rr) * c.width + static_cast<std::size_t>(cc);
+          through = c.valid(j) && c.points[j].norm() > beyond;
+        }
+      if (through) ++votes[k];
+    }
+  }
+  return votes;
+}
+
+FusedCaptures fuse_captures(const std::vector<Capture>& captures, double voxel_m, double carve_m) {
+  std::vector<Eigen::Vector3f> all;
+  std::vector<ReflectanceSample> samples;
+  for (const auto& cap : captures) {
+    const Cloud& c = cap.cloud;
+    const bool intensity = c.intensity.size() == c.size();
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      if (!c.valid(i)) continue;
+      const Eigen::Vector3d p = c.points[i].cast<double>();
+      all.push_back((cap.X_MC * p).cast<float>());
+      if (intensity && c.intensity[i] > 0)
+        samples.push_back({all.back(), (cap.X_MC.linear() * p.normalized()).cast<float>(), static_cast<float>(c.intensity[i] * p.squaredNorm())});
+    }
+  }
+  FusedCaptures f;
+  f.points = voxel_downsample(all, voxel_m);
+  if (carve_m > 0 && captures.size() > 1) {
+    const auto votes = seen_through(f.points, captures, carve_m);
+    std::vector<Eigen::Vector3f> kept;
+    kept.reserve(f.points.size());
+    for (std::size_t k = 0; k < f.points.size(); ++k)
+      if (votes[k] == 0) kept.push_back(f.points[k]);
+    f.carved = f.points.size() - kept.size();
+    f.points = std::move(kept);
+  }
+  // The reflectance: each model point's median over the captured points nearest to it.
+  if (!samples.empty()) f.reflectance = fuse_reflectance(f.points, samples, 0.02, voxel_m);
+  return f;
+}
+
 }  // namespace crease::machine

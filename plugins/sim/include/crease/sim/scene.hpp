@@ -163,6 +163,12 @@ std::shared_ptr<const Truth> find_scene(const std::string& id);
 void save_truth(const std::string& directory, const Truth& truth, const std::vector<Mesh>& static_meshes);
 Truth load_truth(const std::string& directory);
 
+/// A machine scene's camera `lower` metres down (world z), turned by the least rotation to look
+/// at the point of the machine front its optical axis met, so the door stays in view (`crease
+/// sim --lower`: model captures from below the door ring's lower lip). Throws Error for a scene
+/// without a machine or a camera that does not face the front.
+Eigen::Isometry3d lowered_camera(const Truth& truth, double lower);
+
 /// Fraction of a cloth's nodes with world z above `z`.
 double fraction_above(const std::vector<Eigen::Vector3d>& nodes, double z);
 /// Recovery-task measures: nodes in the drum behind the panel (inside) / in front of the panel

@@ -74,6 +74,30 @@ struct ReflectanceSample {
 std::vector<float> fuse_reflectance(const std::vector<Eigen::Vector3f>& model_points, const std::vector<ReflectanceSample>& samples,
                                     double normal_radius_m, double max_distance_m);
 
+/// One capture of the empty machine, for free-space carving: its organised cloud (camera frame)
+/// and where its camera was in M.
+struct Capture {
+  Cloud cloud;
+  Eigen::Isometry3d X_MC = Eigen::Isometry3d::Identity();
+};
+/// Free-space carving of fused model points: per point, the number of captures that saw past it,
+/// i.e. where the point falls in a capture's view (the capture's own rays, so its lens distortion
+/// is in them) and that pixel and its 8 neighbours all hold a point more than `margin_m` farther
+/// along their rays. A surface cannot be seen through: such a point is a time-of-flight mixed
+/// pixel (the sensor averages two depths at an edge, a point in the air between them) or noise,
+/// not the machine. Points a capture does not see, or sees near an invalid pixel, get no vote.
+std::vector<int> seen_through(const std::vector<Eigen::Vector3f>& points_M, const std::vector<Capture>& captures, double margin_m);
+
+/// Captures fused into model points (`crease model`): every valid point of every capture in M,
+/// voxel-downsampled, carved (seen_through, when carve_m > 0 and there are two captures or more),
+/// and the reflectance fused from the captures that carry intensity (empty when none does).
+struct FusedCaptures {
+  std::vector<Eigen::Vector3f> points;
+  std::vector<float> reflectance;
+  std::size_t carved = 0;  // points dropped by the carving
+};
+FusedCaptures fuse_captures(const std::vector<Capture>& captures, double voxel_m, double carve_m);
+
 /// Voxel-grid downsampling (PCL VoxelGrid): one centroid per occupied cell.
 std::vector<Eigen::Vector3f> voxel_downsample(const std::vector<Eigen::Vector3f>& points, double voxel_m);
 
