@@ -218,6 +218,33 @@ TEST(Cli, SimulatedSceneLooksLikeARecordingAndRunsUnchanged) {
   EXPECT_NE(r.out.find("unknown scene kind 'pool'"), std::string::npos) << r.out;
   EXPECT_EQ(run("sim --seed -3 --output " + dir.string()).code, 2);
   EXPECT_EQ(run("sim --count 2x --output " + dir.string()).code, 2);
+  r = run("sim --scene bin --lower 0.2 --output " + dir.string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--lower is for machine scenes"), std::string::npos) << r.out;
+  EXPECT_EQ(run("sim --scene drum_empty --lower 2 --output " + dir.string()).code, 2) << "at most 1 m";
+}
+
+// `crease model` fuses captures of the empty machine and carves what another capture saw past
+// (the mixed pixels at the door ring's edges); --carve 0 keeps every point; a margin out of range
+// is a usage error. Captures as the sim machine's model is built: from the door pose and lower.
+TEST(Cli, ModelCarvesWhatAnotherCaptureSawPast) {
+  auto dir = temp_dir("model");
+  ASSERT_EQ(run("sim --scene drum_empty --seed 3100 --count 3 --binary --output " + (dir / "captures").string()).code, 0);
+  ASSERT_EQ(run("sim --scene drum_empty --seed 3103 --count 2 --lower 0.2 --binary --output " + (dir / "captures").string()).code, 0);
+  auto low = nlohmann::json::parse(std::ifstream(dir / "captures" / "drum_empty_3103" / "truth.json"));
+  EXPECT_LT(low["camera_optical_frame_in_world"]["position"][2].get<double>(), 0.5) << "the lowered capture's camera";
+  auto r = run("model --output " + (dir / "m.pcd").string() + " " + (dir / "captures").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(fs::exists(dir / "m.yaml"));
+  const auto at = r.out.find("carved ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  EXPECT_GT(std::stoi(r.out.substr(at + 7)), 0) << r.out;
+  r = run("model --carve 0 --output " + (dir / "plain.pcd").string() + " " + (dir / "captures").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(r.out.find("carved "), std::string::npos) << r.out;
+  r = run("model --carve 5 --output " + (dir / "bad.pcd").string() + " " + (dir / "captures").string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--carve must be"), std::string::npos) << r.out;
 }
 
 // Simulated scene -> perception -> Baxter execution -> judge, in one descriptor.

@@ -1385,17 +1385,43 @@ TEST(DrumRegistration, TheViewCheckSeesAClothLyingFlatUnderTheRing) {
   }
 }
 
+// The sim machine's model as the loop used it before session 32: the 16 captures from the door
+// pose (seeds 1000-1015) fused without carving, with the shipped model's geometry. Its skirt of
+// mixed pixels under the lower lip is the model the known answers below were found with.
+machine::MachineModel uncarved_sim_model() {
+  machine::MachineModel m = sim_model();
+  std::vector<machine::Capture> captures;
+  for (std::uint64_t seed = 1000; seed < 1016; ++seed) {
+    sim::SceneSpec spec;
+    spec.kind = sim::SceneKind::drum_empty;
+    spec.seed = seed;
+    const auto t = sim::cached_scene(spec);
+    captures.push_back({render(*t, seed), t->machine->X_WM.inverse() * t->X_WC});
+  }
+  auto fused = machine::fuse_captures(captures, 0.004, 0.0);
+  m.points = std::move(fused.points);
+  m.reflectance = std::move(fused.reflectance);
+  return m;
+}
+
 // A drape whose tip curls off the front is one blob for both tests: the view check counts the
 // height test's pixels in the blobs it joins (tests/fixtures/scenes/jeans_tongue_under_the_ring:
 // seed 350 in the 0.36 m cell, step 10, the jeans 5% out as a tongue under the door ring's lower
 // lip; the scene's other clothes, all inside the drum, left out). Known answers, as the loop found
-// them: by height 45 points lie 15 mm in front of the model (here, the jeans alone in one noise
-// draw: 32), too few for the door step (80), and the episode ended with the jeans out. The view
-// flags the tongue's flat part above its tip, a blob too small alone (53, under 80); joined with
-// the tip, the two are as many as the door step needs, and they lie on the cloth out.
+// them with the uncarved model: by height 45 points lie 15 mm in front of the model (here, the
+// jeans alone in one noise draw: 32), too few for the door step (80), and the episode ended with
+// the jeans out. The view flags the tongue's flat part above its tip, a blob too small alone (53,
+// under 80); joined with the tip, the two are as many as the door step needs, and they lie on the
+// cloth out. With the carved model (crease's since session 32) the view alone sees the tongue.
 TEST(DrumRegistration, TheViewCheckJoinsTheHeightTestsPixelsToItsBlobs) {
   if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
-  const auto model = sim_model();
+  {
+    machine::Registrar carved(sim_model(), registration_params());
+    const auto v = view_case(carved, "jeans_tongue_under_the_ring", 350503);
+    EXPECT_GE(v.with_view.view_misplaced, 80u) << "the carved model: the view alone sees the tongue";
+    EXPECT_GE(static_cast<double>(v.with_view_near), 0.9 * static_cast<double>(v.with_view.misplaced_count));
+  }
+  const auto model = uncarved_sim_model();
   machine::Registrar reg(model, registration_params());
   const auto v = view_case(reg, "jeans_tongue_under_the_ring", 350503);  // the loop's third door view of seed 350
   ASSERT_EQ(v.truth.cloth_nodes.size(), 1u);
@@ -1449,5 +1475,73 @@ TEST(DrumRegistration, TheReflectanceCheckRefusesAModelWithoutReflectance) {
     EXPECT_NE(msg.find("crease model"), std::string::npos) << msg;
   }
   EXPECT_NO_THROW(configure(0.0, 0.02));
+  fs::remove_all(dir);
+}
+
+// The look from below the lower lip (drum_registration `under_lip_look`, the loop's door step
+// since session 32) on a scene the loading loop left (tests/fixtures/scenes/towel_draped_under_the_lip:
+// seed 434, step 9, the towel 3.6% out after the last load, draped over the door ring's lower lip
+// and down the panel right under it, 0.5-3 cm proud; the other clothes, all in the drum, left
+// out). Known answers, as the loop found them: from the door pose the ring hides that panel (3 of
+// the towel's pixels in view, all on the ring's silhouette) and the door step says nothing hangs.
+// With the look, the camera goes under the lip's edge, sees the drape, and the door step grasps:
+// what it flags lies on the towel out. Without the look (under_lip_look: 0), nothing to recover.
+TEST(RecoveryPipeline, ADrapeUnderTheLowerLipIsSeenFromBelowTheLip) {
+  if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
+  Registry registry({CREASE_PLUGIN_DIR});
+  const sim::Truth truth = sim::load_truth(std::string(CREASE_SOURCE_DIR) + "/tests/fixtures/scenes/towel_draped_under_the_lip");
+  const fs::path dir = save_scene(truth, "under_lip");
+  // The loop's door step, with its includes made absolute so that a copy can change one parameter.
+  const std::string shipped = std::string(CREASE_SOURCE_DIR) + "/pipelines/tasks/variants/recover_view_check.yaml";
+  std::string text;
+  {
+    std::ifstream in(shipped);
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  for (std::size_t at; (at = text.find("../../common/")) != std::string::npos;)
+    text.replace(at, 13, std::string(CREASE_SOURCE_DIR) + "/pipelines/common/");
+  ASSERT_NE(text.find("under_lip_look: 0.06"), std::string::npos) << "the loop's door step looks from 6 cm under the lip's edge";
+  auto run = [&](const std::string& descriptor) {
+    const fs::path f = dir / "door.yaml";
+    std::ofstream(f) << descriptor;
+    LoadOptions lo;
+    lo.source_params["replay"] = dir.string();
+    auto spec = load_pipeline(f.string(), registry, lo);
+    Pipeline p(spec);
+    Frame frame;
+    EXPECT_TRUE(p.next(frame));
+    p.process(frame, "");
+    return std::make_pair(std::move(frame), spec.source.id);
+  };
+  {
+    std::string off = text;
+    off.replace(off.find("under_lip_look: 0.06"), 20, "under_lip_look: 0");
+    const auto [f, source] = run(off);
+    EXPECT_EQ(f.status, "nothing_to_recover") << f.reason;
+    EXPECT_EQ(f.looks, 0);
+  }
+  const auto [f, source] = run(text);
+  ASSERT_EQ(f.looks, 1) << f.status << ": " << f.reason;
+  EXPECT_EQ(f.status, "ok") << f.reason;
+  const auto& rep = f.get<Report>("segment.registration");
+  ASSERT_TRUE(rep.number("accepted"));
+  EXPECT_EQ(*rep.number("accepted"), 1.0) << "the view from below registers";
+  const Cloud& c = f.get<Cloud>(source + ".cloud");
+  ASSERT_TRUE(c.X_WS.has_value());
+  const double ring_edge_z = truth.machine->opening_centre_W.z() - truth.machine->opening_radius_m - truth.machine->door_ring_wall_m;
+  EXPECT_LT(truth.X_WC.translation().z(), ring_edge_z + 0.15) << "the fixture's door pose";
+  EXPECT_GT(truth.X_WC.translation().z(), ring_edge_z) << "the door pose looks from above the lip's edge";
+  EXPECT_NEAR(c.X_WS->translation().z(), ring_edge_z - 0.06, 0.01) << "the look: 6 cm under the lip's edge";
+  // What the door step flags on the view from below lies on the towel out.
+  sim::Truth seen = truth;
+  seen.X_WC = *c.X_WS;
+  machine::Difference d;
+  d.misplaced = f.get<PointMask>("segment.cloth").values;
+  d.misplaced_count = static_cast<std::size_t>(std::count(d.misplaced.begin(), d.misplaced.end(), 1));
+  const auto [flagged, near] = misplaced_near_cloth_out(seen, c, d);
+  std::printf("from below the lip: %zu flagged, %zu within 1 cm of the towel out\n", flagged, near);
+  EXPECT_GE(flagged, 80u);
+  EXPECT_GE(static_cast<double>(near), 0.9 * static_cast<double>(flagged));
+  ASSERT_TRUE(f.has("execute.grasp"));
   fs::remove_all(dir);
 }
