@@ -309,6 +309,23 @@ void save_model(const std::string& path, const MachineModel& model) {
   if (!f) throw Error("cannot write " + sidecar_path(path));
 }
 
+CloudRays cloud_rays(const Cloud& c) {
+  CloudRays r;
+  for (std::size_t i = 0; i < c.size(); ++i)
+    if (c.valid(i) && c.points[i].z() > 0.05f) {
+      r.rays.emplace_back(c.points[i].x() / c.points[i].z(), c.points[i].y() / c.points[i].z(), 0.f);
+      r.pixel.push_back(i);
+    }
+  if (r.rays.size() < 100) return r;
+  std::vector<float> gaps;
+  for (std::size_t k = 0; k + 1 < r.rays.size(); k += 37)
+    if (r.pixel[k + 1] == r.pixel[k] + 1) gaps.push_back((r.rays[k + 1] - r.rays[k]).norm());
+  if (gaps.empty()) return r;
+  std::nth_element(gaps.begin(), gaps.begin() + static_cast<std::ptrdiff_t>(gaps.size() / 2), gaps.end());
+  r.gap = gaps[gaps.size() / 2];
+  return r;
+}
+
 // Each capture's rays (x/z, y/z) in a nanoflann tree, as the view check renders the model: the
 // simulated and the real PicoFlexx lens distort strongly, so no pinhole projection is assumed.
 // Written here: PCL's VoxelGridOcclusionEstimation traces rays from one sensor origin through a
@@ -320,21 +337,11 @@ std::vector<int> seen_through(const std::vector<Eigen::Vector3f>& points_M, cons
     const Cloud& c = cap.cloud;
     if (!c.organized()) throw InputError("free-space carving needs organised captures (got " + std::to_string(c.width) + " x " +
                                          std::to_string(c.height) + ")");
-    std::vector<Eigen::Vector3f> rays;
-    std::vector<std::size_t> pixel;
-    for (std::size_t i = 0; i < c.size(); ++i)
-      if (c.valid(i) && c.points[i].z() > 0.05f) {
-        rays.emplace_back(c.points[i].x() / c.points[i].z(), c.points[i].y() / c.points[i].z(), 0.f);
-        pixel.push_back(i);
-      }
-    if (rays.size() < 100) continue;
-    // A pixel's angular size: the median gap between neighbours along a row.
-    std::vector<float> gaps;
-    for (std::size_t k = 0; k + 1 < rays.size(); k += 37)
-      if (pixel[k + 1] == pixel[k] + 1) gaps.push_back((rays[k + 1] - rays[k]).norm());
-    if (gaps.empty()) continue;
-    std::nth_element(gaps.begin(), gaps.begin() + static_cast<std::ptrdiff_t>(gaps.size() / 2), gaps.end());
-    const float gap = gaps[gaps.size() / 2];
+    const CloudRays cr = cloud_rays(c);
+    if (cr.gap <= 0) continue;
+    const auto& rays = cr.rays;
+    const auto& pixel = cr.pixel;
+    const float gap = cr.gap;
     PointsAdaptor ad{rays};
     Tree tree(3, ad, nanoflann::KDTreeSingleIndexAdaptorParams(10));
     tree.buildIndex();

@@ -948,25 +948,15 @@ void Registrar::view_check(const Cloud& cloud, const Eigen::Isometry3d& X_CM, co
   const MachineModel& model = I.model;
   const std::size_t n = cloud.size();
   const int W = static_cast<int>(cloud.width), H = static_cast<int>(std::max<std::uint32_t>(1, cloud.height));
-  // The scene's rays as points (x/z, y/z, 0) in a tree.
-  std::vector<Eigen::Vector3f> rays;
-  std::vector<std::size_t> ray_pixel;
-  for (std::size_t i = 0; i < n; ++i)
-    if (cloud.valid(i) && cloud.points[i].z() > 0.05f) {
-      rays.emplace_back(cloud.points[i].x() / cloud.points[i].z(), cloud.points[i].y() / cloud.points[i].z(), 0.f);
-      ray_pixel.push_back(i);
-    }
-  if (rays.size() < 100) return;
+  // The scene's rays as points (x/z, y/z, 0) in a tree; a pixel's angular size.
+  const CloudRays cr = cloud_rays(cloud);
+  if (cr.gap <= 0) return;
+  const auto& rays = cr.rays;
+  const auto& ray_pixel = cr.pixel;
+  const float gap = cr.gap;
   PointsAdaptor ad{&rays};
   Tree tree(3, ad, nanoflann::KDTreeSingleIndexAdaptorParams(10));
   tree.buildIndex();
-  // A pixel's angular size: the median gap to the next valid pixel's ray along a row.
-  std::vector<float> gaps;
-  for (std::size_t k = 0; k + 1 < rays.size(); k += 37)
-    if (ray_pixel[k + 1] == ray_pixel[k] + 1) gaps.push_back((rays[k + 1] - rays[k]).norm());
-  if (gaps.empty()) return;
-  std::nth_element(gaps.begin(), gaps.begin() + static_cast<std::ptrdiff_t>(gaps.size() / 2), gaps.end());
-  const float gap = gaps[gaps.size() / 2];
   // The model's view: per pixel the nearest model point along its ray (index into the ICP
   // points). Each point covers the pixels within its own spacing around its ray, so that the
   // view has no holes between the points.

@@ -74,6 +74,17 @@ struct ReflectanceSample {
 std::vector<float> fuse_reflectance(const std::vector<Eigen::Vector3f>& model_points, const std::vector<ReflectanceSample>& samples,
                                     double normal_radius_m, double max_distance_m);
 
+/// A cloud's rays as points (x/z, y/z, 0), the pixel each came from, and a pixel's angular size
+/// (the median gap between neighbouring rays along a row): the view check and the carving look
+/// points up by ray, so the lens's distortion is in them. Empty (gap 0) when fewer than 100
+/// valid pixels lie 5 cm or more ahead of the camera.
+struct CloudRays {
+  std::vector<Eigen::Vector3f> rays;
+  std::vector<std::size_t> pixel;
+  float gap = 0;
+};
+CloudRays cloud_rays(const Cloud& cloud);
+
 /// One capture of the empty machine, for free-space carving: its organised cloud (camera frame)
 /// and where its camera was in M.
 struct Capture {
