@@ -34,6 +34,10 @@
 # 361-370 4.50 and 10/10 against 4.40 and 9/10; 371-376 6.67 and 4/6 against 5.83 and 3/6 (seed
 # 374: nine empty door grasps on jeans lying flat on the panel) (docs/09, "The view check in the loop").
 # `--pipeline recover=pipelines/tasks/recover.yaml` gives the door step without it.
+# Since session 32 the door step compares with a carved machine model (no mixed pixels under the
+# lower lip) and, before it says nothing hangs, looks again from 6 cm under the door ring's lower
+# edge (drum_registration under_lip_look), where drapes over the lip lie: seeds 417-436 16/20
+# complete against 11/20, 5.35 grasps against 4.65 (docs/09, "The drapes under the lip, seen").
 # A door step whose fallback target lies within 3 cm of a fallback door grasp of the episode that
 # closed on nothing gives up instead of grasping (`gave_up` ends the door's repeat; since session
 # 28): seed 374's flat jeans took 9 empty grasps, now 1 (13 -> 5 grasps); no other episode of
