@@ -1205,7 +1205,7 @@ TEST(Cli, DoorStepGivesUpWhereAFallbackGraspClosedOnNothing) {
     EXPECT_NEAR(view["camera_optical_frame_in_world"]["position"][k].get<double>(),
                 saved["camera_optical_frame_in_world"]["position"][k].get<double>(), 1e-9);
 
-  // Without it, the same flat jeans take every grasp the repeat allows.
+  // Without it, the same flat jeans take every grasp the repeat allows, and none pushes them in.
   std::ifstream in(task);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const auto at = text.find("do: recover");
@@ -1224,15 +1224,18 @@ TEST(Cli, DoorStepGivesUpWhereAFallbackGraspClosedOnNothing) {
   ASSERT_EQ(r.code, 0) << r.out;
   const auto f = read_json(dir / "retries" / "episode_374" / "episode.json");
   EXPECT_EQ(f["recovery_grasps"], 3) << f.dump();
-  EXPECT_EQ(f["failures"]["recover: empty_grasp"], 3) << f["failures"].dump();
+  EXPECT_EQ(f["hanging_out"], 1) << f.dump();
+  // Two close on nothing; on the carved model (session 32) one pinches an edge of the jeans that
+  // slips out (before it, all three were empty).
+  EXPECT_GE(f["failures"]["recover: empty_grasp"].get<int>(), 2) << f["failures"].dump();
 }
 
 // `door_slipped`: the door step after a pinch that slipped runs the descriptor's firm door
-// pipeline (10 N before the jaws close, not 5 N). The mechanism, not its worth: on these jeans a
-// second 5 N grasp pushes them in too (the loop's figures are in docs/09).
+// pipeline (10 N before the jaws close, not 5 N). The mechanism, not its worth: on these jeans the
+// 10 N pinch slips too (the loop's figures are in docs/09).
 TEST(Cli, ADoorPinchThatSlippedIsRetriedPressingHarder) {
   const auto dir = temp_dir("door_firm");
-  const auto e = fixture_episode("door_firm_after_a_slip", dir, 380);
+  const auto e = fixture_episode("door_firm_after_a_slip", dir, 433);
   ASSERT_FALSE(e.is_null());
   ASSERT_EQ(e["steps"].size(), 2u) << e.dump();
   const auto& first = e["steps"][0];
@@ -1243,7 +1246,7 @@ TEST(Cli, ADoorPinchThatSlippedIsRetriedPressingHarder) {
   EXPECT_EQ(second["pipeline"], "recover_firm") << second.dump();
   EXPECT_EQ(second["status"], "grasped") << second.dump();
   auto press = [&](const nlohmann::json& step) {
-    return read_json(dir / "episode_380" / step["folder"].get<std::string>() / "result.json")["reports"]["execute.execution"]["press_force_N"].get<double>();
+    return read_json(dir / "episode_433" / step["folder"].get<std::string>() / "result.json")["reports"]["execute.execution"]["press_force_N"].get<double>();
   };
   EXPECT_DOUBLE_EQ(press(first), 5.0);
   EXPECT_DOUBLE_EQ(press(second), 10.0);

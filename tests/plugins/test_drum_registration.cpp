@@ -50,6 +50,46 @@ Cloud render(const sim::Truth& t, std::uint64_t seed) {
   return picoflexx::render_truth(sensor, t, seed);
 }
 
+// The sim machine's model as the loop used it before session 32: the 16 captures from the door
+// pose (seeds 1000-1015) fused without carving, with the shipped model's geometry. Its skirt of
+// mixed pixels under the lower lip is the model the known answers below were found with.
+machine::MachineModel uncarved_sim_model() {
+  machine::MachineModel m = sim_model();
+  std::vector<machine::Capture> captures;
+  for (std::uint64_t seed = 1000; seed < 1016; ++seed) {
+    sim::SceneSpec spec;
+    spec.kind = sim::SceneKind::drum_empty;
+    spec.seed = seed;
+    const auto t = sim::cached_scene(spec);
+    captures.push_back({render(*t, seed), t->machine->X_WM.inverse() * t->X_WC});
+  }
+  auto fused = machine::fuse_captures(captures, 0.004, 0.0);
+  m.points = std::move(fused.points);
+  m.reflectance = std::move(fused.reflectance);
+  return m;
+}
+
+// `descriptor` (relative to the source tree) with its machine model replaced by the one saved at
+// `model_pcd`, written next to it in `dir`, its includes made absolute.
+fs::path with_model(const std::string& descriptor, const fs::path& model_pcd, const fs::path& dir) {
+  const fs::path original = fs::path(CREASE_SOURCE_DIR) / descriptor;
+  std::ifstream in(original);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto m = text.find("model: sim_machine");
+  if (m == std::string::npos) throw Error(descriptor + " does not name model: sim_machine");
+  text.replace(m, 18, "model: " + model_pcd.string());
+  for (std::size_t at = 0; (at = text.find("include: ", at)) != std::string::npos;) {
+    at += 9;
+    const auto end = text.find_first_of(" \n", at);
+    const std::string rel = text.substr(at, end - at);
+    const std::string abs = fs::weakly_canonical(original.parent_path() / rel).string();
+    text.replace(at, rel.size(), abs);
+  }
+  const fs::path out = dir / original.filename();
+  std::ofstream(out) << text;
+  return out;
+}
+
 Eigen::Isometry3d perturb(const Eigen::Isometry3d& X, double metres, double degrees, int k) {
   Eigen::Isometry3d E = Eigen::Isometry3d::Identity();
   const Eigen::Vector3d axis = Eigen::Vector3d(std::sin(k * 1.3), std::cos(k * 0.7), std::sin(k * 2.1) + 0.3).normalized();
@@ -601,12 +641,18 @@ TEST(RecoveryPipeline, SelectorsAndResultOnASimulatedScene) {
       const Eigen::Vector3d c = f.get<Transform>("segment.drum").origin();
       for (const auto& cand : f.get<PoseList>("poses.poses").poses)
         EXPECT_LE((cand.position - c).norm(), (g.position - c).norm() + 1e-9) << "a candidate lies farther from the drum centre";
-      // The ranking a planner falls back along: the chosen grasp first, then farther to nearer.
+      // The ranking a planner falls back along: the chosen grasp first, then farther to nearer,
+      // the candidates whose open jaws land on the door ring after the others (the ring check).
       const auto& ranked = f.get<PoseList>("select.ranked").poses;
       ASSERT_FALSE(ranked.empty());
       EXPECT_LT((ranked.front().position - g.position).norm(), 1e-12);
-      for (std::size_t i = 1; i < ranked.size(); ++i)
-        EXPECT_GE((ranked[i - 1].position - c).norm(), (ranked[i].position - c).norm() - 1e-12) << "rank " << i << " out of order";
+      const auto ring = selectors::door_ring(f.get<Polygon>("segment.opening"), f.get<Plane>("segment.plane").normal);
+      auto on_ring = [&](const GraspPose& p) { return selectors::lands_on_ring(ring, p, selectors::RingParams()); };
+      for (std::size_t i = 1; i < ranked.size(); ++i) {
+        EXPECT_LE(on_ring(ranked[i - 1]), on_ring(ranked[i])) << "rank " << i << ": on the ring before one clear of it";
+        if (on_ring(ranked[i - 1]) == on_ring(ranked[i]))
+          EXPECT_GE((ranked[i - 1].position - c).norm(), (ranked[i].position - c).norm() - 1e-12) << "rank " << i << " out of order";
+      }
       EXPECT_LE(ranked.size(), f.get<PoseList>("poses.poses").poses.size());
     } else {
       const Cloud& c = f.get<Cloud>(spec_p.source.id + ".cloud");
@@ -796,7 +842,8 @@ DoorPlan plan_door_step(const sim::Truth& truth, const fs::path& cloud, const st
   Registry registry({CREASE_PLUGIN_DIR});
   LoadOptions lo;
   lo.input_override = cloud.string();
-  auto ps = load_pipeline(std::string(CREASE_SOURCE_DIR) + "/" + descriptor, registry, lo);
+  const std::string path = fs::path(descriptor).is_absolute() ? descriptor : std::string(CREASE_SOURCE_DIR) + "/" + descriptor;
+  auto ps = load_pipeline(path, registry, lo);
   Pipeline p(ps);
   Frame f;
   EXPECT_TRUE(p.next(f));
@@ -891,8 +938,16 @@ TEST(RecoveryPipeline, PressingAHangingFlapPinchesItFaceOnWhereALightTouchSlips)
   if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
   const sim::Truth truth = sim::load_truth(std::string(CREASE_SOURCE_DIR) + "/tests/fixtures/scenes/shirt_hanging_flap");
   ASSERT_TRUE(truth.machine);
-  // The loop's own view of it: the first door view of seed 341 (noise seed 341 * 1000 + 500 + 1).
-  const auto [light, pressed] = plan_two_door_steps(truth, 341501, "pipelines/tasks/variants/recover_light.yaml", "pipelines/tasks/recover.yaml");
+  // The loop's own view of it: the first door view of seed 341 (noise seed 341 * 1000 + 500 + 1),
+  // compared with the model the loop had then (uncarved: on the carved model of session 32 the
+  // door step chooses another grasp there).
+  const fs::path dir = fs::temp_directory_path() / ("crease_uncarved_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  machine::save_model((dir / "uncarved.pcd").string(), uncarved_sim_model());
+  const auto [light, pressed] = plan_two_door_steps(truth, 341501,
+                                                    with_model("pipelines/tasks/variants/recover_light.yaml", dir / "uncarved.pcd", dir).string(),
+                                                    with_model("pipelines/tasks/recover.yaml", dir / "uncarved.pcd", dir).string());
+  fs::remove_all(dir);
   ASSERT_TRUE(light.ok && pressed.ok);
   EXPECT_NEAR((light.pose_W.position - pressed.pose_W.position).norm(), 0.0, 1e-9) << "the same grasp, another touch";
   EXPECT_LT(light.params.descent_force_limit_N, pressed.params.descent_force_limit_N);
@@ -1383,25 +1438,6 @@ TEST(DrumRegistration, TheViewCheckSeesAClothLyingFlatUnderTheRing) {
     EXPECT_GT(de.view_compared, 1000u);
     EXPECT_EQ(de.view_misplaced, 0u) << spec.id();
   }
-}
-
-// The sim machine's model as the loop used it before session 32: the 16 captures from the door
-// pose (seeds 1000-1015) fused without carving, with the shipped model's geometry. Its skirt of
-// mixed pixels under the lower lip is the model the known answers below were found with.
-machine::MachineModel uncarved_sim_model() {
-  machine::MachineModel m = sim_model();
-  std::vector<machine::Capture> captures;
-  for (std::uint64_t seed = 1000; seed < 1016; ++seed) {
-    sim::SceneSpec spec;
-    spec.kind = sim::SceneKind::drum_empty;
-    spec.seed = seed;
-    const auto t = sim::cached_scene(spec);
-    captures.push_back({render(*t, seed), t->machine->X_WM.inverse() * t->X_WC});
-  }
-  auto fused = machine::fuse_captures(captures, 0.004, 0.0);
-  m.points = std::move(fused.points);
-  m.reflectance = std::move(fused.reflectance);
-  return m;
 }
 
 // A drape whose tip curls off the front is one blob for both tests: the view check counts the
