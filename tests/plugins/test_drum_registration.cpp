@@ -71,13 +71,16 @@ machine::MachineModel uncarved_sim_model() {
 
 // `descriptor` (relative to the source tree) with its machine model replaced by the one saved at
 // `model_pcd`, written next to it in `dir`, its includes made absolute.
-fs::path with_model(const std::string& descriptor, const fs::path& model_pcd, const fs::path& dir) {
+// A copy of a shipped descriptor in `dir` (as `name`, default its own file name) with `from`
+// replaced by `to` and its includes made absolute.
+fs::path with_replaced(const std::string& descriptor, const std::string& from, const std::string& to, const fs::path& dir,
+                       const std::string& name = "") {
   const fs::path original = fs::path(CREASE_SOURCE_DIR) / descriptor;
   std::ifstream in(original);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const auto m = text.find("model: sim_machine");
-  if (m == std::string::npos) throw Error(descriptor + " does not name model: sim_machine");
-  text.replace(m, 18, "model: " + model_pcd.string());
+  const auto m = text.find(from);
+  if (m == std::string::npos) throw Error(descriptor + " does not say '" + from + "'");
+  text.replace(m, from.size(), to);
   for (std::size_t at = 0; (at = text.find("include: ", at)) != std::string::npos;) {
     at += 9;
     const auto end = text.find_first_of(" \n", at);
@@ -85,9 +88,13 @@ fs::path with_model(const std::string& descriptor, const fs::path& model_pcd, co
     const std::string abs = fs::weakly_canonical(original.parent_path() / rel).string();
     text.replace(at, rel.size(), abs);
   }
-  const fs::path out = dir / original.filename();
+  const fs::path out = dir / (name.empty() ? original.filename().string() : name);
   std::ofstream(out) << text;
   return out;
+}
+
+fs::path with_model(const std::string& descriptor, const fs::path& model_pcd, const fs::path& dir) {
+  return with_replaced(descriptor, "model: sim_machine", "model: " + model_pcd.string(), dir);
 }
 
 Eigen::Isometry3d perturb(const Eigen::Isometry3d& X, double metres, double degrees, int k) {
@@ -1314,39 +1321,108 @@ TEST(DoorRing, TheRecoverySelectorsKeepTheOpenJawsOffTheRing) {
 // Known answers, as the loop found them: without the ring check (variants/recover_no_ring_check.yaml)
 // the sheet's point nearest the camera, at the ring's outer edge, the jaws closing down the sheet,
 // one finger on the ring's face: "finger collision with door_ring before closing", three times in
-// a row in the loop; with it (recover.yaml) a point a little lower on the same sheet, both fingers
-// on the cloth, and the push takes the towel in.
-TEST(RecoveryPipeline, TheRingCheckTakesTheSheetUnderTheRingBelowIt) {
+// a row in the loop; with it and the jaws kept as the sheet turns them (recover.yaml with
+// `turn_along_ring: false`, crease's door step of sessions 23-32) a point a little lower on the same
+// sheet, both fingers on the cloth, and the push takes the towel in. With the jaws turned along the
+// ring (recover.yaml, since session 33) the nearest point itself, both fingers under the ring, and
+// the push takes it in too.
+TEST(RecoveryPipeline, TheRingCheckTakesTheSheetUnderTheRingBelowItOrTurnsTheJaws) {
   if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
   const sim::Truth truth = sim::load_truth(std::string(CREASE_SOURCE_DIR) + "/tests/fixtures/scenes/towel_under_the_ring");
   ASSERT_TRUE(truth.machine);
   const auto& m = *truth.machine;
+  const fs::path dir = fs::temp_directory_path() / ("crease_ring_check_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
   // The loop's own view: the fifth door view of seed 354 (noise seed 354 * 1000 + 500 + 5).
-  const auto [unchecked, checked] =
-      plan_two_door_steps(truth, 354505, "pipelines/tasks/variants/recover_no_ring_check.yaml", "pipelines/tasks/recover.yaml");
-  ASSERT_TRUE(unchecked.ok && checked.ok);
+  io::write_pcd((dir / "cloud.pcd").string(), render(truth, 354505), true);
+  const DoorPlan unchecked = plan_door_step(truth, dir / "cloud.pcd", "pipelines/tasks/variants/recover_no_ring_check.yaml");
+  const DoorPlan checked = plan_door_step(
+      truth, dir / "cloud.pcd",
+      with_replaced("pipelines/tasks/recover.yaml", "jaws: along_lip}", "jaws: along_lip, turn_along_ring: false}", dir, "unturned.yaml").string());
+  const DoorPlan turned = plan_door_step(truth, dir / "cloud.pcd", "pipelines/tasks/recover.yaml");
+  fs::remove_all(dir);
+  ASSERT_TRUE(unchecked.ok && checked.ok && turned.ok);
+  const Eigen::Vector3d n = m.front_normal_W;
   auto radial = [&](const Eigen::Vector3d& p) {
     const Eigen::Vector3d d = p - m.opening_centre_W;
-    return (d - d.dot(m.front_normal_W) * m.front_normal_W).norm();
+    return Eigen::Vector3d(d - d.dot(n) * n);
   };
-  EXPECT_GT(unchecked.pose_W.rotation.col(2).dot(-m.front_normal_W), 0.9) << "from the front";
-  EXPECT_GT(checked.pose_W.rotation.col(2).dot(-m.front_normal_W), 0.9) << "from the front";
-  EXPECT_GT(radial(checked.pose_W.position), radial(unchecked.pose_W.position)) << "farther out from the ring";
-  EXPECT_LT(radial(checked.pose_W.position) - radial(unchecked.pose_W.position), 0.08) << "on the same sheet, a little lower";
+  for (const auto* plan : {&unchecked, &checked, &turned}) EXPECT_GT(plan->pose_W.rotation.col(2).dot(-n), 0.9) << "from the front";
+  EXPECT_GT(radial(checked.pose_W.position).norm(), radial(unchecked.pose_W.position).norm()) << "farther out from the ring";
+  EXPECT_LT(radial(checked.pose_W.position).norm() - radial(unchecked.pose_W.position).norm(), 0.08) << "on the same sheet, a little lower";
+  EXPECT_LT((turned.pose_W.position - unchecked.pose_W.position).norm(), 1e-9) << "turned: the nearest point itself";
+  EXPECT_LT(std::abs(turned.pose_W.rotation.col(0).dot(radial(turned.pose_W.position).normalized())), 0.1) << "closing along the ring";
   const auto a = sim::judge_grasp(truth, unchecked.pose_W, unchecked.params);
   const auto b = sim::judge_grasp(truth, checked.pose_W, checked.params);
+  const auto t = sim::judge_grasp(truth, turned.pose_W, turned.params);
   const Eigen::Vector3d at_C = truth.X_WC.inverse() * unchecked.pose_W.position;  // the loop's result.json gives it so
-  std::printf("without the ring check: %s, at (%.4f %.4f %.4f) in the camera\nwith it: %d nodes (bite %.2f); outside %.3f -> %.3f: %s\n",
-              a.reason.c_str(), at_C.x(), at_C.y(), at_C.z(), b.anchored_nodes,
-              b.pinch_face_on, b.outside_before, b.outside_after, b.reason.c_str());
+  std::printf("without the ring check: %s, at (%.4f %.4f %.4f) in the camera\nwith it: %d nodes (bite %.2f); outside %.3f -> %.3f: %s\n"
+              "turned along the ring: %d nodes (bite %.2f); outside %.3f -> %.3f: %s\n",
+              a.reason.c_str(), at_C.x(), at_C.y(), at_C.z(), b.anchored_nodes, b.pinch_face_on, b.outside_before, b.outside_after,
+              b.reason.c_str(), t.anchored_nodes, t.pinch_face_on, t.outside_before, t.outside_after, t.reason.c_str());
   EXPECT_TRUE(a.collision_before_close) << a.reason;
   EXPECT_EQ(a.collision_with, "door_ring") << a.reason;
   EXPECT_FALSE(a.success);
-  EXPECT_GT(b.outside_before, 0.1) << "the fixture's shirt hangs out";
+  EXPECT_GT(b.outside_before, 0.1) << "the fixture's towel hangs out";
+  for (const auto* o : {&b, &t}) {
+    EXPECT_FALSE(o->collision_before_close) << o->reason;
+    EXPECT_GT(o->anchored_nodes, 0) << o->reason;
+    EXPECT_TRUE(o->success) << o->reason;
+    EXPECT_LT(o->outside_after, o->outside_before);
+  }
+}
+
+// The fallback's jaws turned along the ring (over_the_lip `turn_along_ring`, since session 33) on
+// a scene the loading loop left (tests/fixtures/scenes/jeans_draped_under_the_lip: seed 417, step
+// 12, the jeans 7.5% out after the last load, a tongue of it over the door ring's lower lip and
+// down the panel under it, 3-6 cm proud; the other clothes, all in the drum, left out). No wrinkle
+// path: the fallback grasps from the front. Known answers, as the loop found them: the tongue's
+// shape turns the jaws to close up and down it, every such point near the ring puts the upper
+// finger on the ring's face, and the ring check falls back to the nearest point: "finger
+// collision with door_ring before closing" (the loop then gave up, and the jeans stayed out).
+// Turned to close along the ring, both fingers stand under its lip, and the push takes the jeans in.
+TEST(RecoveryPipeline, AFlapUnderTheLowerLipIsGraspedWithTheJawsAlongTheRing) {
+  if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
+  const sim::Truth truth = sim::load_truth(std::string(CREASE_SOURCE_DIR) + "/tests/fixtures/scenes/jeans_draped_under_the_lip");
+  ASSERT_TRUE(truth.machine);
+  const auto& m = *truth.machine;
+  const fs::path dir = fs::temp_directory_path() / ("crease_turned_jaws_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string shipped = "pipelines/tasks/variants/recover_view_check.yaml";
+  const fs::path unturned = with_replaced(shipped, "jaws: along_lip}", "jaws: along_lip, turn_along_ring: false}", dir, "unturned.yaml");
+  // The loop's own view: the first door view of seed 417 (noise seed 417 * 1000 + 500 + 1).
+  const auto [before, turned] = plan_two_door_steps(truth, 417501, unturned.string(), shipped);
+  fs::remove_all(dir);
+  ASSERT_TRUE(before.ok && turned.ok);
+  const Eigen::Vector3d n = m.front_normal_W;
+  auto radial_direction = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3d d = p - m.opening_centre_W;
+    return Eigen::Vector3d((d - d.dot(n) * n).normalized());
+  };
+  const double ring_outer = m.opening_radius_m + m.door_ring_wall_m;
+  for (const auto* plan : {&before, &turned}) {
+    EXPECT_GT(plan->pose_W.rotation.col(2).dot(-n), 0.9) << "from the front";
+    const Eigen::Vector3d d = plan->pose_W.position - m.opening_centre_W;
+    EXPECT_GT((d - d.dot(n) * n).norm(), ring_outer) << "under the ring";
+    EXPECT_LT((d - d.dot(n) * n).norm(), ring_outer + 0.06) << "within a jaw's reach of it";
+  }
+  const double closing_radial_before = std::abs(before.pose_W.rotation.col(0).dot(radial_direction(before.pose_W.position)));
+  const double closing_radial_turned = std::abs(turned.pose_W.rotation.col(0).dot(radial_direction(turned.pose_W.position)));
+  const auto a = sim::judge_grasp(truth, before.pose_W, before.params);
+  const auto b = sim::judge_grasp(truth, turned.pose_W, turned.params);
+  std::printf("closing up and down (|closing . radial| %.2f): %s\nalong the ring (%.2f): %d nodes (bite %.2f); outside %.3f -> %.3f: %s\n",
+              closing_radial_before, a.reason.c_str(), closing_radial_turned, b.anchored_nodes, b.pinch_face_on, b.outside_before,
+              b.outside_after, b.reason.c_str());
+  EXPECT_GT(closing_radial_before, 0.7) << "the tongue's shape closes the jaws up and down it";
+  EXPECT_LT(closing_radial_turned, 0.1) << "turned: along the ring";
+  EXPECT_TRUE(a.collision_before_close) << a.reason;
+  EXPECT_EQ(a.collision_with, "door_ring") << a.reason;
+  EXPECT_FALSE(a.success);
   EXPECT_FALSE(b.collision_before_close) << b.reason;
   EXPECT_GT(b.anchored_nodes, 0) << b.reason;
+  EXPECT_GT(b.outside_before, 0.05) << "the fixture's jeans hang out";
   EXPECT_TRUE(b.success) << b.reason;
-  EXPECT_LT(b.outside_after, b.outside_before);
+  EXPECT_LT(b.outside_after, 0.01) << b.reason;
 }
 
 namespace {

@@ -1,7 +1,7 @@
 # Task recover-step variant: crease's door step without the door ring check (before session 26):
 # the paper's candidate farthest from the drum centre even when its open jaws land on the ring's
 # face, and over_the_lip's nearest point from the front wherever it is (docs/05, section 7; test
-# RecoveryPipeline.TheRingCheckTakesTheSheetUnderTheRingBelowIt).
+# RecoveryPipeline.TheRingCheckTakesTheSheetUnderTheRingBelowItOrTurnsTheJaws).
 crease: 1
 name: task_recover_no_ring_check
 description: the door step without the door ring check (crease's before session 26), planned for the Baxter

@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace crease::selectors {
@@ -42,6 +43,11 @@ struct DoorRing {
   double radial(const Eigen::Vector3d& p) const {
     const Eigen::Vector3d d = p - centre;
     return (d - d.dot(normal) * normal).norm();
+  }
+  /// The unit direction away from the drum axis, in the front's plane (NaN on the axis).
+  Eigen::Vector3d radial_direction(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3d d = p - centre, r = d - d.dot(normal) * normal;
+    return r.norm() > 1e-9 ? Eigen::Vector3d(r / r.norm()) : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   }
 };
 

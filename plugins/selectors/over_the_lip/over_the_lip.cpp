@@ -21,6 +21,7 @@ struct Params : selectors::RegionParams, selectors::RingParams {
   double lip_band = 0.03, face_margin = 0.005, min_radius_fraction = 0.5, approach_tilt = 60;
   int min_points = 10;
   std::string otherwise = "nearest_to_camera", jaws = "along_lip";
+  bool turn_along_ring = true;
   template <class A>
   void describe(A& a) {
     RegionParams::describe(a);
@@ -36,6 +37,10 @@ struct Params : selectors::RegionParams, selectors::RingParams {
     a.text("jaws", jaws, {"along_lip", "across_lip"},
            "along_lip: the jaws close along the lip (tangentially), gathering the flap between them; across_lip: they close "
            "across it, one finger nearer the machine");
+    a.boolean("turn_along_ring", turn_along_ring,
+              "with avoid_ring: a point whose jaws, as the cloth's shape turns them, land on the ring is tried again with "
+              "them turned about the approach to close along the ring (side by side under its lip, both off it) before the "
+              "next point; false: the next point");
     a.integer("min_points", min_points, 1, 100000,
               "fewer misplaced points in the bore are not a flap to grasp, fewer outside it not a part to grasp first");
     a.text("otherwise", otherwise, {"nearest_to_camera", "nothing"},
@@ -125,6 +130,20 @@ class OverTheLip final : public Stage {
           if (far || !selectors::lands_on_ring(ring, cand, p_)) {
             g = cand;
             break;
+          }
+          // A sheet hanging from the lower lip, grasped closing up and down, puts the upper
+          // finger on the ring; closing along the ring, the fingers stand side by side under it
+          // and gather the sheet's width (on the drapes of seeds 417, 418, 430 and 436 the judge
+          // pushed them in from 11 of 12 targets so, from none closing up and down; docs/05, section 10).
+          const Eigen::Vector3d out = ring.radial_direction(cand.position);
+          if (p_.turn_along_ring && out.allFinite()) {
+            GraspPose turned = GraspPose::from_axes(cand.position, cand.approach_axis(), out);
+            turned.height_above_floor_m = cand.height_above_floor_m;
+            turned.score = cand.score;
+            if (!selectors::lands_on_ring(ring, turned, p_)) {
+              g = turned;
+              break;
+            }
           }
         }
       }
