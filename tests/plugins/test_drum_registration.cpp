@@ -1305,7 +1305,10 @@ TEST(DoorRing, TheRecoverySelectorsKeepTheOpenJawsOffTheRing) {
     EXPECT_FALSE(copy.frame.ended) << copy.frame.reason;
     return copy.frame.get<GraspPose>("fallback.grasp");
   };
-  const GraspPose without = grasp_of({{"avoid_ring", false}}), with = grasp_of({});
+  // The check with the jaws as the sheet turns them (turn_along_ring: false) takes a point lower
+  // on the sheet; turned along the ring (the default), the top row itself, the fingers side by
+  // side under the ring.
+  const GraspPose without = grasp_of({{"avoid_ring", false}}), with = grasp_of({{"turn_along_ring", false}}), turned = grasp_of({});
   EXPECT_NEAR(without.position.y(), 0.19, 1e-6) << "the sheet's top row, nearest the camera";
   EXPECT_GT(std::abs(without.closing_axis().y()), 0.9) << "the jaws close down the sheet";
   EXPECT_TRUE(selectors::lands_on_ring(ring, without, rp)) << "its inner finger over the ring's face";
@@ -1313,6 +1316,10 @@ TEST(DoorRing, TheRecoverySelectorsKeepTheOpenJawsOffTheRing) {
   EXPECT_GT(with.position.y(), 0.19) << "lower on the sheet";
   EXPECT_LT(with.position.y(), 0.26) << "but not far down it";
   EXPECT_GT(with.rotation.col(2).z(), 0.999) << "still from the front";
+  EXPECT_NEAR(turned.position.y(), 0.19, 1e-6) << "turned: the top row";
+  EXPECT_GT(std::abs(turned.closing_axis().x()), 0.999) << "the jaws close along the ring (tangent to it there)";
+  EXPECT_FALSE(selectors::lands_on_ring(ring, turned, rp));
+  EXPECT_GT(turned.rotation.col(2).z(), 0.999) << "from the front";
 }
 
 // The door ring check on a scene the loading loop left (tests/fixtures/scenes/towel_under_the_ring:
