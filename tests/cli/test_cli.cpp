@@ -1232,10 +1232,11 @@ TEST(Cli, DoorStepGivesUpWhereAFallbackGraspClosedOnNothing) {
 
 // `door_slipped`: the door step after a pinch that slipped runs the descriptor's firm door
 // pipeline (10 N before the jaws close, not 5 N). The mechanism, not its worth: on these jeans the
-// 10 N pinch slips too (the loop's figures are in docs/09).
+// 10 N pinch slips too (the loop's figures are in docs/09). The scene is seed 374's jeans flat on
+// the panel (tests/fixtures/tasks/door_firm_after_a_slip.yaml says why it moved).
 TEST(Cli, ADoorPinchThatSlippedIsRetriedPressingHarder) {
   const auto dir = temp_dir("door_firm");
-  const auto e = fixture_episode("door_firm_after_a_slip", dir, 433);
+  const auto e = fixture_episode("door_firm_after_a_slip", dir, 374);
   ASSERT_FALSE(e.is_null());
   ASSERT_EQ(e["steps"].size(), 2u) << e.dump();
   const auto& first = e["steps"][0];
@@ -1246,7 +1247,7 @@ TEST(Cli, ADoorPinchThatSlippedIsRetriedPressingHarder) {
   EXPECT_EQ(second["pipeline"], "recover_firm") << second.dump();
   EXPECT_EQ(second["status"], "grasped") << second.dump();
   auto press = [&](const nlohmann::json& step) {
-    return read_json(dir / "episode_433" / step["folder"].get<std::string>() / "result.json")["reports"]["execute.execution"]["press_force_N"].get<double>();
+    return read_json(dir / "episode_374" / step["folder"].get<std::string>() / "result.json")["reports"]["execute.execution"]["press_force_N"].get<double>();
   };
   EXPECT_DOUBLE_EQ(press(first), 5.0);
   EXPECT_DOUBLE_EQ(press(second), 10.0);

@@ -1153,8 +1153,8 @@ class Episode {
   std::vector<std::string> clothes_, dropped_;
   int loaded_ = 0, step_count_ = 0, loads_ = 0;
   std::map<std::string, int> views_;  // views rendered so far, per action (noise streams)
-  std::vector<std::pair<int, Eigen::Vector3d>> empty_door_grasps_;
-  std::vector<Eigen::Vector3d> slipped_picks_, slip_spots_;  // bin picks that slipped; where two of them did (world)  // fallback door grasps that closed on nothing: step, world
+  std::vector<std::pair<int, Eigen::Vector3d>> empty_door_grasps_;  // fallback door grasps that closed on nothing: step, world
+  std::vector<Eigen::Vector3d> slipped_picks_, slip_spots_;         // bin picks that slipped; where two of them did (world)
   Blackboard bb_;
   std::vector<Step> steps_;
   std::vector<View> frames_;
