@@ -38,6 +38,11 @@
 # lower lip) and, before it says nothing hangs, looks again from 6 cm under the door ring's lower
 # edge (drum_registration under_lip_look), where drapes over the lip lie: seeds 417-436 16/20
 # complete against 11/20, 5.35 grasps against 4.65 (docs/09, "The drapes under the lip, seen").
+# Since session 33 the door step's front fallback turns its jaws to close along the door ring
+# where, turned as the cloth's shape turns them, a finger would land on it (over_the_lip
+# turn_along_ring): 417-436 19/20 complete against 16/20, 5.05 grasps against 5.35, no door
+# grasp missed (docs/09, "The jaws along the ring"); variants/recover_view_check_unturned.yaml
+# is the door step without it.
 # A door step whose fallback target lies within 3 cm of a fallback door grasp of the episode that
 # closed on nothing gives up instead of grasping (`gave_up` ends the door's repeat; since session
 # 28): seed 374's flat jeans took 9 empty grasps, now 1 (13 -> 5 grasps); no other episode of
