@@ -169,7 +169,8 @@ TEST(BinPicking, JawsThatWouldHitTheWallAreAvoided) {
 // highest_above_floor on hand-made candidates (no walls given: plane and rim not connected),
 // with `set` over its defaults and the camera at X_WS when given: the ranked heights, best first.
 std::vector<double> highest_above_floor_ranks(const PoseList& poses, const std::map<std::string, ParamValue>& set,
-                                              const std::optional<Eigen::Isometry3d>& X_WS = std::nullopt) {
+                                              const std::optional<Eigen::Isometry3d>& X_WS = std::nullopt,
+                                              const std::optional<Cloud>& view = std::nullopt) {
   const auto& plugin = registry().load("highest_above_floor");
   auto stage = plugin.create_stage();
   ParamValues p = ParamValues::defaults(plugin.info.params);
@@ -179,6 +180,7 @@ std::vector<double> highest_above_floor_ranks(const PoseList& poses, const std::
   Cloud cloud;
   cloud.points = {Eigen::Vector3f(0, 0, 0.6f)};
   cloud.width = 1, cloud.height = 1;
+  if (view) cloud = *view;
   cloud.X_WS = X_WS;
   frame.put("cloud", cloud);
   frame.put("poses", poses);
@@ -213,6 +215,44 @@ TEST(BinPicking, FlatTargetsRankAfterCrestsWithTheCrestCheck) {
   auto ranked_heights = [&](const std::map<std::string, ParamValue>& set) { return highest_above_floor_ranks(poses, set); };
   EXPECT_EQ(ranked_heights({{"min_crest_curvature", 40.0}}), (std::vector<double>{0.06, 0.03, 0.08, 0.07}));
   EXPECT_EQ(ranked_heights({}), (std::vector<double>{0.08, 0.07, 0.06, 0.03})) << "off by default: the paper's rule";
+}
+
+// Known answers on a hand-made view (the camera 0.7 m above the floor looking down, a 2 mm grid):
+// a broad low dome whose top is 6 cm above the floor (it falls 2.5 mm across the open jaws), a
+// tent-shaped fold 5.5 cm high that drops 2 cm on both sides across them, a target 5.8 cm high
+// whose sides the camera did not see (a hole), and the flat cloth at 3 cm. With fold_within 1 cm
+// the fold comes first, then the dome, then the unmeasured target, then the rest by height; with
+// 3 mm the fold is outside the window and the dome stays first; at 0 (the default) the paper's
+// rule alone ranks by height.
+TEST(BinPicking, AFoldThatDropsOnBothSidesOfTheJawsGoesBeforeAHigherDomeWithTheFoldCheck) {
+  constexpr double camera_height = 0.7;
+  const Eigen::Vector2d dome_at(-0.08, 0.0), fold_at(0.08, 0.0), hole_at(0.0, -0.09);
+  auto height = [&](double x, double y) {
+    const double dome = 0.06 - 2.0 * (Eigen::Vector2d(x, y) - dome_at).squaredNorm();
+    const double fold = std::abs(y - fold_at.y()) < 0.05 ? 0.055 - std::abs(x - fold_at.x()) : 0.0;
+    return std::max({0.03, dome, fold});
+  };
+  Cloud view;
+  view.width = 160, view.height = 140;
+  for (std::uint32_t r = 0; r < view.height; ++r)
+    for (std::uint32_t c = 0; c < view.width; ++c) {
+      const double x = -0.16 + 0.002 * c, y = -0.14 + 0.002 * r;
+      const bool hole = (Eigen::Vector2d(x, y) - hole_at).norm() < 0.05 && (Eigen::Vector2d(x, y) - hole_at).norm() > 0.01;
+      view.points.emplace_back(static_cast<float>(x), static_cast<float>(y),
+                               hole ? std::numeric_limits<float>::quiet_NaN() : static_cast<float>(camera_height - height(x, y)));
+    }
+  auto at = [&](const Eigen::Vector2d& xy, double h) {
+    GraspPose g = GraspPose::from_axes(Eigen::Vector3d(xy.x(), xy.y(), camera_height - h), Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY());
+    g.height_above_floor_m = h;
+    return g;
+  };
+  PoseList poses;
+  poses.poses = {at({0.0, 0.09}, 0.03), at(fold_at, 0.055), at(hole_at, 0.058), at(dome_at, 0.06)};
+  EXPECT_NEAR(poses.poses[0].closing_axis().x(), 1.0, 1e-9) << "the jaws close along x, across the fold";
+  auto ranked_heights = [&](const std::map<std::string, ParamValue>& set) { return highest_above_floor_ranks(poses, set, std::nullopt, view); };
+  EXPECT_EQ(ranked_heights({{"fold_within", 0.01}}), (std::vector<double>{0.055, 0.06, 0.058, 0.03}));
+  EXPECT_EQ(ranked_heights({{"fold_within", 0.003}}), (std::vector<double>{0.06, 0.058, 0.055, 0.03}));
+  EXPECT_EQ(ranked_heights({}), (std::vector<double>{0.06, 0.058, 0.055, 0.03})) << "off by default: the paper's rule";
 }
 
 // Known answers on hand-made candidates, the camera 1 m above the world's origin looking down:

@@ -4,12 +4,14 @@
 #include <crease/param_struct.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 using namespace crease;
 
 namespace {
 struct Params {
-  double min_height = 0.01, jaw_reach = 0.045, wall_clearance = 0.03, min_crest_curvature = 0.0, avoid_within = 0.03;
+  double min_height = 0.01, jaw_reach = 0.045, wall_clearance = 0.03, min_crest_curvature = 0.0, avoid_within = 0.03, fold_within = 0.0;
   bool avoid_walls = true;
   std::vector<double> avoid_points;
   template <class A>
@@ -30,8 +32,37 @@ struct Params {
                 "picks of the episode slipped); candidates whose target lies within avoid_within of one rank after the others "
                 "clear of the walls, each group by height. Empty: none");
     a.real("avoid_within", avoid_within, "m", 0.0, 0.2, "how near an avoid_points spot a target counts as that spot");
+    a.real("fold_within", fold_within, "m", 0.0, 0.05,
+           "beyond the paper: of the first-ranked candidates (clear of the walls and of spots to avoid), those within this "
+           "of the highest one's height go first in the order of their fold's drop across the open jaws, deepest first "
+           "(fold_drop_m: the lesser, over the jaws' two sides, of how far the cloud falls below the target at its lowest "
+           "1.5-3.5 cm out along the closing axis). The highest point of a low dome gives the pads no walls to pinch, and "
+           "slips; a fold a little lower that drops away on both sides gives them two (docs/09, \"A fold between the "
+           "pads\"). 0: off, the paper's rule");
   }
 };
+
+// How far the cloth drops away on both sides of a target across the open jaws: per side, the
+// lowest cloud point (along the approach, below the target) 1.5-3.5 cm out along the closing
+// axis within 6 mm of the jaws' line; the lesser of the two sides. NaN when a side has no point.
+// (A brute-force scan: a few dozen candidates over one view, no search structure needed.)
+double fold_drop_m(const Cloud& cloud, const GraspPose& g) {
+  constexpr double inner = 0.015, outer = 0.035, half_width = 0.006;
+  const Eigen::Vector3d c = g.closing_axis(), s = g.sliding_axis(), a = g.approach_axis();
+  double lowest[2] = {-std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+  bool seen[2] = {false, false};
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (!cloud.valid(i)) continue;
+    const Eigen::Vector3d q = cloud.points[i].cast<double>() - g.position;
+    const double across = q.dot(c);
+    if (std::abs(q.dot(s)) > half_width || std::abs(across) < inner || std::abs(across) > outer) continue;
+    const int side = across > 0 ? 0 : 1;
+    lowest[side] = std::max(lowest[side], q.dot(a));  // depth below the target along the approach
+    seen[side] = true;
+  }
+  if (!seen[0] || !seen[1]) return std::numeric_limits<double>::quiet_NaN();
+  return std::min(lowest[0], lowest[1]);
+}
 }  // namespace
 
 class HighestAboveFloor final : public Stage {
@@ -106,6 +137,20 @@ class HighestAboveFloor final : public Stage {
     }
     auto higher = [](const GraspPose& a, const GraspPose& b) { return a.height_above_floor_m > b.height_above_floor_m; };
     std::stable_sort(ranked.poses.begin(), ranked.poses.end(), higher);
+    if (p_.fold_within > 0 && !ranked.poses.empty()) {
+      // The near-highest candidates, deepest fold first (unmeasured last); the rest keep height order.
+      const Cloud& cloud = ctx.input<Cloud>("cloud");
+      const double top = ranked.poses.front().height_above_floor_m;
+      const auto near_top_end = std::find_if(ranked.poses.begin(), ranked.poses.end(),
+                                             [&](const GraspPose& g) { return g.height_above_floor_m < top - p_.fold_within; });
+      std::vector<std::pair<double, GraspPose>> near;
+      for (auto it = ranked.poses.begin(); it != near_top_end; ++it) {
+        const double d = fold_drop_m(cloud, *it);
+        near.emplace_back(std::isfinite(d) ? d : -std::numeric_limits<double>::infinity(), *it);
+      }
+      std::stable_sort(near.begin(), near.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+      for (std::size_t k = 0; k < near.size(); ++k) ranked.poses[k] = near[k].second;
+    }
     std::stable_sort(flat.begin(), flat.end(), higher);
     std::stable_sort(at_failed_spots.begin(), at_failed_spots.end(), higher);
     std::stable_sort(against_walls.begin(), against_walls.end(), higher);

@@ -1,0 +1,30 @@
+# Task pick-step variant: the 10 N pick after a slip with the fold check: of the candidates within
+# 1 cm of the highest, the one whose cloth drops away most on both sides across the open jaws goes
+# first (highest_above_floor `fold_within`; docs/09, "A fold between the pads").
+crease: 1
+name: task_pick_press10_fold
+description: crease's pick pressing 10 N before closing, planned for the Baxter
+robot:
+  plugin: baxter
+sensor:
+  plugin: picoflexx
+  params: {scene: bin, cloth: towel, seed: 1, frames: 1}
+stages:
+  - id: segment
+    plugin: bin
+    params: {bin_length: 0.54, bin_width: 0.42, bin_depth: 0.10}
+  - include: ../../common/cues.yaml
+    params:
+      entropy: {threshold: 0.65}
+  - include: ../../common/wrinkle_grasps.yaml
+    params:
+      poses: {sliding: ridge}
+  - id: select
+    plugin: highest_above_floor
+    params: {fold_within: 0.01}
+  - id: fallback
+    plugin: centroid
+    fallback_for: select
+  - id: execute
+    plugin: grasp_waypoints
+    params: {press_force: 10.0}
