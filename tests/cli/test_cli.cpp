@@ -679,12 +679,13 @@ TEST(Cli, TaskDescriptorMistakesAreReportedWithTheirPlace) {
   // A saved door scene that is not there, and a recover step asked to give up beyond its range.
   const auto dir = temp_dir("bad_task_scene");
   std::ofstream(dir / "scene.yaml") << "crease: 1\nname: s\nworld:\n  machine: {scene: no_such_scene}\npipelines:\n  recover: "
-                                    << pipeline("tasks/recover.yaml") << "\ntree:\n  repeat: {until: nothing_hangs or gave_up, max: 2, do: {recover: {give_up_within: 0.5}}}\n";
+                                    << pipeline("tasks/recover.yaml") << "\ntree:\n  repeat: {until: nothing_hangs or gave_up, max: 2, do: {recover: {give_up_within: 0.5, tries_per_spot: -1}}}\n";
   const auto sc = run("task " + (dir / "scene.yaml").string());
   EXPECT_EQ(sc.code, 2) << sc.out;
   EXPECT_NE(sc.out.find("scene.yaml:4:20"), std::string::npos) << sc.out;
   EXPECT_NE(sc.out.find("no saved scene (truth.json) in"), std::string::npos) << sc.out;
   EXPECT_NE(sc.out.find("scene.yaml:8:84: key 'give_up_within': expected 0 to 0.2 m (0: retry)"), std::string::npos) << sc.out;
+  EXPECT_NE(sc.out.find("scene.yaml:8:105: key 'tries_per_spot': expected 0 to 100 grasps (0: no limit)"), std::string::npos) << sc.out;
   // A saved bin that is a door scene, with a list of clothes beside it, and a pick asked to avoid
   // slip spots beyond its range.
   const std::string door = std::string(CREASE_TEST_FIXTURES) + "/scenes/jeans_flat_on_the_panel";
@@ -1228,6 +1229,51 @@ TEST(Cli, DoorStepGivesUpWhereAFallbackGraspClosedOnNothing) {
   // Two close on nothing; on the carved model (session 32) one pinches an edge of the jeans that
   // slips out (before it, all three were empty).
   EXPECT_GE(f["failures"]["recover: empty_grasp"].get<int>(), 2) << f["failures"].dump();
+}
+
+// A spot gets `tries_per_spot` door grasps (the loop's tree: 3), whatever they did: a flap in the
+// ring's bore with the drum full behind it slips out of every pinch (never an empty grasp, so the
+// rule above does not end the repeat), and each look's target lies where the last grasp went. With
+// one try the step gives up after the first grasp; with two, after the second; the flap stays in
+// the bore, which is not hanging out (the door's glass bowl pushes it in as the door closes).
+TEST(Cli, DoorStepGivesUpWhereItsTriesPerSpotWent) {
+  const auto dir = temp_dir("door_tries");
+  const std::string task = std::string(CREASE_TEST_FIXTURES) + "/tasks/door_tries_per_spot.yaml";
+  auto r = run("task " + task + " --quiet --output " + (dir / "one").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto e = read_json(dir / "one" / "episode_423" / "episode.json");
+  ASSERT_EQ(e["steps"].size(), 2u) << e.dump();
+  EXPECT_EQ(e["steps"][0]["outcome"], "not_pushed_in") << e["steps"][0].dump();
+  EXPECT_GT(e["steps"][0]["judge"]["anchored_nodes"].get<int>(), 0) << "the jaws held cloth: not the empty-grasp rule";
+  EXPECT_EQ(e["steps"][1]["status"], "gave_up") << e["steps"][1].dump();
+  EXPECT_NE(e["steps"][1]["detail"].get<std::string>().find("within 30 mm of 1 door grasps of this episode (steps 1)"), std::string::npos)
+      << e["steps"][1]["detail"];
+  EXPECT_EQ(e["recovery_grasps"], 1);
+  EXPECT_EQ(e["failures"]["recover: gave_up"], 1) << e["failures"].dump();
+  EXPECT_EQ(e["hanging_out"], 0) << "the flap lies in the bore, not over the lip";
+
+  std::ifstream in(task);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto at = text.find("tries_per_spot: 1");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, std::string("tries_per_spot: 1").size(), "tries_per_spot: 2");
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"../scenes/", std::string(CREASE_TEST_FIXTURES) + "/scenes/"},
+                                 {"../../../pipelines/", std::string(CREASE_SOURCE_DIR) + "/pipelines/"}}) {
+    const auto p = text.find(from);
+    ASSERT_NE(p, std::string::npos) << from;
+    text.replace(p, from.size(), to);
+  }
+  const auto two = dir / "door_tries_two.yaml";
+  std::ofstream(two) << text;
+  r = run("task " + two.string() + " --quiet --output " + (dir / "two").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto f = read_json(dir / "two" / "episode_423" / "episode.json");
+  ASSERT_EQ(f["steps"].size(), 3u) << f.dump();
+  EXPECT_EQ(f["steps"][1]["outcome"], "not_pushed_in") << f["steps"][1].dump();
+  EXPECT_EQ(f["steps"][2]["status"], "gave_up") << f["steps"][2].dump();
+  EXPECT_NE(f["steps"][2]["detail"].get<std::string>().find("of 2 door grasps of this episode (steps 1, 2)"), std::string::npos)
+      << f["steps"][2]["detail"];
+  EXPECT_EQ(f["recovery_grasps"], 2);
 }
 
 // `door_slipped`: the door step after a pinch that slipped runs the descriptor's firm door

@@ -80,8 +80,12 @@ struct Node {
   // as deep as it reaches); "scripted", the cloth's hold is moved along the path, reach unchecked.
   std::string motion = "planned";
   // recover: a fallback target this near (world, m) to a fallback door grasp of the episode that
-  // closed on nothing is not grasped again; the step gives up (0: it is).
+  // closed on nothing is not grasped again; the step gives up (0: it is). Also the radius of a
+  // spot for `tries_per_spot`.
   double give_up_within_m = 0.03;
+  // recover: a target within `give_up_within` of this many door grasps of the episode is not
+  // grasped again, whatever they did; the step gives up (0: no limit).
+  int tries_per_spot = 3;
   // pick: a spot where two picks of the episode slipped within this distance (world, m) of each
   // other is passed to the pipeline's selector to avoid (its `avoid_points`); 0: not.
   double avoid_slip_spots_m = 0.0;
@@ -114,7 +118,8 @@ struct Task {
 // fingers close on nothing as the arm lifts), so the tree can try again differently.
 // door_slipped: the last recover step's pinch slipped before the push (as `slipped`, at the door).
 // gave_up: the last recover step did not grasp: its target is where a door grasp closed on nothing
-// before (cloth lying flat on the front; the gripper's fingers report closing fully).
+// before (cloth lying flat on the front; the gripper's fingers report closing fully), or where
+// `tries_per_spot` door grasps went before.
 const std::set<std::string> kConditions = {"bin_empty", "nothing_hangs", "holding", "slipped", "door_slipped", "gave_up"};
 const char* const kConditionList = "bin_empty, nothing_hangs, holding, slipped, door_slipped, gave_up";
 
@@ -195,12 +200,13 @@ Node parse_node(crease::yaml::Checker& c, const YAML::Node& n, const Task& t) {
     if (n[action]) {
       // {pick: {pipeline: NAME}}: the action with another of the descriptor's pipelines;
       // {recover: {give_up_within: M}}: how near an empty door grasp a fallback target is not tried;
+      // {recover: {tries_per_spot: N}}: how many door grasps one spot (give_up_within) gets;
       // {pick: {avoid_slip_spots: M}}: how near a spot where two picks slipped the selector is told to avoid.
       c.keys(n, {action}, {action}, std::string("a ") + action);
       out.action = action;
       const bool recover = std::string(action) == "recover";
       const YAML::Node a = n[action];
-      if (c.keys(a, recover ? std::set<std::string>{"pipeline", "give_up_within"} : std::set<std::string>{"pipeline", "avoid_slip_spots"}, {},
+      if (c.keys(a, recover ? std::set<std::string>{"pipeline", "give_up_within", "tries_per_spot"} : std::set<std::string>{"pipeline", "avoid_slip_spots"}, {},
                  action)) {
         out.pipeline = c.text(a, "pipeline", false).value_or(action);
         check_pipeline(c, a["pipeline"] ? a["pipeline"] : a, action, out.pipeline, t);
@@ -208,6 +214,11 @@ Node parse_node(crease::yaml::Checker& c, const YAML::Node& n, const Task& t) {
           if (auto v = c.real(a, "give_up_within", false)) {
             if (*v < 0 || *v > 0.2) c.add(a["give_up_within"], "give_up_within", "expected 0 to 0.2 m (0: retry)");
             out.give_up_within_m = *v;
+          }
+        if (recover)
+          if (auto v = c.integer(a, "tries_per_spot", false)) {
+            if (*v < 0 || *v > 100) c.add(a["tries_per_spot"], "tries_per_spot", "expected 0 to 100 grasps (0: no limit)");
+            out.tries_per_spot = static_cast<int>(*v);
           }
         if (!recover)
           if (auto v = c.real(a, "avoid_slip_spots", false)) {
@@ -602,7 +613,7 @@ class Episode {
         return n.children.size() > 1 ? tick(n.children[1]) : true;
       case Node::act:
         if (n.action == "pick") return pick(n.pipeline, n.avoid_slip_spots_m);
-        if (n.action == "recover") return recover(n.pipeline, n.give_up_within_m);
+        if (n.action == "recover") return recover(n.pipeline, n.give_up_within_m, n.tries_per_spot);
         return load(n.depth_m, n.feed_m, n.motion);
     }
     return false;
@@ -1036,8 +1047,12 @@ class Episode {
   // within `give_up_within` of a fallback grasp of this episode whose jaws closed on nothing is
   // not grasped: cloth lying flat on the front gives the jaws nothing there, and the same view
   // gives the same target (seed 374: nine empty grasps on jeans flat on the panel; docs/09, "A
-  // door grasp that closed on nothing"). The step gives up and says where.
-  bool recover(const std::string& pipeline, double give_up_within_m) {
+  // door grasp that closed on nothing"). The step gives up and says where. Any target within
+  // `give_up_within` of `tries_per_spot` earlier door grasps of the episode is not grasped either:
+  // the view still shows cloth out of place where they went, so they did not change it (seed 423
+  // in the 0.32 m cell: six grasps within 12 mm on a flap in the ring's bore, none pushed it in;
+  // docs/09, "Tries per spot").
+  bool recover(const std::string& pipeline, double give_up_within_m, int tries_per_spot) {
     Step s;
     s.index = ++step_count_;
     s.action = "recover";
@@ -1083,7 +1098,27 @@ class Episode {
           record(s, nullptr);
           return false;
         }
+    if (tries_per_spot > 0 && give_up_within_m > 0) {
+      std::vector<int> here;
+      for (const auto& [step, at] : door_grasps_)
+        if ((at - pose_W.position).norm() < give_up_within_m) here.push_back(step);
+      if (static_cast<int>(here.size()) >= tries_per_spot) {
+        std::string steps;
+        for (const int k : here) steps += (steps.empty() ? "" : ", ") + std::to_string(k);
+        char text[240];
+        std::snprintf(text, sizeof text, "the target lies within %.0f mm of %zu door grasps of this episode (steps %s), "
+                      "the most one spot gets (tries_per_spot %d): not grasped again", 1000 * give_up_within_m, here.size(),
+                      steps.c_str(), tries_per_spot);
+        bb_.gave_up = true;
+        s.status = "gave_up";
+        s.detail = text;
+        frames_.back().outcome = "gave up";
+        record(s, nullptr);
+        return false;
+      }
+    }
     const auto o = crease::sim::judge_grasp(*machine_, pose_W, params);
+    door_grasps_.emplace_back(s.index, pose_W.position);
     if (fallback && o.anchored_nodes == 0) empty_door_grasps_.emplace_back(s.index, pose_W.position);
     bb_.door_slipped = o.slipped;
     machine_ = crease::sim::machine_after_push(*machine_, o, "recover" + std::to_string(s.index));
@@ -1154,6 +1189,7 @@ class Episode {
   int loaded_ = 0, step_count_ = 0, loads_ = 0;
   std::map<std::string, int> views_;  // views rendered so far, per action (noise streams)
   std::vector<std::pair<int, Eigen::Vector3d>> empty_door_grasps_;  // fallback door grasps that closed on nothing: step, world
+  std::vector<std::pair<int, Eigen::Vector3d>> door_grasps_;        // every door grasp: step, world
   std::vector<Eigen::Vector3d> slipped_picks_, slip_spots_;         // bin picks that slipped; where two of them did (world)
   Blackboard bb_;
   std::vector<Step> steps_;
