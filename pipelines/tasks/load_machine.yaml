@@ -21,8 +21,11 @@
 # The load is the Baxter's own motion from its door pose, rehearsed for the deepest load it
 # reaches with its forearm clear of the door ring, up to the 36 cm asked; `motion: scripted`
 # moves the cloth without the arm. So the cell decides how deep a load goes: the machine stands
-# 0.36 m ahead of the door camera with its opening 4 cm above the camera's height (since session
-# 26; load_machine_040.yaml is the 0.40 m cell before it), and the arm loads 30-34 cm deep. Seeds
+# 0.32 m ahead of the door camera with its opening 4 cm above the camera's height (since session
+# 35; load_machine_036.yaml is the 0.36 m cell of sessions 26-34, load_machine_040.yaml the 0.40 m
+# cell before it), and the arm loads 32-36 cm deep (28-32 at 0.36 m). Seeds 417-436: 5.00 grasps
+# per episode and 20/20 complete against 5.05 and 19/20 at 0.36 m; unseen 447-456: 4.80 and 10/10
+# against 5.00 and 9/10 (docs/09, "A nearer machine still: 0.32 m"). The 0.36 m cell on seeds
 # 341-360, the same code: 5.20 grasps per episode (4.60 bin + 0.60 door) against 5.85 at 0.40 m
 # (26-30 cm), fewer on 8 seeds, more on 3, 16/20 complete against 17/20 (every incomplete episode
 # in either cell: a drape the door view does not see); with the door ring check, 5.05.
@@ -47,7 +50,8 @@
 # closed on nothing gives up instead of grasping (`gave_up` ends the door's repeat; since session
 # 28): seed 374's flat jeans took 9 empty grasps, now 1 (13 -> 5 grasps); no other episode of
 # 341-376 changes (docs/09, "A door grasp that closed on nothing"). `{recover: {give_up_within: 0}}`
-# grasps again. A firmer door retry after a door pinch slipped (`if: door_slipped`, then
+# grasps again. A spot gets three door grasps (`tries_per_spot`, since session 35: seed 423 in the
+# 0.32 m cell took six on a flap in the ring's bore; docs/09, "Tries per spot"). A firmer door retry after a door pinch slipped (`if: door_slipped`, then
 # variants/recover_view_check_press10.yaml) changed no episode's grasps on the five of 341-396
 # with a door slip, and is not in the tree (docs/09, "A firmer door retry after a door slip").
 #   crease task pipelines/tasks/load_machine.yaml --episodes 10
@@ -56,7 +60,7 @@ name: load_machine
 description: bin -> washing machine, with recovery of hanging clothes
 world:
   bin: {clothes: [towel, small_towel, shirt, jeans]}
-  machine: {door_distance: 0.36, door_below_camera: -0.04}   # the opening 0.36 m ahead of the door camera, 4 cm above it
+  machine: {door_distance: 0.32, door_below_camera: -0.04}   # the opening 0.32 m ahead of the door camera, 4 cm above it
   seed: 1
 pipelines:
   pick: pick.yaml
