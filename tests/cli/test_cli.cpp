@@ -41,6 +41,24 @@ fs::path temp_dir(const std::string& name) {
   fs::create_directories(d);
   return d;
 }
+
+// A fixture task with `from` replaced by `to`, written to `out`; written elsewhere, so its relative
+// paths (../scenes/, ../../../pipelines/) are made absolute. False (and why) when a piece is missing.
+::testing::AssertionResult fixture_task_edited(const std::string& task, const std::string& from, const std::string& to, const fs::path& out) {
+  std::ifstream in(task);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<std::pair<std::string, std::string>> edits = {{from, to},
+                                                            {"../scenes/", std::string(CREASE_TEST_FIXTURES) + "/scenes/"},
+                                                            {"../../../pipelines/", std::string(CREASE_SOURCE_DIR) + "/pipelines/"}};
+  for (const auto& [a, b] : edits) {
+    const auto p = text.find(a);
+    if (p == std::string::npos) return ::testing::AssertionFailure() << "'" << a << "' is not in " << task;
+    text.replace(p, a.size(), b);
+  }
+  std::ofstream(out) << text;
+  return ::testing::AssertionSuccess();
+}
+
 // Runs the task tests/fixtures/tasks/NAME.yaml (one episode) into DIR: its episode.json, or null
 // with a failure when the run fails.
 nlohmann::json fixture_episode(const std::string& name, const fs::path& dir, int seed) {
@@ -1207,20 +1225,8 @@ TEST(Cli, DoorStepGivesUpWhereAFallbackGraspClosedOnNothing) {
                 saved["camera_optical_frame_in_world"]["position"][k].get<double>(), 1e-9);
 
   // Without it, the same flat jeans take every grasp the repeat allows, and none pushes them in.
-  std::ifstream in(task);
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const auto at = text.find("do: recover");
-  ASSERT_NE(at, std::string::npos);
-  text.replace(at, std::string("do: recover").size(), "do: {recover: {give_up_within: 0}}");
-  // Written elsewhere, so its relative paths are made absolute.
-  for (const auto& [from, to] : {std::pair<std::string, std::string>{"../scenes/", std::string(CREASE_TEST_FIXTURES) + "/scenes/"},
-                                 {"../../../pipelines/", std::string(CREASE_SOURCE_DIR) + "/pipelines/"}}) {
-    const auto p = text.find(from);
-    ASSERT_NE(p, std::string::npos) << from;
-    text.replace(p, from.size(), to);
-  }
   const auto retry = dir / "door_retries.yaml";
-  std::ofstream(retry) << text;
+  ASSERT_TRUE(fixture_task_edited(task, "do: recover", "do: {recover: {give_up_within: 0}}", retry));
   r = run("task " + retry.string() + " --quiet --output " + (dir / "retries").string());
   ASSERT_EQ(r.code, 0) << r.out;
   const auto f = read_json(dir / "retries" / "episode_374" / "episode.json");
@@ -1252,19 +1258,8 @@ TEST(Cli, DoorStepGivesUpWhereItsTriesPerSpotWent) {
   EXPECT_EQ(e["failures"]["recover: gave_up"], 1) << e["failures"].dump();
   EXPECT_EQ(e["hanging_out"], 0) << "the flap lies in the bore, not over the lip";
 
-  std::ifstream in(task);
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const auto at = text.find("tries_per_spot: 1");
-  ASSERT_NE(at, std::string::npos);
-  text.replace(at, std::string("tries_per_spot: 1").size(), "tries_per_spot: 2");
-  for (const auto& [from, to] : {std::pair<std::string, std::string>{"../scenes/", std::string(CREASE_TEST_FIXTURES) + "/scenes/"},
-                                 {"../../../pipelines/", std::string(CREASE_SOURCE_DIR) + "/pipelines/"}}) {
-    const auto p = text.find(from);
-    ASSERT_NE(p, std::string::npos) << from;
-    text.replace(p, from.size(), to);
-  }
   const auto two = dir / "door_tries_two.yaml";
-  std::ofstream(two) << text;
+  ASSERT_TRUE(fixture_task_edited(task, "tries_per_spot: 1", "tries_per_spot: 2", two));
   r = run("task " + two.string() + " --quiet --output " + (dir / "two").string());
   ASSERT_EQ(r.code, 0) << r.out;
   const auto f = read_json(dir / "two" / "episode_423" / "episode.json");

@@ -1085,18 +1085,21 @@ class Episode {
       return false;
     }
     const bool fallback = !p.frame.fallback_stage.empty();
+    auto give_up = [&](const char* why) {
+      bb_.gave_up = true;
+      s.status = "gave_up";
+      s.detail = why;
+      frames_.back().outcome = "gave up";
+      record(s, nullptr);
+      return false;
+    };
     if (fallback && give_up_within_m > 0)
       for (const auto& [step, at] : empty_door_grasps_)
         if (const double d = (at - pose_W.position).norm(); d < give_up_within_m) {
           char text[200];
           std::snprintf(text, sizeof text, "the fallback's target lies %.0f mm from step %d's, whose jaws closed on nothing "
                         "(cloth flat on the front): not grasped again", 1000 * d, step);
-          bb_.gave_up = true;
-          s.status = "gave_up";
-          s.detail = text;
-          frames_.back().outcome = "gave up";
-          record(s, nullptr);
-          return false;
+          return give_up(text);
         }
     if (tries_per_spot > 0 && give_up_within_m > 0) {
       std::vector<int> here;
@@ -1109,12 +1112,7 @@ class Episode {
         std::snprintf(text, sizeof text, "the target lies within %.0f mm of %zu door grasps of this episode (steps %s), "
                       "the most one spot gets (tries_per_spot %d): not grasped again", 1000 * give_up_within_m, here.size(),
                       steps.c_str(), tries_per_spot);
-        bb_.gave_up = true;
-        s.status = "gave_up";
-        s.detail = text;
-        frames_.back().outcome = "gave up";
-        record(s, nullptr);
-        return false;
+        return give_up(text);
       }
     }
     const auto o = crease::sim::judge_grasp(*machine_, pose_W, params);
