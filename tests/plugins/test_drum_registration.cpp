@@ -1664,3 +1664,59 @@ TEST(RecoveryPipeline, ADrapeUnderTheLowerLipIsSeenFromBelowTheLip) {
   ASSERT_TRUE(f.has("execute.grasp"));
   fs::remove_all(dir);
 }
+
+// `bore_inside` (beyond the paper): cloth lying in the door ring's bore is in the machine, as the
+// loop's judge counts it (sim::fraction_hanging_out: in front of the panel and outside the ring's
+// tube), not misplaced. Known answers, from the truth of every machine scene the loading loop
+// left in tests/fixtures/scenes, each door view compared at the true pose with the loop's view
+// check, with and without it: the ring's face is measured on the model (the simulated machine's
+// stands 7 cm proud); the jeans of seed 423 (0.32 m cell, before its step 13), nothing of them out
+// but a flap on the ring's lower lip, inside its tube, flag as many points as the door step acts on
+// (80) and, with the bore inside, too few; in every scene with cloth out, what is flagged on the
+// cloth out stays (at most 5% fewer, and a view that flagged 80 there still does); and every point
+// it leaves out lies inside the ring's tube by the truth's geometry.
+TEST(DrumRegistration, ClothInTheDoorRingsBoreIsInsideWithBoreInside) {
+  if (!fs::exists(kModel)) GTEST_SKIP() << "the simulated machine model was not built: " << kModel;
+  machine::Registrar reg(sim_model(), registration_params());
+  EXPECT_NEAR(reg.ring_face_height(), 0.07, 0.01) << "the simulated machine's door ring stands 7 cm proud of the panel";
+  const machine::DifferenceParams paper = view_check_params();
+  machine::DifferenceParams bore = paper;
+  bore.bore_inside = true;
+  int scenes_out = 0;
+  for (const auto& entry : fs::directory_iterator(std::string(CREASE_SOURCE_DIR) + "/tests/fixtures/scenes")) {
+    const sim::Truth t = sim::load_truth(entry.path().string());
+    if (!t.machine) continue;
+    const auto& m = *t.machine;
+    double out = 0;
+    for (const auto& nodes : t.cloth_nodes) out = std::max(out, sim::fraction_hanging_out(m, nodes));
+    const Cloud c = render(t, 4231);
+    const auto a = reg.difference(c, truth_X_CM(t), paper);
+    const auto b = reg.difference(c, truth_X_CM(t), bore);
+    const auto near_a = misplaced_near_cloth_out(t, c, a).second, near_b = misplaced_near_cloth_out(t, c, b).second;
+    const std::string name = entry.path().filename().string();
+    std::printf("%-28s out %.3f: misplaced %zu (%zu on the cloth out) -> %zu (%zu), %zu in the bore\n", name.c_str(), out,
+                a.misplaced_count, near_a, b.misplaced_count, near_b, b.in_bore);
+    EXPECT_EQ(a.in_bore, 0u) << name << ": off by default";
+    EXPECT_LE(b.misplaced_count, a.misplaced_count) << name;
+    // What it leaves out lies in the ring's tube (radially inside its wall, no farther out than its face).
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      if (!a.misplaced[i] || b.misplaced[i]) continue;
+      const Eigen::Vector3d r = t.X_WC * c.points[i].cast<double>() - m.opening_centre_W;
+      const double y = r.dot(m.front_normal_W), radial = (r - y * m.front_normal_W).norm();
+      EXPECT_LT(radial, m.opening_radius_m + 0.005) << name << " point " << i;
+      EXPECT_LT(y, m.lip_depth_m + 0.01) << name << " point " << i;
+    }
+    if (out > 0.01) {
+      ++scenes_out;
+      EXPECT_GE(static_cast<double>(near_b), 0.95 * static_cast<double>(near_a)) << name << ": the cloth out stays flagged";
+      if (near_a >= 80) EXPECT_GE(b.misplaced_count, 80u) << name << ": as many as the door step acts on";
+    }
+    if (name == "jeans_flap_in_the_bore_423") {
+      EXPECT_EQ(out, 0.0) << "nothing of the jeans is out";
+      EXPECT_GE(a.misplaced_count, 80u) << "the paper's difference flags the flap in the bore";
+      EXPECT_LT(b.misplaced_count, 80u) << "inside the bore, too few for the door step";
+      EXPECT_GT(b.in_bore, 80u);
+    }
+  }
+  EXPECT_GE(scenes_out, 5) << "the fixtures with cloth out";
+}

@@ -217,42 +217,71 @@ TEST(BinPicking, FlatTargetsRankAfterCrestsWithTheCrestCheck) {
   EXPECT_EQ(ranked_heights({}), (std::vector<double>{0.08, 0.07, 0.06, 0.03})) << "off by default: the paper's rule";
 }
 
-// Known answers on a hand-made view (the camera 0.7 m above the floor looking down, a 2 mm grid):
-// a broad low dome whose top is 6 cm above the floor (it falls 2.5 mm across the open jaws), a
-// tent-shaped fold 5.5 cm high that drops 2 cm on both sides across them, a target 5.8 cm high
-// whose sides the camera did not see (a hole), and the flat cloth at 3 cm. With fold_within 1 cm
-// the fold comes first, then the dome, then the unmeasured target, then the rest by height; with
-// 3 mm the fold is outside the window and the dome stays first; at 0 (the default) the paper's
-// rule alone ranks by height.
-TEST(BinPicking, AFoldThatDropsOnBothSidesOfTheJawsGoesBeforeAHigherDomeWithTheFoldCheck) {
-  constexpr double camera_height = 0.7;
+// A hand-made view (the camera 0.7 m above the floor looking down, a 2 mm grid): a broad low dome
+// whose top is 6 cm above the floor (it falls 2.5 mm across the open jaws), a tent-shaped fold
+// 5.5 cm high that drops 2 cm on both sides across them (to the flat cloth, 2.5 cm under its
+// ridge, under the fingers), a target 5.8 cm high whose sides the camera did not see (a hole), and
+// the flat cloth at 3 cm; a candidate on each, the jaws closing along x.
+struct DomeAndFold {
+  static constexpr double camera_height = 0.7;
+  Cloud view;
+  PoseList poses;  // the flat cloth (3 cm), the fold (5.5), the hole (5.8), the dome (6)
+};
+DomeAndFold dome_and_fold() {
+  DomeAndFold d;
+  constexpr double camera_height = DomeAndFold::camera_height;
   const Eigen::Vector2d dome_at(-0.08, 0.0), fold_at(0.08, 0.0), hole_at(0.0, -0.09);
   auto height = [&](double x, double y) {
     const double dome = 0.06 - 2.0 * (Eigen::Vector2d(x, y) - dome_at).squaredNorm();
     const double fold = std::abs(y - fold_at.y()) < 0.05 ? 0.055 - std::abs(x - fold_at.x()) : 0.0;
     return std::max({0.03, dome, fold});
   };
-  Cloud view;
-  view.width = 160, view.height = 140;
-  for (std::uint32_t r = 0; r < view.height; ++r)
-    for (std::uint32_t c = 0; c < view.width; ++c) {
+  d.view.width = 160, d.view.height = 140;
+  for (std::uint32_t r = 0; r < d.view.height; ++r)
+    for (std::uint32_t c = 0; c < d.view.width; ++c) {
       const double x = -0.16 + 0.002 * c, y = -0.14 + 0.002 * r;
       const bool hole = (Eigen::Vector2d(x, y) - hole_at).norm() < 0.05 && (Eigen::Vector2d(x, y) - hole_at).norm() > 0.01;
-      view.points.emplace_back(static_cast<float>(x), static_cast<float>(y),
-                               hole ? std::numeric_limits<float>::quiet_NaN() : static_cast<float>(camera_height - height(x, y)));
+      d.view.points.emplace_back(static_cast<float>(x), static_cast<float>(y),
+                                 hole ? std::numeric_limits<float>::quiet_NaN() : static_cast<float>(camera_height - height(x, y)));
     }
   auto at = [&](const Eigen::Vector2d& xy, double h) {
     GraspPose g = GraspPose::from_axes(Eigen::Vector3d(xy.x(), xy.y(), camera_height - h), Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY());
     g.height_above_floor_m = h;
     return g;
   };
-  PoseList poses;
-  poses.poses = {at({0.0, 0.09}, 0.03), at(fold_at, 0.055), at(hole_at, 0.058), at(dome_at, 0.06)};
-  EXPECT_NEAR(poses.poses[0].closing_axis().x(), 1.0, 1e-9) << "the jaws close along x, across the fold";
-  auto ranked_heights = [&](const std::map<std::string, ParamValue>& set) { return highest_above_floor_ranks(poses, set, std::nullopt, view); };
+  d.poses.poses = {at({0.0, 0.09}, 0.03), at(fold_at, 0.055), at(hole_at, 0.058), at(dome_at, 0.06)};
+  return d;
+}
+
+// Known answers on the dome and the fold: with fold_within 1 cm the fold comes first, then the
+// dome, then the unmeasured target, then the rest by height; with 3 mm the fold is outside the
+// window and the dome stays first; at 0 (the default) the paper's rule alone ranks by height.
+TEST(BinPicking, AFoldThatDropsOnBothSidesOfTheJawsGoesBeforeAHigherDomeWithTheFoldCheck) {
+  const DomeAndFold d = dome_and_fold();
+  EXPECT_NEAR(d.poses.poses[0].closing_axis().x(), 1.0, 1e-9) << "the jaws close along x, across the fold";
+  auto ranked_heights = [&](const std::map<std::string, ParamValue>& set) { return highest_above_floor_ranks(d.poses, set, std::nullopt, d.view); };
   EXPECT_EQ(ranked_heights({{"fold_within", 0.01}}), (std::vector<double>{0.055, 0.06, 0.058, 0.03}));
   EXPECT_EQ(ranked_heights({{"fold_within", 0.003}}), (std::vector<double>{0.06, 0.058, 0.055, 0.03}));
   EXPECT_EQ(ranked_heights({}), (std::vector<double>{0.06, 0.058, 0.055, 0.03})) << "off by default: the paper's rule";
+}
+
+// Known answers on the dome and the fold for the finger check (min_tip_drop): on the dome the
+// open fingers (3.5-4.5 cm out across the jaws) land on the cloth 2-3 mm below its top; on the
+// fold they fall 2.5 cm, to the flat cloth; at the hole they are not seen; on the flat cloth they
+// land at once. With min_tip_drop 1 cm (within 2 cm of the highest) the fold comes first, then the
+// rest by height; asking 3 cm (more than the fold gives) or a 3 mm window (the fold 5 mm lower)
+// leaves the paper's order; off by default.
+TEST(BinPicking, ACandidateWhoseFingersDropFreelyGoesBeforeAHigherOneWhereTheyLand) {
+  const DomeAndFold d = dome_and_fold();
+  auto ranked_heights = [&](const std::map<std::string, ParamValue>& set) { return highest_above_floor_ranks(d.poses, set, std::nullopt, d.view); };
+  const std::vector<double> paper{0.06, 0.058, 0.055, 0.03};
+  EXPECT_EQ(ranked_heights({{"min_tip_drop", 0.01}}), (std::vector<double>{0.055, 0.06, 0.058, 0.03}));
+  EXPECT_EQ(ranked_heights({{"min_tip_drop", 0.02}, {"tip_drop_within", 0.03}}), (std::vector<double>{0.055, 0.06, 0.058, 0.03}));
+  EXPECT_EQ(ranked_heights({{"min_tip_drop", 0.03}}), paper) << "the fold drops 2.5 cm under the fingers, not 3";
+  EXPECT_EQ(ranked_heights({{"min_tip_drop", 0.01}, {"tip_drop_within", 0.003}}), paper) << "the fold lies outside the window";
+  EXPECT_EQ(ranked_heights({{"min_tip_drop", 0.002}}), (std::vector<double>{0.06, 0.055, 0.058, 0.03}))
+      << "the dome's fingers drop 2-3 mm: enough for 2 mm; the hole's are unseen";
+  EXPECT_EQ(ranked_heights({}), paper) << "off by default: the paper's rule";
 }
 
 // Known answers on hand-made candidates, the camera 1 m above the world's origin looking down:

@@ -96,6 +96,7 @@ struct Params {
   long long tolerance_cells = machine::DifferenceParams().tolerance_cells;
   double threshold = machine::DifferenceParams().threshold_m;
   double inside_margin = machine::DifferenceParams().inside_margin_m;
+  bool bore_inside = machine::DifferenceParams().bore_inside;
   long long min_component_points = machine::DifferenceParams().min_component_points;
   double max_distance = machine::DifferenceParams().max_distance_m;
   double view_threshold = machine::DifferenceParams().view_threshold_m;
@@ -146,6 +147,10 @@ struct Params {
            "difference map: a point this far in front of the model differs (the paper's user threshold)");
     a.real("inside_margin", inside_margin, "m", 0.0, 0.5,
            "points deeper than this behind the front are inside the drum: not misplaced");
+    a.boolean("bore_inside", bore_inside,
+              "beyond the paper: cloth lying in the door ring's bore (within the opening's radius, lower than the ring's face "
+              "measured on the model) is in the machine, not misplaced: the door's glass bowl pushes it into the drum as the "
+              "door closes. false = the paper: all that lies threshold in front of the front differs");
     a.integer("min_component_points", min_component_points, 1, 100000, "smaller blobs of differing pixels are noise");
     a.real("view_threshold", view_threshold, "m", 0.0, 0.5,
            "beyond the paper, the view check: the aligned model as the camera sees it; on the front outside the door "
@@ -231,6 +236,7 @@ class DrumRegistration final : public Stage {
     diff_.tolerance_cells = static_cast<int>(params.tolerance_cells);
     diff_.threshold_m = params.threshold;
     diff_.inside_margin_m = params.inside_margin;
+    diff_.bore_inside = params.bore_inside;
     diff_.min_component_points = static_cast<int>(params.min_component_points);
     diff_.max_distance_m = params.max_distance;
     diff_.view_threshold_m = params.view_threshold;
@@ -317,6 +323,10 @@ class DrumRegistration final : public Stage {
     machine::Difference d = registrar_->difference(c, reg.X_CM, diff_);
     rep.set("difference_ms", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count());
     rep.set("misplaced_points", static_cast<double>(d.misplaced_count));
+    if (diff_.bore_inside) {
+      rep.set("bore_points", static_cast<double>(d.in_bore));
+      rep.set("ring_face_height_m", registrar_->ring_face_height());
+    }
     if (diff_.view_threshold_m > 0 || diff_.reflectance_contrast > 0) {
       rep.set("view_compared", static_cast<double>(d.view_compared));
       rep.set("view_points", static_cast<double>(d.view_misplaced));
@@ -363,7 +373,8 @@ class DrumRegistration final : public Stage {
     ctx.output("registration", std::move(rep));
     if (d.misplaced_count >= min_points_) return;
     const std::string nothing = "no cloth out of place: " + std::to_string(d.misplaced_count) + " points lie more than " +
-                                std::to_string(static_cast<int>(diff_.threshold_m * 1000)) + " mm in front of the machine model";
+                                std::to_string(static_cast<int>(diff_.threshold_m * 1000)) + " mm in front of the machine model" +
+                                (d.in_bore > 0 ? " (and " + std::to_string(d.in_bore) + " in the door ring's bore, inside)" : "");
     if (look) {
       last_ = look->X_SN.inverse() * reg.X_CM;  // a warm start for the next view
       return ctx.look_again(look->X_SN, nothing + ", but only " + std::to_string(static_cast<int>(100 * look->coverage)) +

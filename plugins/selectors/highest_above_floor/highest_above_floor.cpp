@@ -12,6 +12,7 @@ using namespace crease;
 namespace {
 struct Params {
   double min_height = 0.01, jaw_reach = 0.045, wall_clearance = 0.03, min_crest_curvature = 0.0, avoid_within = 0.03, fold_within = 0.0;
+  double min_tip_drop = 0.0, tip_drop_within = 0.02, finger_thickness = 0.01, pad_width = 0.02;
   bool avoid_walls = true;
   std::vector<double> avoid_points;
   template <class A>
@@ -39,6 +40,16 @@ struct Params {
            "1.5-3.5 cm out along the closing axis). The highest point of a low dome gives the pads no walls to pinch, and "
            "slips; a fold a little lower that drops away on both sides gives them two (docs/09, \"A fold between the "
            "pads\"). 0: off, the paper's rule");
+    a.real("min_tip_drop", min_tip_drop, "m", 0.0, 0.1,
+           "beyond the paper: of the first-ranked candidates, those within tip_drop_within of the highest one's height whose "
+           "two open fingers can each go this far below the target before they touch the cloth seen under their pads "
+           "(tip_drop_m) go first, by height: fingers that land on the pile stop at the press force above the planned depth, "
+           "and the pads close over the crest's top alone (docs/09, \"Where the fingers land\"). 0: off, the paper's rule");
+    a.real("tip_drop_within", tip_drop_within, "m", 0.0, 0.1,
+           "min_tip_drop: how much lower than the highest candidate a candidate whose fingers drop freely may lie");
+    a.real("finger_thickness", finger_thickness, "m", 0.001, 0.05,
+           "min_tip_drop: each finger's thickness along the closing axis (its pad's outer edge at jaw_reach)");
+    a.real("pad_width", pad_width, "m", 0.001, 0.1, "min_tip_drop: each finger pad's width along the sliding axis");
   }
 };
 
@@ -62,6 +73,27 @@ double fold_drop_m(const Cloud& cloud, const GraspPose& g) {
   }
   if (!seen[0] || !seen[1]) return std::numeric_limits<double>::quiet_NaN();
   return std::min(lowest[0], lowest[1]);
+}
+// How far each open finger can go below the target, along the approach, before it touches the
+// cloud under its pad (the finger's footprint, jaw_reach - finger_thickness to jaw_reach out along
+// the closing axis, pad_width across, each grown by 2 mm for the view's noise and the arm's
+// error): the lesser of the two fingers. NaN when a footprint holds no point (not seen: no
+// evidence that the finger drops). A brute-force scan, as fold_drop_m.
+double tip_drop_m(const Cloud& cloud, const GraspPose& g, double jaw_reach, double finger_thickness, double pad_width) {
+  constexpr double margin = 0.002;
+  const double inner = jaw_reach - finger_thickness - margin, outer = jaw_reach + margin, half_width = pad_width / 2 + margin;
+  const Eigen::Vector3d c = g.closing_axis(), s = g.sliding_axis(), a = g.approach_axis();
+  double highest[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (!cloud.valid(i)) continue;
+    const Eigen::Vector3d q = cloud.points[i].cast<double>() - g.position;
+    const double across = q.dot(c);
+    if (std::abs(q.dot(s)) > half_width || std::abs(across) < inner || std::abs(across) > outer) continue;
+    double& h = highest[across > 0 ? 0 : 1];
+    h = std::min(h, q.dot(a));  // the cloth nearest the finger along its descent
+  }
+  if (!std::isfinite(highest[0]) || !std::isfinite(highest[1])) return std::numeric_limits<double>::quiet_NaN();
+  return std::min(highest[0], highest[1]);
 }
 }  // namespace
 
@@ -150,6 +182,20 @@ class HighestAboveFloor final : public Stage {
       }
       std::stable_sort(near.begin(), near.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
       for (std::size_t k = 0; k < near.size(); ++k) ranked.poses[k] = near[k].second;
+    }
+    if (p_.min_tip_drop > 0 && !ranked.poses.empty()) {
+      // The near-highest candidates whose fingers drop freely first, by height; the rest keep theirs.
+      const Cloud& cloud = ctx.input<Cloud>("cloud");
+      const double top = ranked.poses.front().height_above_floor_m;
+      std::vector<GraspPose> free, rest;
+      for (const auto& g : ranked.poses) {
+        const double d = g.height_above_floor_m >= top - p_.tip_drop_within
+                             ? tip_drop_m(cloud, g, p_.jaw_reach, p_.finger_thickness, p_.pad_width)
+                             : std::numeric_limits<double>::quiet_NaN();
+        (d >= p_.min_tip_drop ? free : rest).push_back(g);
+      }
+      ranked.poses = std::move(free);
+      ranked.poses.insert(ranked.poses.end(), rest.begin(), rest.end());
     }
     std::stable_sort(flat.begin(), flat.end(), higher);
     std::stable_sort(at_failed_spots.begin(), at_failed_spots.end(), higher);

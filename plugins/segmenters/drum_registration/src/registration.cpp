@@ -96,6 +96,7 @@ struct Registrar::Impl {
   // ICP target: the model at full resolution with normals, in a nanoflann tree (built once).
   std::vector<Eigen::Vector3f> icp_points, icp_normals;
   std::vector<float> icp_reflectance;  // per ICP point: the mean of the model points' nearest to it (empty: none)
+  double ring_face_height_m = 0;       // Registrar::ring_face_height
   PointsAdaptor icp_adaptor;
   std::unique_ptr<Tree> icp_tree;
   // Global-step target: downsampled model with normals and FPFH (built once).
@@ -597,6 +598,21 @@ Registrar::Registrar(const MachineModel& model, const RegistrationParams& params
     for (std::size_t k = 0; k < sum.size(); ++k)
       if (count[k] > 0) I.icp_reflectance[k] = static_cast<float>(sum[k] / count[k]);
   }
+  // The door ring's face: the model's points radially within 3 cm outside the opening.
+  {
+    std::vector<double> h;
+    const Eigen::Vector3d n = model.front.normal.normalized();
+    for (const auto& m : model.points) {
+      const Eigen::Vector3d rel = m.cast<double>() - model.opening_centre;
+      const double radial = (rel - rel.dot(n) * n).norm();
+      if (radial >= model.opening_radius_m && radial <= model.opening_radius_m + 0.03) h.push_back(model.front.signed_distance(m.cast<double>()));
+    }
+    if (h.size() >= 50) {
+      const auto k = static_cast<std::ptrdiff_t>(0.9 * static_cast<double>(h.size() - 1));
+      std::nth_element(h.begin(), h.begin() + k, h.end());
+      I.ring_face_height_m = std::max(0.0, h[static_cast<std::size_t>(k)]);
+    }
+  }
   // Template target: the model's class maps on its front plane.
   {
     Eigen::Vector3d u, v;
@@ -641,6 +657,7 @@ Registrar::Registrar(const MachineModel& model, const RegistrationParams& params
 Registrar::~Registrar() = default;
 const MachineModel& Registrar::model() const { return impl_->model; }
 bool Registrar::has_reflectance() const { return !impl_->icp_reflectance.empty(); }
+double Registrar::ring_face_height() const { return impl_->ring_face_height_m; }
 const RegistrationParams& Registrar::params() const { return impl_->p; }
 
 namespace {
@@ -876,6 +893,13 @@ Difference Registrar::difference(const Cloud& cloud, const Eigen::Isometry3d& X_
   d.front_C.offset = -nC.dot(pC);
   Eigen::Vector3d u, v;
   d.front_C.basis(u, v);
+  // In the door ring's bore: inside the opening's radius and lower than the ring's face.
+  const Eigen::Vector3d opening_C = X_CM * model.opening_centre;
+  auto in_bore = [&](const Eigen::Vector3d& q, double h) {
+    if (!p.bore_inside || !(h < I.ring_face_height_m)) return false;
+    const Eigen::Vector3d rel = q - opening_C;
+    return (rel - rel.dot(nC) * nC).norm() < model.opening_radius_m;
+  };
   // The model's height map on the plane: the frontmost model point per cell.
   std::vector<Eigen::Vector3d> mc;
   mc.reserve(model.points.size());
@@ -915,6 +939,10 @@ Difference Registrar::difference(const Cloud& cloud, const Eigen::Isometry3d& X_
     const float local = in_front(cloud.points[i]);  // step 2 (also for cells the projection does not cover)
     if (!(local > p.threshold_m)) continue;
     if (hm <= -1e8f) d.difference[i] = local;
+    if (in_bore(q, hs)) {
+      ++d.in_bore;
+      continue;
+    }
     mask.at<uchar>(static_cast<int>(i / cloud.width), static_cast<int>(i % cloud.width)) = 1;
   }
   // Small blobs are noise and flying pixels, not cloth.

@@ -122,6 +122,10 @@ class Registrar {
   Difference difference(const Cloud& cloud, const Eigen::Isometry3d& X_CM, const DifferenceParams& params) const;
   /// Whether the model carries a reflectance (for the difference map's reflectance check).
   bool has_reflectance() const;
+  /// How far the door ring's face stands out of the front plane (m): the 90th percentile of the
+  /// heights of the model's points on the ring (radially within 3 cm outside the opening); 0
+  /// for a flush opening or a model with fewer than 50 points there.
+  double ring_face_height() const;
 
  private:
   void view_check(const Cloud& cloud, const Eigen::Isometry3d& X_CM, const DifferenceParams& params, Difference& d) const;
@@ -134,6 +138,11 @@ struct DifferenceParams {
   int tolerance_cells = 1;       // the model's height is the max over this many cells around (registration slack)
   double threshold_m = 0.015;    // a scene point this far in front of the model differs
   double inside_margin_m = 0.01; // points deeper than this behind the front plane are inside the drum: not misplaced
+  /// Beyond the paper: cloth lying in the door ring's bore (within the opening's radius, lower
+  /// above the front than the ring's face, Registrar::ring_face_height) is in the machine, not
+  /// misplaced: the door's glass bowl pushes it into the drum as the door closes. false = the
+  /// paper: whatever lies in front of the front plane by `threshold` differs.
+  bool bore_inside = false;
   int min_component_points = 30; // smaller image blobs of differing points are noise
   double max_distance_m = 0.3;   // a point farther than this from every model point is not compared (unmodelled)
   /// The view check (Registrar::difference, beyond the paper): the aligned model as the camera
@@ -164,6 +173,7 @@ struct Difference {
   std::size_t misplaced_count = 0;
   std::size_t view_compared = 0;   // points the view check compared (0: it did not run)
   std::size_t view_misplaced = 0;  // of the misplaced, those only the view check found
+  std::size_t in_bore = 0;         // points that would differ but lie in the door ring's bore (bore_inside)
   /// Per cloud point, what the view check made of it (empty when it did not run): a ViewClass.
   std::vector<std::uint8_t> view_class;
   Plane front_C;                        // the aligned model's front plane, camera frame, normal toward the camera
