@@ -54,6 +54,13 @@
 # 0.32 m cell took six on a flap in the ring's bore; docs/09, "Tries per spot"). A firmer door retry after a door pinch slipped (`if: door_slipped`, then
 # variants/recover_view_check_press10.yaml) changed no episode's grasps on the five of 341-396
 # with a door slip, and is not in the tree (docs/09, "A firmer door retry after a door slip").
+# Since session 36 the door step counts cloth lying in the door ring's bore (inside the opening,
+# lower than the ring's face) as in the machine, as the episode's judge does: the door's glass
+# bowl pushes it into the drum as the door closes (variants/recover_bore_inside.yaml,
+# drum_registration bore_inside). On the 417-436 episodes that took door grasps it saves 6 (423:
+# 8 -> 5, 430: 6 -> 5, 434: 6 -> 4) and changes no other; 4.70 grasps per episode against 5.00,
+# 20/20 complete (docs/09, "Where the fingers land; the bore is inside"). For a machine whose
+# door does not push the bore's cloth in: --pipeline recover=pipelines/tasks/variants/recover_view_check.yaml.
 #   crease task pipelines/tasks/load_machine.yaml --episodes 10
 crease: 1
 name: load_machine
@@ -65,7 +72,7 @@ world:
 pipelines:
   pick: pick.yaml
   pick_firm: variants/pick_press10.yaml
-  recover: variants/recover_view_check.yaml
+  recover: variants/recover_bore_inside.yaml   # the view check, the bore's cloth inside
 tree:
   sequence:
     - repeat:
