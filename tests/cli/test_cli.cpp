@@ -388,16 +388,18 @@ TEST(Cli, JudgeAnyGraspOnASavedScene) {
   EXPECT_FALSE(j["reason"].get<std::string>().empty());
   EXPECT_EQ(j["scene"], "sim:bin:small_towel:default:7");
   EXPECT_EQ(j["pinch_model"], "force_limited");
+  EXPECT_DOUBLE_EQ(j["open_gap_m"].get<double>(), 0.07);  // the Baxter's
   // Half a metre above the bin, pointing down: nothing to pinch.
   {
     std::ofstream g(dir / "air.json");
     g << R"({"position": [0, 0, 0.7], "approach_axis": [0, 0, -1], "sliding_axis": [1, 0, 0]})";
   }
-  r = run("judge --frame world --scene " + (dir / "scene").string() + " --grasp " + (dir / "air.json").string());
+  r = run("judge --frame world --open-gap 0.05 --scene " + (dir / "scene").string() + " --grasp " + (dir / "air.json").string());
   ASSERT_EQ(r.code, 0) << r.out;
   j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["success"], 0);
   EXPECT_EQ(j["anchored_nodes"], 0);
+  EXPECT_DOUBLE_EQ(j["open_gap_m"].get<double>(), 0.05);
   EXPECT_NE(j["reason"].get<std::string>().find("empty grasp"), std::string::npos) << r.out;
   {
     std::ofstream g(dir / "bad.json");
@@ -417,6 +419,9 @@ TEST(Cli, JudgeAnyGraspOnASavedScene) {
   r = run("judge --depth 0.3 --validate");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.out.find("--depth needs a distance in m from 0 to 0.2, got '0.3'"), std::string::npos) << r.out;
+  r = run("judge --open-gap 0.01 --validate");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("--open-gap needs a gap in m from 0.02 to 0.2, got '0.01'"), std::string::npos) << r.out;
 }
 
 namespace {

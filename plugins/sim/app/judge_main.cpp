@@ -39,7 +39,7 @@ const char* kUsageText =
     "usage: crease judge --scene DIR --grasp GRASP.json [--pinch-model M] [--frame camera|world]\n"
     "       crease judge --validate [--scenes N] [--seed S] [--cloth K] [--per-class K]\n"
     "                    [--pinch-model force_limited|kinematic|both] [--bite MIN,FULL] [--press N]\n"
-    "                    [--depth M] [--jobs N]\n"
+    "                    [--depth M] [--open-gap M] [--jobs N]\n"
     "                    [--output DIR]\n"
     "Judging: DIR is a `crease sim` scene folder (truth.json + cloth_<i>.ply). GRASP.json holds a\n"
     "grasp as in result.json's `grasp` (position, orientation_xyzw; camera optical frame unless\n"
@@ -53,7 +53,9 @@ const char* kUsageText =
     "cells, where the pads start to clamp and where they take the whole squeeze; default the\n"
     "grasp_judge plugin's) to see how the verdicts move with it. --press N: the force-limited\n"
     "descent stops at N newtons on the jaw tips (default 2; a planner's press_force). --depth M:\n"
-    "the tips aim M metres past the target (default 0.015; a planner's depth_below_target).\n";
+    "the tips aim M metres past the target (default 0.015; a planner's depth_below_target).\n"
+    "--open-gap M: the jaws descend open M metres (default the gripper's open_gap, 0.07; a\n"
+    "planner's approach_gap).\n";
 
 struct UsageError : Error {
   using Error::Error;
@@ -64,7 +66,9 @@ struct Overrides {
   std::pair<double, double> bite{0, 0};  // {0, 0}: the default
   double press_N = 0;                    // 0: the default descent force limit
   double depth_m = -1;                   // < 0: the default depth past the target
+  double open_gap_m = 0;                 // 0: the gripper's open gap
   void apply(JudgeParams& p) const {
+    if (open_gap_m > 0) p.gripper.open_gap_m = open_gap_m;
     if (bite.second > 0) std::tie(p.bite_min, p.bite_full) = bite;
     if (press_N > 0) p.descent_force_limit_N = press_N;
     if (depth_m >= 0) p.depth_below_target_m = depth_m;
@@ -108,6 +112,7 @@ json outcome_json(const JudgeOutcome& o, const JudgeParams& p) {
   j["reason"] = o.reason;
   j["task"] = o.task;
   j["pinch_model"] = pinch_model_name(p.pinch_model);
+  j["open_gap_m"] = p.gripper.open_gap_m;
   if (o.task == "recovery") {
     j["full_success"] = o.full_success ? 1 : 0;
     j["inside_before"] = o.inside_before;
@@ -337,6 +342,7 @@ int run(int argc, char** argv) {
         throw UsageError("--bite needs MIN,FULL with 0 <= MIN < FULL (face-on cells), got '" + v + "'");
     }
     else if (a == "--press") overrides.press_N = real(a, value(), 0, false, 1e6, "a force in N above 0");
+    else if (a == "--open-gap") overrides.open_gap_m = real(a, value(), 0.02, true, 0.2, "a gap in m from 0.02 to 0.2");
     else if (a == "--depth") overrides.depth_m = real(a, value(), 0, true, 0.2, "a distance in m from 0 to 0.2");
     else throw UsageError("unknown option '" + a + "'");
   }
