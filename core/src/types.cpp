@@ -5,6 +5,10 @@
 
 #include <unsupported/Eigen/Splines>
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 namespace crease {
 
 std::size_t Cloud::count_valid() const {
@@ -111,6 +115,24 @@ PortType port_type_from_name(const std::string& name) {
   for (int i = 0; i <= static_cast<int>(PortType::scene); ++i)
     if (name == port_type_name(static_cast<PortType>(i))) return static_cast<PortType>(i);
   throw Error("unknown port type '" + name + "'");
+}
+
+// A brute-force scan: a few dozen candidates over one 224 x 171 view need no search structure.
+double fingertip_drop_m(const Cloud& cloud, const GraspPose& g, double jaw_reach, double finger_thickness, double pad_width) {
+  constexpr double margin = 0.002;
+  const double inner = jaw_reach - finger_thickness - margin, outer = jaw_reach + margin, half_width = pad_width / 2 + margin;
+  const Eigen::Vector3d c = g.closing_axis(), s = g.sliding_axis(), a = g.approach_axis();
+  double highest[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (!cloud.valid(i)) continue;
+    const Eigen::Vector3d q = cloud.points[i].cast<double>() - g.position;
+    const double across = q.dot(c);
+    if (std::abs(q.dot(s)) > half_width || std::abs(across) < inner || std::abs(across) > outer) continue;
+    double& h = highest[across > 0 ? 0 : 1];
+    h = std::min(h, q.dot(a));  // the cloth nearest the finger along its descent
+  }
+  if (!std::isfinite(highest[0]) || !std::isfinite(highest[1])) return std::numeric_limits<double>::quiet_NaN();
+  return std::min(highest[0], highest[1]);
 }
 
 std::optional<Pinhole> estimate_pinhole(const Cloud& cloud) {

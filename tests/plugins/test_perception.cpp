@@ -5,6 +5,8 @@
 #include <crease/perception/organized.hpp>
 #include <crease/perception/surface.hpp>
 #include <crease/perception/synthetic_scene.hpp>
+#include <crease/geometry.hpp>
+#include <crease/hardware.hpp>
 #include <crease/pipeline.hpp>
 #include <crease/reference.hpp>
 #include <fstream>
@@ -282,6 +284,73 @@ TEST(BinPicking, ACandidateWhoseFingersDropFreelyGoesBeforeAHigherOneWhereTheyLa
   EXPECT_EQ(ranked_heights({{"min_tip_drop", 0.002}}), (std::vector<double>{0.06, 0.055, 0.058, 0.03}))
       << "the dome's fingers drop 2-3 mm: enough for 2 mm; the hole's are unseen";
   EXPECT_EQ(ranked_heights({}), paper) << "off by default: the paper's rule";
+}
+
+// The planner's landing press (grasp_waypoints landing_press_force), known answers on the dome
+// and the fold: the open Baxter fingers land 2-3 mm under the dome's top, so that grasp presses
+// 10 N; on the fold they fall 2 cm (the finger toward the dome stops on its flank, 3.45 cm above
+// the floor, the other on the flat cloth at 3), and it keeps the 2 N press; at the hole the pads' footprints
+// are unseen, which counts as landing. The report gives the view's tip drop (the core's
+// fingertip_drop_m, the selector's too) and press_force_N, which the task and the judge simulate.
+// Off by default: the dome presses 2 N and nothing about the fingers is reported.
+TEST(BinPicking, WhereTheViewShowsTheFingersLandingThePlannerPressesHarder) {
+  const DomeAndFold d = dome_and_fold();
+  auto& reg = registry();
+  const auto& robot_plugin = reg.load("baxter");
+  const std::shared_ptr<Robot> robot = robot_plugin.create_robot();
+  robot->configure(ParamValues::defaults(robot_plugin.info.params));
+  const auto& G = robot->gripper();
+  const double jaw_reach = G.open_gap_m / 2 + G.finger_thickness_m;
+  EXPECT_NEAR(jaw_reach, 0.045, 1e-12) << "the Baxter's fingers: 7 cm open, 1 cm thick";
+  auto plan = [&](const GraspPose& g, const std::map<std::string, ParamValue>& set) {
+    const auto& plugin = reg.load("grasp_waypoints");
+    auto stage = plugin.create_stage();
+    Hardware hw;
+    hw.robot = robot.get();
+    stage->connect(hw);
+    ParamValues p = ParamValues::defaults(plugin.info.params);
+    for (const auto& [k, v] : set) p.set(k, v);
+    stage->configure(p);
+    Frame frame;
+    frame.put("cloud", d.view);
+    frame.put("grasp", g);
+    StageBinding b;
+    b.stage_id = "execute";
+    b.plugin = "grasp_waypoints";
+    b.inputs = {{"grasp", {"grasp", PortType::grasp}},
+                {"ranked", {"", PortType::pose_list}},
+                {"drum", {"", PortType::transform}},
+                {"camera_pose", {"", PortType::transform}},
+                {"cloud", {"cloud", PortType::cloud}}};
+    b.outputs = {{"grasp", {"execute.grasp", PortType::grasp}},
+                 {"trajectory", {"execute.trajectory", PortType::joint_trajectory}},
+                 {"tip_path", {"execute.tip_path", PortType::pose_list}},
+                 {"execution", {"execute.execution", PortType::report}}};
+    StageContext ctx(frame, b, "");
+    stage->process(ctx);
+    return frame.get<Report>("execute.execution");
+  };
+  const GraspPose &fold = d.poses.poses[1], &hole = d.poses.poses[2], &dome = d.poses.poses[3];
+  const std::map<std::string, ParamValue> landing{{"landing_press_force", 10.0}};
+  const Report on_dome = plan(dome, landing), on_fold = plan(fold, landing), at_hole = plan(hole, landing), off = plan(dome, {});
+  ASSERT_NE(on_dome.number("tip_drop_m"), nullptr);
+  EXPECT_GT(*on_dome.number("tip_drop_m"), 0.001);
+  EXPECT_LT(*on_dome.number("tip_drop_m"), 0.004);
+  EXPECT_EQ(*on_dome.number("fingers_land"), 1);
+  EXPECT_EQ(*on_dome.number("press_force_N"), 10.0);
+  ASSERT_NE(on_fold.number("tip_drop_m"), nullptr);
+  EXPECT_NEAR(*on_fold.number("tip_drop_m"), 0.0205, 0.001) << "the fold's near finger over the dome's flank, 3.45 cm high";
+  EXPECT_EQ(*on_fold.number("fingers_land"), 0);
+  EXPECT_EQ(*on_fold.number("press_force_N"), 2.0) << "fingers that drop freely keep the light press";
+  EXPECT_EQ(at_hole.number("tip_drop_m"), nullptr) << "the footprints are not seen";
+  EXPECT_EQ(*at_hole.number("fingers_land"), 1);
+  EXPECT_EQ(*at_hole.number("press_force_N"), 10.0);
+  EXPECT_EQ(*off.number("press_force_N"), 2.0) << "off by default";
+  EXPECT_EQ(off.number("fingers_land"), nullptr);
+  // The same number as the selector's finger check and the core's function.
+  EXPECT_DOUBLE_EQ(*on_fold.number("tip_drop_m"), fingertip_drop_m(d.view, fold, jaw_reach, G.finger_thickness_m, G.pad_width_m));
+  // Asked for more than the fold gives, its fingers land too.
+  EXPECT_EQ(*plan(fold, {{"landing_press_force", 10.0}, {"landing_drop", 0.03}}).number("press_force_N"), 10.0);
 }
 
 // Known answers on hand-made candidates, the camera 1 m above the world's origin looking down:

@@ -16,6 +16,15 @@ struct Pinhole {
 };
 std::optional<Pinhole> estimate_pinhole(const Cloud& cloud);
 
+/// How far each open finger of a parallel gripper can go below a grasp's target, along its
+/// approach axis, before it touches the cloud under its pad (the finger's footprint:
+/// jaw_reach - finger_thickness to jaw_reach out along the closing axis, pad_width across, each
+/// grown by 2 mm for the view's noise and the arm's error); the lesser of the two fingers. NaN
+/// when a footprint holds no point (not seen: no evidence that the finger drops). Fingers that
+/// land on the pile stop at the arm's press force above the planned depth, and the pads close
+/// over the crest's top alone (docs/09, "Where the fingers land").
+double fingertip_drop_m(const Cloud& cloud, const GraspPose& g, double jaw_reach, double finger_thickness, double pad_width);
+
 /// Rotation matrix -> quaternion (x, y, z, w) with w >= 0.
 Eigen::Vector4d quaternion_xyzw(const Eigen::Matrix3d& r);
 

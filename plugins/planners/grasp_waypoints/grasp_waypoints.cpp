@@ -5,12 +5,15 @@
 // The arm, its observation pose, hand-eye and gripper come from the descriptor's `robot:`.
 #include <crease/control/task_priority.hpp>
 #include <crease/error.hpp>
+#include <crease/geometry.hpp>
 #include <crease/param_struct.hpp>
 #include <crease/plugin.hpp>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 
@@ -60,7 +63,8 @@ struct Params {
   std::string task = "bin";
   int max_candidates = 8;
   double pregrasp_distance = 0.10, depth_below_target = 0.015, grasp_tolerance = 0.012, via_tolerance = 0.03, min_lift = 0.25,
-         lift_height = 0.0, push_standoff = 0.34, joint_limit_band = 0.15, press_force = 2.0, push_below_axis = 0.0;
+         lift_height = 0.0, push_standoff = 0.34, joint_limit_band = 0.15, press_force = 2.0, push_below_axis = 0.0,
+         landing_press_force = 0.0, landing_drop = 0.01;
   std::vector<double> push = {0.0, 0.0, 0.25};
   bool push_along_axis = false;
 
@@ -75,6 +79,15 @@ struct Params {
     a.real("press_force", press_force, "N", 0.1, 30.0,
            "the arm's force-limited descent: the approach stops where the jaw tips press this hard on what they land on (the "
            "executing world, a task's or the judge's, stops there; reported as press_force_N)");
+    a.real("landing_press_force", landing_press_force, "N", 0.0, 30.0,
+           "beyond the paper: a grasp whose open fingers the view shows landing on cloth (the cloud under either pad lies less "
+           "than landing_drop below the target: fingertip_drop_m, reported as tip_drop_m) presses this hard instead, when "
+           "harder than press_force: the tips sink into the pile and the pads take the layers under the crest, where at 2 N "
+           "they stop on top and close over the crest's top alone (docs/09, \"Press where the fingers land\"). Needs the "
+           "cloud input; a pad footprint the view does not see counts as landing. 0: off");
+    a.real("landing_drop", landing_drop, "m", 0.0, 0.1,
+           "landing_press_force: fingers that can drop at least this far below the target before touching the cloud fall "
+           "freely; less, they land");
     a.real("grasp_tolerance", grasp_tolerance, "m", 0.0, 0.05,
            "a grasp way-point the arm stalls short of, within this distance (and 2 deg), is kept: the jaws close where the arm got "
            "to, which the judge's descent then aims at (the tips go 15 mm past the target, so a few mm short still reaches the "
@@ -119,7 +132,9 @@ class GraspWaypoints final : public crease::Stage {
                              "when connected the push goes to the opening on that axis, then along it to the centre", true),
              port<Transform>("camera_pose", "where the camera was when the frame was taken (the runtime writes it): when a stage "
                              "looked again, the arm first moves the camera there from the observation pose, and the grasp is "
-                             "taken from that camera", true)},
+                             "taken from that camera", true),
+             port<Cloud>("cloud", "organised scene cloud, camera optical frame: with landing_press_force, the view under the "
+                         "open fingers' pads", true)},
             {port<GraspPose>("grasp", "the grasp executed: the selected one, or the first next-ranked candidate the arm reaches"),
              port<JointTrajectory>("trajectory", "joint positions of the arm over time (100 Hz)"),
              port<PoseList>("tip_path", "the grasp point after the jaws close, every 10 ms, camera optical frame (for the judge; the jaw tips are depth_below_target beyond it along the approach axis)"),
@@ -148,6 +163,12 @@ class GraspWaypoints final : public crease::Stage {
     tip_ = robot_->gripper().finger_length_m - p.depth_below_target;
     depth_below_target_ = p.depth_below_target;
     press_force_ = p.press_force;
+    landing_press_force_ = p.landing_press_force;
+    landing_drop_ = p.landing_drop;
+    const auto& G = robot_->gripper();
+    finger_thickness_ = G.finger_thickness_m;
+    pad_width_ = G.pad_width_m;
+    jaw_reach_ = G.open_gap_m / 2 + G.finger_thickness_m;
     lift_ = p.lift_height > 0 ? p.lift_height : robot_->lift_height_m();
     push_ = p.push;
     if (push_.size() != 3) throw crease::Error("grasp_waypoints: push needs 3 values");
@@ -171,6 +192,7 @@ class GraspWaypoints final : public crease::Stage {
         tries.push_back(g);
       }
     const Transform* drum = ctx.optional_input<Transform>("drum");
+    const Cloud* cloud = landing_press_force_ > 0 ? ctx.optional_input<Cloud>("cloud") : nullptr;
     // The camera the grasp is expressed in: the observation pose's, moved by the looks the
     // pipeline took (the runtime's camera pose against the robot's observation camera; only the
     // motion is used, so the bin and door observation poses both work).
@@ -195,13 +217,13 @@ class GraspWaypoints final : public crease::Stage {
       bool found = false;
       for (std::size_t i = 0; i < tries.size() && !found; ++i) {
         robot::SimulatedArm rehearsal(model_, q_observe_, 1.0 / driver->period_s());
-        const Attempt a = attempt(tries[i], drum, view, rehearsal);
+        const Attempt a = attempt(tries[i], drum, cloud, view, rehearsal);
         ++tried;
         if (a.traj.reachable) pick = i, found = true;
         else if (i == 0) first_failure = a.traj.reason;
       }
     }
-    Attempt a = attempt(tries[pick], drum, view, *driver);
+    Attempt a = attempt(tries[pick], drum, cloud, view, *driver);
     a.report.set("candidate_rank", static_cast<double>(pick));
     a.report.set("candidates_tried", tried);
     if (pick > 0) a.report.set_text("selected_grasp_failure", first_failure);
@@ -234,7 +256,8 @@ class GraspWaypoints final : public crease::Stage {
 
   // One grasp's way-points tracked on `arm` from the observation pose (first to the camera pose
   // the frame was taken from, when a look moved it).
-  Attempt attempt(const crease::GraspPose& g, const crease::Transform* drum, const View& view, crease::robot::ArmDriver& arm) const {
+  Attempt attempt(const crease::GraspPose& g, const crease::Transform* drum, const crease::Cloud* cloud, const View& view,
+                  crease::robot::ArmDriver& arm) const {
     using namespace crease;
     const Eigen::Isometry3d X_BC = view.X_BC;
     const Eigen::Vector3d p = X_BC * g.position;
@@ -304,8 +327,17 @@ class GraspWaypoints final : public crease::Stage {
     traj.positions.emplace_back(q_observe_.data(), q_observe_.data() + q_observe_.size());
     Report& report = out.report;
     report.set_text("task", recovery_ ? "recovery" : "bin");
-    // How the descent ends, for whatever executes the plan in a world (a task, the judge).
-    report.set("press_force_N", press_force_);
+    // How the descent ends, for whatever executes the plan in a world (a task, the judge). Where
+    // the view shows the fingers landing on cloth, the landing press.
+    double press = press_force_;
+    if (cloud) {
+      const double drop = fingertip_drop_m(*cloud, g, jaw_reach_, finger_thickness_, pad_width_);
+      const bool lands = !(drop >= landing_drop_);  // an unseen footprint (NaN) counts as landing
+      if (std::isfinite(drop)) report.set("tip_drop_m", drop);
+      report.set("fingers_land", lands ? 1 : 0);
+      if (lands) press = std::max(press, landing_press_force_);
+    }
+    report.set("press_force_N", press);
     report.set("depth_below_target_m", depth_below_target_);
     traj.reachable = true;
     double t = 0, worst_margin = 1e9, next_tip_sample = 0;
@@ -386,7 +418,8 @@ class GraspWaypoints final : public crease::Stage {
   Eigen::Isometry3d X_EC_ = Eigen::Isometry3d::Identity();
   bool recovery_ = false;
   double pregrasp_ = 0.1, grasp_tolerance_ = 0.012, via_tolerance_ = 0.03, min_lift_ = 0.25, lift_ = 1.0, band_ = 0.15, tip_ = 0.1, standoff_ = 0.34,
-         depth_below_target_ = 0.015, press_force_ = 2.0;
+         depth_below_target_ = 0.015, press_force_ = 2.0, landing_press_force_ = 0.0, landing_drop_ = 0.01, finger_thickness_ = 0.01,
+         pad_width_ = 0.02, jaw_reach_ = 0.045;
   int max_candidates_ = 8;
   std::vector<double> push_;
   double push_below_axis_ = 0;

@@ -1,6 +1,7 @@
 // Selector `highest_above_floor` (the paper's bin rule): the candidate farthest above the floor.
 #include "common/region_pose.hpp"
 
+#include <crease/geometry.hpp>
 #include <crease/param_struct.hpp>
 
 #include <algorithm>
@@ -73,27 +74,6 @@ double fold_drop_m(const Cloud& cloud, const GraspPose& g) {
   }
   if (!seen[0] || !seen[1]) return std::numeric_limits<double>::quiet_NaN();
   return std::min(lowest[0], lowest[1]);
-}
-// How far each open finger can go below the target, along the approach, before it touches the
-// cloud under its pad (the finger's footprint, jaw_reach - finger_thickness to jaw_reach out along
-// the closing axis, pad_width across, each grown by 2 mm for the view's noise and the arm's
-// error): the lesser of the two fingers. NaN when a footprint holds no point (not seen: no
-// evidence that the finger drops). A brute-force scan, as fold_drop_m.
-double tip_drop_m(const Cloud& cloud, const GraspPose& g, double jaw_reach, double finger_thickness, double pad_width) {
-  constexpr double margin = 0.002;
-  const double inner = jaw_reach - finger_thickness - margin, outer = jaw_reach + margin, half_width = pad_width / 2 + margin;
-  const Eigen::Vector3d c = g.closing_axis(), s = g.sliding_axis(), a = g.approach_axis();
-  double highest[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    if (!cloud.valid(i)) continue;
-    const Eigen::Vector3d q = cloud.points[i].cast<double>() - g.position;
-    const double across = q.dot(c);
-    if (std::abs(q.dot(s)) > half_width || std::abs(across) < inner || std::abs(across) > outer) continue;
-    double& h = highest[across > 0 ? 0 : 1];
-    h = std::min(h, q.dot(a));  // the cloth nearest the finger along its descent
-  }
-  if (!std::isfinite(highest[0]) || !std::isfinite(highest[1])) return std::numeric_limits<double>::quiet_NaN();
-  return std::min(highest[0], highest[1]);
 }
 }  // namespace
 
@@ -190,7 +170,7 @@ class HighestAboveFloor final : public Stage {
       std::vector<GraspPose> free, rest;
       for (const auto& g : ranked.poses) {
         const double d = g.height_above_floor_m >= top - p_.tip_drop_within
-                             ? tip_drop_m(cloud, g, p_.jaw_reach, p_.finger_thickness, p_.pad_width)
+                             ? fingertip_drop_m(cloud, g, p_.jaw_reach, p_.finger_thickness, p_.pad_width)
                              : std::numeric_limits<double>::quiet_NaN();
         (d >= p_.min_tip_drop ? free : rest).push_back(g);
       }
