@@ -61,6 +61,14 @@
 # 8 -> 5, 430: 6 -> 5, 434: 6 -> 4) and changes no other; 4.70 grasps per episode against 5.00,
 # 20/20 complete (docs/09, "Where the fingers land; the bore is inside"). For a machine whose
 # door does not push the bore's cloth in: --pipeline recover=pipelines/tasks/variants/recover_view_check.yaml.
+# Since session 37 a bin pick whose open fingers the view shows landing on cloth (the cloud under
+# either pad less than 1 cm below the target) presses 10 N before the jaws close, not 2 N: the tips
+# sink into the pile and the pads take the layers under the crest (variants/pick_press_landing.yaml,
+# grasp_waypoints landing_press_force). The target is the paper's rule's; only the press changes.
+# Re-judged on recorded picks whose fingers landed, 13 of 23 that failed at 2 N hold and none of 63
+# that held slips; in the loop on unseen 472-486, 4.53 grasps per episode against 5.20, fewer on 6
+# seeds, more on 1, all complete (docs/09, "Press where the fingers land").
+# `--pipeline pick=pipelines/tasks/pick.yaml` gives the pick without it.
 #   crease task pipelines/tasks/load_machine.yaml --episodes 10
 crease: 1
 name: load_machine
@@ -70,7 +78,7 @@ world:
   machine: {door_distance: 0.32, door_below_camera: -0.04}   # the opening 0.32 m ahead of the door camera, 4 cm above it
   seed: 1
 pipelines:
-  pick: pick.yaml
+  pick: variants/pick_press_landing.yaml   # 10 N where the fingers land
   pick_firm: variants/pick_press10.yaml
   recover: variants/recover_bore_inside.yaml   # the view check, the bore's cloth inside
 tree:
